@@ -1,0 +1,3 @@
+//! The `hmorph` command.
+
+fn main() {}

@@ -1,0 +1,1 @@
+//! Mesh file formats for hmorph (filled by the foundation issue).

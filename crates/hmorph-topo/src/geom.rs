@@ -1,0 +1,187 @@
+//! Exact predicates and the small geometric helpers every stage shares.
+//!
+//! # Sign policy
+//! hmorph's orientation sign follows VTK's node order (see the crate documentation): [`orient3d`]
+//! is positive for a positively oriented tet. Shewchuk's predicates (crate `robust`) use the
+//! opposite sign, so the wrappers here negate them; nothing else in hmorph calls `robust` directly.
+//!
+//! - **Coplanar** (`orient3d == 0`, exactly): a degenerate tet. It is never valid; every
+//!   transformation must refuse to create one, and the validator reports it as not positive.
+//! - **Cospherical** (`insphere == 0`, exactly): the point is on the circumsphere, which counts as
+//!   *not inside*. A Delaunay cavity therefore never grows across a cospherical face, so insertion
+//!   always terminates with a valid (if not unique) Delaunay mesh; no symbolic perturbation is needed.
+
+use glam::DVec3;
+use robust::Coord3D;
+
+#[inline]
+fn c(p: DVec3) -> Coord3D<f64> {
+    Coord3D {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
+}
+
+/// Exact orientation of the tet `(a, b, c, d)`: positive when `d` lies on the side that the
+/// right-hand normal of `(a, b, c)` points to, zero exactly when the four points are coplanar.
+/// The magnitude is approximately six times the signed volume; only the sign is exact.
+#[inline]
+pub fn orient3d(a: DVec3, b: DVec3, c_: DVec3, d: DVec3) -> f64 {
+    -robust::orient3d(c(a), c(b), c(c_), c(d))
+}
+
+/// Exact in-sphere test: positive when `e` lies strictly inside the circumsphere of the tet
+/// `(a, b, c, d)`, zero when on it, negative outside. The tet must be positively oriented
+/// ([`orient3d`] `> 0`); for a negative one the sign is reversed.
+#[inline]
+pub fn insphere(a: DVec3, b: DVec3, c_: DVec3, d: DVec3, e: DVec3) -> f64 {
+    -robust::insphere(c(a), c(b), c(c_), c(d), c(e))
+}
+
+/// Signed volume of the tet `(a, b, c, d)` in floating point (positive for VTK order).
+#[inline]
+pub fn tet_volume(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> f64 {
+    (b - a).cross(c - a).dot(d - a) / 6.0
+}
+
+/// Right-hand normal of the triangle `(a, b, c)`, of length twice its area.
+#[inline]
+pub fn triangle_area_normal(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+    (b - a).cross(c - a)
+}
+
+/// Unit right-hand normal of the triangle `(a, b, c)`; zero for a degenerate triangle.
+#[inline]
+pub fn triangle_normal(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
+    triangle_area_normal(a, b, c).normalize_or_zero()
+}
+
+/// Area of the triangle `(a, b, c)`.
+#[inline]
+pub fn triangle_area(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    0.5 * triangle_area_normal(a, b, c).length()
+}
+
+/// Which diagonal splits a quad `(0, 1, 2, 3)` into two triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum Diagonal {
+    /// Diagonal `0-2`: triangles `(0, 1, 2)` and `(0, 2, 3)`.
+    D02,
+    /// Diagonal `1-3`: triangles `(0, 1, 3)` and `(1, 2, 3)`.
+    D13,
+}
+
+impl Diagonal {
+    /// The other diagonal.
+    pub fn flipped(self) -> Diagonal {
+        match self {
+            Diagonal::D02 => Diagonal::D13,
+            Diagonal::D13 => Diagonal::D02,
+        }
+    }
+
+    /// The two triangles of the quad `q` split on this diagonal, each oriented like the quad.
+    pub fn triangles<T: Copy>(self, q: [T; 4]) -> [[T; 3]; 2] {
+        match self {
+            Diagonal::D02 => [[q[0], q[1], q[2]], [q[0], q[2], q[3]]],
+            Diagonal::D13 => [[q[0], q[1], q[3]], [q[1], q[2], q[3]]],
+        }
+    }
+}
+
+/// Normal of a quad as the paper defines it (3.5): the mean of the unit normals of its two
+/// triangles on diagonal `d`, normalised. Right-hand with respect to the quad's node order.
+pub fn quad_normal(q: [DVec3; 4], d: Diagonal) -> DVec3 {
+    let [t0, t1] = d.triangles(q);
+    (triangle_normal(t0[0], t0[1], t0[2]) + triangle_normal(t1[0], t1[1], t1[2]))
+        .normalize_or_zero()
+}
+
+/// Area of a quad as the sum of its two triangles on diagonal `d`.
+pub fn quad_area(q: [DVec3; 4], d: Diagonal) -> f64 {
+    let [t0, t1] = d.triangles(q);
+    triangle_area(t0[0], t0[1], t0[2]) + triangle_area(t1[0], t1[1], t1[2])
+}
+
+/// The angle alpha between two adjacent fronts at their common edge (paper, eq. 1), in `[0, 2pi)`.
+///
+/// `n` and `n_adj` are the unit *inward* normals of the current and the adjacent front; `e` is the
+/// common edge's vector, oriented counterclockwise about `n` (that is, in the order in which the
+/// current front's nodes have `n` as right-hand normal). Alpha is the angle measured through the
+/// volume still to be meshed: `pi` for coplanar fronts, `pi/2` at a convex right-angled corner,
+/// `3pi/2` at a concave one.
+pub fn front_alpha(n: DVec3, n_adj: DVec3, e: DVec3) -> f64 {
+    let a = (-n.dot(n_adj)).clamp(-1.0, 1.0).acos();
+    if e.dot(n.cross(n_adj)) < 0.0 {
+        a
+    } else {
+        std::f64::consts::TAU - a
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    const O: DVec3 = DVec3::ZERO;
+    const X: DVec3 = DVec3::X;
+    const Y: DVec3 = DVec3::Y;
+    const Z: DVec3 = DVec3::Z;
+
+    #[test]
+    fn orientation_follows_vtk_order() {
+        assert!(orient3d(O, X, Y, Z) > 0.0);
+        assert!(orient3d(O, Y, X, Z) < 0.0);
+        assert_eq!(orient3d(O, X, Y, X + Y), 0.0);
+        assert!((tet_volume(O, X, Y, Z) - 1.0 / 6.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn orientation_is_exact_near_degeneracy() {
+        // d is off the plane z = 0 by one ulp of 1.0: a float determinant may round it away.
+        let d = DVec3::new(0.5, 0.5, f64::EPSILON * 1e-3);
+        assert!(
+            orient3d(
+                DVec3::new(0.1, 0.1, 0.0),
+                DVec3::new(1e8, 0.3, 0.0),
+                DVec3::new(0.2, 1e8, 0.0),
+                d
+            ) > 0.0
+        );
+    }
+
+    #[test]
+    fn insphere_sign() {
+        let c = DVec3::splat(0.25);
+        assert!(insphere(O, X, Y, Z, c) > 0.0);
+        assert!(insphere(O, X, Y, Z, DVec3::splat(2.0)) < 0.0);
+        // (1,1,1) is on the circumsphere of the corner tet of the unit cube.
+        assert_eq!(insphere(O, X, Y, Z, DVec3::ONE), 0.0);
+    }
+
+    #[test]
+    fn quad_normal_and_area() {
+        let q = [O, X, X + Y, Y];
+        assert!((quad_normal(q, Diagonal::D02) - Z).length() < 1e-15);
+        assert!((quad_normal(q, Diagonal::D13) - Z).length() < 1e-15);
+        assert!((quad_area(q, Diagonal::D13) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn alpha_convex_flat_concave() {
+        // Bottom front z = 0 with the volume above; e along -y is counterclockwise about +z at x = 0.
+        let n = Z;
+        let e = -Y;
+        assert!(
+            (front_alpha(n, X, e) - PI / 2.0).abs() < 1e-12,
+            "convex corner"
+        );
+        assert!((front_alpha(n, Z, e) - PI).abs() < 1e-12, "flat");
+        assert!(
+            (front_alpha(n, -X, e) - 3.0 * PI / 2.0).abs() < 1e-12,
+            "concave corner"
+        );
+    }
+}
