@@ -19,3 +19,8 @@ pub mod volume;
 pub use glam::DVec3;
 pub use surface::{Face, SurfaceMesh};
 pub use volume::{Cell, CellKind, VolumeMesh};
+pub mod mesh;
+pub mod validate;
+
+pub use mesh::{Mesh, MeshError, NodeId, NodeTag, TetId};
+pub use validate::{validate, validate_with, ValidateOptions, Violation};

@@ -1,0 +1,173 @@
+//! Constrained faces: the triangles that flips must not destroy, grouped by the quad they belong
+//! to, so that a quad's diagonal may flip (swap22) while the quad itself stays.
+
+use super::elements::{edge_key, tri_key, NodeId};
+use crate::geom::Diagonal;
+use crate::surface::Face;
+use rustc_hash::FxHashMap;
+use serde::{Deserialize, Serialize};
+
+/// Id of a constrained face.
+pub type ConstraintId = u32;
+
+/// Why a face is constrained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ConstraintKind {
+    /// A face of the input surface.
+    Boundary,
+    /// A front quad inside the volume (the face of a hex that still faces tets).
+    Front,
+}
+
+/// A constrained triangle or quad. For a quad, `diagonal` says which two triangles currently
+/// stand for it in the tet mesh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ConstrainedFace {
+    /// The face's nodes, oriented: for a boundary face outward, for a front quad towards the
+    /// tets it faces (its right-hand normal points into the tets).
+    pub face: Face,
+    /// The diagonal of a quad (ignored for a triangle).
+    pub diagonal: Diagonal,
+    /// Boundary or front.
+    pub kind: ConstraintKind,
+}
+
+impl ConstrainedFace {
+    /// The triangles that stand for this face in the tet mesh (one or two), oriented like it.
+    pub fn triangles(&self) -> ([NodeId; 3], Option<[NodeId; 3]>) {
+        match self.face {
+            Face::Tri(t) => (t, None),
+            Face::Quad(q) => {
+                let [a, b] = self.diagonal.triangles(q);
+                (a, Some(b))
+            }
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub(crate) struct Constraints {
+    pub(crate) faces: Vec<ConstrainedFace>,
+    pub(crate) alive: Vec<bool>,
+    pub(crate) free: Vec<ConstraintId>,
+    /// Sorted triangle -> the constrained face it currently stands for.
+    pub(crate) by_triangle: FxHashMap<[NodeId; 3], ConstraintId>,
+    /// Sorted edge -> how many constrained triangles use it.
+    pub(crate) edges: FxHashMap<[NodeId; 2], u32>,
+    /// Sorted current diagonal of each constrained quad -> the quad.
+    pub(crate) diagonals: FxHashMap<[NodeId; 2], ConstraintId>,
+}
+
+impl Constraints {
+    fn link(&mut self, id: ConstraintId, add: bool) {
+        let c = self.faces[id as usize];
+        let (t0, t1) = c.triangles();
+        if let Face::Quad(q) = c.face {
+            let d = match c.diagonal {
+                Diagonal::D02 => edge_key(q[0], q[2]),
+                Diagonal::D13 => edge_key(q[1], q[3]),
+            };
+            if add {
+                self.diagonals.insert(d, id);
+            } else {
+                self.diagonals.remove(&d);
+            }
+        }
+        for t in std::iter::once(t0).chain(t1) {
+            if add {
+                self.by_triangle.insert(tri_key(t), id);
+            } else {
+                self.by_triangle.remove(&tri_key(t));
+            }
+            for i in 0..3 {
+                let e = edge_key(t[i], t[(i + 1) % 3]);
+                if add {
+                    *self.edges.entry(e).or_insert(0) += 1;
+                } else if let Some(n) = self.edges.get_mut(&e) {
+                    *n -= 1;
+                    if *n == 0 {
+                        self.edges.remove(&e);
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl super::Mesh {
+    /// Constrains a face. Its triangles need not exist yet (recovery makes them exist); the
+    /// validator checks that every constrained face is present in the mesh.
+    pub fn add_constraint(&mut self, face: ConstrainedFace) -> ConstraintId {
+        let c = &mut self.constraints;
+        let id = match c.free.pop() {
+            Some(id) => {
+                c.faces[id as usize] = face;
+                c.alive[id as usize] = true;
+                id
+            }
+            None => {
+                c.faces.push(face);
+                c.alive.push(true);
+                (c.faces.len() - 1) as ConstraintId
+            }
+        };
+        c.link(id, true);
+        id
+    }
+
+    /// Removes a constraint (when a hex or pyramid consumes the face, say).
+    pub fn remove_constraint(&mut self, id: ConstraintId) {
+        if self.constraint_exists(id) {
+            self.constraints.link(id, false);
+            self.constraints.alive[id as usize] = false;
+            self.constraints.free.push(id);
+        }
+    }
+
+    /// Flips the diagonal of a constrained quad: its two triangles change, the quad stays
+    /// constrained. Only the record changes; swap22 changes the tets.
+    pub fn flip_constraint_diagonal(&mut self, id: ConstraintId) {
+        if self.constraint_exists(id) {
+            self.constraints.link(id, false);
+            let f = &mut self.constraints.faces[id as usize];
+            f.diagonal = f.diagonal.flipped();
+            self.constraints.link(id, true);
+        }
+    }
+
+    /// Whether `id` is a live constraint.
+    pub fn constraint_exists(&self, id: ConstraintId) -> bool {
+        self.constraints
+            .alive
+            .get(id as usize)
+            .copied()
+            .unwrap_or(false)
+    }
+
+    /// The constrained face `id`.
+    pub fn constraint(&self, id: ConstraintId) -> &ConstrainedFace {
+        &self.constraints.faces[id as usize]
+    }
+
+    /// Ids of the live constraints, ascending.
+    pub fn constraint_ids(&self) -> impl Iterator<Item = ConstraintId> + '_ {
+        let c = &self.constraints;
+        (0..c.faces.len() as ConstraintId).filter(move |&i| c.alive[i as usize])
+    }
+
+    /// The constrained face that triangle `tri` currently stands for, if any.
+    pub fn constraint_of_triangle(&self, tri: [NodeId; 3]) -> Option<ConstraintId> {
+        self.constraints.by_triangle.get(&tri_key(tri)).copied()
+    }
+
+    /// Whether `a-b` is an edge of a constrained triangle (a quad's edge, or its current diagonal).
+    pub fn is_constrained_edge(&self, a: NodeId, b: NodeId) -> bool {
+        self.constraints.edges.contains_key(&edge_key(a, b))
+    }
+
+    /// The quad constraint whose current diagonal is `a-b`, if any: the one edge of a
+    /// constrained face that a flip (swap22) may remove.
+    pub fn quad_with_diagonal(&self, a: NodeId, b: NodeId) -> Option<ConstraintId> {
+        self.constraints.diagonals.get(&edge_key(a, b)).copied()
+    }
+}
