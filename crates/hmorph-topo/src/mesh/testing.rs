@@ -96,6 +96,50 @@ pub fn centred_cube() -> (Mesh, NodeId) {
     (m, centre)
 }
 
+/// An `n x n x n` grid of unit cubes, each split into its six Kuhn tets (the Freudenthal
+/// triangulation, conforming across cells), with the outer quads recorded as the boundary.
+pub fn kuhn_grid(n: usize) -> Mesh {
+    let mut m = Mesh::new();
+    let k = n + 1;
+    let id = |x: usize, y: usize, z: usize| (x + k * (y + k * z)) as NodeId;
+    for z in 0..k {
+        for y in 0..k {
+            for x in 0..k {
+                let outer = x == 0 || y == 0 || z == 0 || x == n || y == n || z == n;
+                let tag = if outer {
+                    NodeTag::Boundary
+                } else {
+                    NodeTag::Interior
+                };
+                m.add_node(DVec3::new(x as f64, y as f64, z as f64), tag);
+            }
+        }
+    }
+    let mut faces = Vec::new();
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let c: [NodeId; 8] = std::array::from_fn(|i| {
+                    id(x + (i & 1), y + ((i >> 1) & 1), z + ((i >> 2) & 1))
+                });
+                for t in kuhn_tets(&m, c) {
+                    m.add_tet(t)
+                        .expect("the Freudenthal triangulation conforms");
+                }
+                let q = box_quads(c);
+                let on = [z == 0, z == n - 1, y == 0, y == n - 1, x == 0, x == n - 1];
+                for (qi, &b) in q.iter().zip(&on) {
+                    if b {
+                        faces.push(Face::Quad(*qi));
+                    }
+                }
+            }
+        }
+    }
+    record_boundary(&mut m, faces, (n * n * n) as f64);
+    m
+}
+
 /// Records `faces` as the mesh's input boundary, with their nodes' current positions.
 pub fn record_boundary(m: &mut Mesh, faces: Vec<Face>, enclosed_volume: f64) {
     let mut nodes: Vec<NodeId> = faces.iter().flat_map(|f| f.nodes().to_vec()).collect();
@@ -148,6 +192,16 @@ mod tests {
             m.shell(1, 6).is_none(),
             "1-6 is a face diagonal not used by the Kuhn split"
         );
+    }
+
+    #[test]
+    fn kuhn_grid_is_valid() {
+        let m = kuhn_grid(3);
+        assert_eq!(m.tet_count(), 6 * 27);
+        assert_eq!(m.node_count(), 64);
+        assert_eq!(crate::validate(&m), vec![]);
+        // An interior node of the Freudenthal triangulation is in 24 tets.
+        assert_eq!(m.tets_around(1 + 4 + 16).count(), 24);
     }
 
     #[test]
