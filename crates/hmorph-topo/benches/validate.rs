@@ -1,4 +1,5 @@
 //! The validator on Freudenthal grids of unit cubes (6 tets per cube).
+#![allow(missing_docs)] // criterion_group! generates an undocumented public function
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use hmorph_topo::mesh::testing::kuhn_grid;
