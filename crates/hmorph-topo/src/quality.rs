@@ -13,7 +13,8 @@
 //!   tests, and compares scale-free quantities with `10 * f64::EPSILON` ([`VERDICT_DBL_MIN`]); the
 //!   thresholds below therefore do not depend on the element's size.
 //!
-//! All functions are allocation-free, never panic, and take node coordinates in VTK order.
+//! All functions are allocation-free, never panic, and take node coordinates in VTK order. With NaN
+//! or infinite coordinates the result is unspecified (NaN or [`VERDICT_DBL_MAX`]), as in Verdict.
 
 use crate::geom::{self, triangle_area_normal, triangle_normal};
 use crate::volume::Cell;
@@ -111,8 +112,7 @@ fn elem_scaling(p: &[DVec3]) -> (DVec3, f64) {
     }
     centre /= p.len().max(1) as f64;
     let len = len_sq(hi - lo).sqrt();
-    // `!(len >= MIN)` also catches NaN coordinates.
-    if !(len >= VERDICT_DBL_MIN) {
+    if len < VERDICT_DBL_MIN {
         (DVec3::ZERO, 1.0)
     } else {
         (centre, len)
@@ -159,7 +159,7 @@ pub fn tet_scaled_jacobian(p: &[DVec3; 4]) -> f64 {
     if length_product < jacobi.abs() {
         length_product = jacobi.abs();
     }
-    if !(length_product >= VERDICT_DBL_MIN) {
+    if length_product < VERDICT_DBL_MIN {
         return VERDICT_DBL_MAX;
     }
     std::f64::consts::SQRT_2 * jacobi / length_product
@@ -297,7 +297,7 @@ pub fn tet_radius_ratio(p: &[DVec3; 4]) -> f64 {
         + len_sq(cross(side3, side2)).sqrt())
         * 0.5;
     let volume = tet_volume(p) / (s * s * s);
-    if !(volume.abs() >= VERDICT_DBL_MIN) {
+    if volume.abs() < VERDICT_DBL_MIN {
         return VERDICT_DBL_MAX;
     }
     fix_range(len_sq(numerator).sqrt() * area_sum / (108.0 * volume * volume))
@@ -354,7 +354,7 @@ pub fn hex_scaled_jacobian(p: &[DVec3; 8]) -> f64 {
     let normalised = |a: DVec3, b: DVec3, c: DVec3| -> Option<f64> {
         let jacobi = dot(a, cross(b, c));
         let (la, lb, lc) = (len_sq(a), len_sq(b), len_sq(c));
-        if !(la > VERDICT_DBL_MIN && lb > VERDICT_DBL_MIN && lc > VERDICT_DBL_MIN) {
+        if la <= VERDICT_DBL_MIN || lb <= VERDICT_DBL_MIN || lc <= VERDICT_DBL_MIN {
             return None;
         }
         Some(jacobi / (la * lb * lc).sqrt())
@@ -495,6 +495,311 @@ pub fn cell_scaled_jacobian(cell: &Cell, points: &[DVec3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const UNIT_HEX: [DVec3; 8] = [
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+        DVec3::new(0.0, 0.0, 1.0),
+        DVec3::new(1.0, 0.0, 1.0),
+        DVec3::new(1.0, 1.0, 1.0),
+        DVec3::new(0.0, 1.0, 1.0),
+    ];
+    const RIGHT_TET: [DVec3; 4] = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+
+    fn regular_tet() -> [DVec3; 4] {
+        [
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(0.5, 0.75f64.sqrt(), 0.0),
+            DVec3::new(0.5, 3f64.sqrt() / 6.0, (2.0f64 / 3.0).sqrt()),
+        ]
+    }
+
+    fn square_pyramid(h: f64) -> [DVec3; 5] {
+        [
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::Y,
+            DVec3::new(0.5, 0.5, h),
+        ]
+    }
+
+    fn mirrored<const N: usize>(p: &[DVec3; N]) -> [DVec3; N] {
+        p.map(|q| DVec3::new(-q.x, q.y, q.z))
+    }
+
+    fn near(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
+    }
+
+    #[test]
+    fn unit_cube_and_box() {
+        assert!(near(hex_scaled_jacobian(&UNIT_HEX), 1.0));
+        assert!(near(hex_jacobian(&UNIT_HEX), 1.0));
+        assert!(near(hex_volume(&UNIT_HEX), 1.0));
+        // An a x b x c box: every corner is a right angle, every corner Jacobian is a b c.
+        let b = UNIT_HEX.map(|q| q * DVec3::new(2.0, 0.5, 3.0));
+        assert!(near(hex_scaled_jacobian(&b), 1.0));
+        assert!(near(hex_jacobian(&b), 3.0));
+        assert!(near(hex_volume(&b), 3.0));
+    }
+
+    #[test]
+    fn sheared_hex() {
+        // x += y/2. At every corner (and at the centre) the three edge directions are (1,0,0),
+        // (1/2,1,0), (0,0,1) up to sign: det 1, lengths 1, sqrt(5)/2, 1, so SJ = 2/sqrt(5).
+        // The shear keeps volumes: Jacobian and volume 1.
+        let h = UNIT_HEX.map(|q| DVec3::new(q.x + 0.5 * q.y, q.y, q.z));
+        assert!(near(hex_scaled_jacobian(&h), 2.0 / 5f64.sqrt()));
+        assert!(near(hex_jacobian(&h), 1.0));
+        assert!(near(hex_volume(&h), 1.0));
+    }
+
+    #[test]
+    fn inverted_hexes() {
+        assert!(near(hex_scaled_jacobian(&mirrored(&UNIT_HEX)), -1.0));
+        assert!(near(hex_jacobian(&mirrored(&UNIT_HEX)), -1.0));
+        assert!(hex_volume(&mirrored(&UNIT_HEX)) < 0.0);
+        // Corner 6 pushed to the inside: its corner Jacobian is negative.
+        let mut p = UNIT_HEX;
+        p[6] = DVec3::splat(0.3);
+        assert!(hex_scaled_jacobian(&p) < 0.0);
+        assert!(hex_jacobian(&p) < 0.0);
+    }
+
+    #[test]
+    fn degenerate_hexes() {
+        // Flat: the vertical edges collapse, and Verdict reports its 1e30.
+        let mut flat = UNIT_HEX;
+        for q in &mut flat[4..] {
+            q.z = 0.0;
+        }
+        assert_eq!(hex_scaled_jacobian(&flat), VERDICT_DBL_MAX);
+        assert!(is_verdict_undefined(hex_scaled_jacobian(&flat)));
+        assert_eq!(hex_jacobian(&flat), 0.0);
+        assert_eq!(hex_volume(&flat), 0.0);
+        // Nearly flat but a box: still perfectly shaped.
+        let mut thin = UNIT_HEX;
+        for q in &mut thin[4..] {
+            q.z = 1e-6;
+        }
+        assert!(near(hex_scaled_jacobian(&thin), 1.0));
+        assert!(near(hex_jacobian(&thin), 1e-6));
+        // NaN coordinates do not panic.
+        let mut nan = UNIT_HEX;
+        nan[3].x = f64::NAN;
+        let _ = (
+            hex_scaled_jacobian(&nan),
+            hex_jacobian(&nan),
+            hex_volume(&nan),
+        );
+    }
+
+    #[test]
+    fn regular_tet_measures() {
+        let t = regular_tet();
+        assert!(near(tet_scaled_jacobian(&t), 1.0));
+        assert!(near(tet_radius_ratio(&t), 1.0));
+        assert!(near(tet_radius_edge_ratio(&t), 6f64.sqrt() / 4.0));
+        let (lo, hi) = tet_dihedral_angles(&t);
+        let d = (1.0f64 / 3.0).acos().to_degrees();
+        assert!((d - 70.528_779_365_509_3).abs() < 1e-9);
+        assert!(near(lo, d) && near(hi, d));
+        assert!(near(tet_verdict_min_angle(&t), d));
+        assert!(near(tet_volume(&t), 2f64.sqrt() / 12.0));
+        assert!(near(tet_scaled_jacobian(&mirrored(&t)), -1.0));
+    }
+
+    #[test]
+    fn right_corner_tet() {
+        // Jacobian 1 at node 0; the largest edge-length product is at nodes 1..3: 1*sqrt2*sqrt2.
+        assert!(near(tet_scaled_jacobian(&RIGHT_TET), 2f64.sqrt() / 2.0));
+        let (lo, hi) = tet_dihedral_angles(&RIGHT_TET);
+        assert!(near(lo, (1.0 / 3f64.sqrt()).acos().to_degrees()));
+        assert!(near(hi, 90.0));
+        // Circumcentre (1/2,1/2,1/2): R = sqrt(3)/2, shortest edge 1.
+        assert!(near(tet_radius_edge_ratio(&RIGHT_TET), 3f64.sqrt() / 2.0));
+        // Inradius 3V/A = (1/2) / (3/2 + sqrt(3)/2); CR/(3 IR) = (3 + sqrt 3) sqrt 3 / 6.
+        assert!(near(
+            tet_radius_ratio(&RIGHT_TET),
+            (3.0 + 3f64.sqrt()) * 3f64.sqrt() / 6.0
+        ));
+        assert!(near(tet_volume(&RIGHT_TET), 1.0 / 6.0));
+    }
+
+    #[test]
+    fn verdict_min_angle_is_not_the_min_dihedral() {
+        // Dihedral angles: 126.20 at 0-1 and 1-2, 26.565 (= atan(1/2)) at 0-2, 28.30 at 0-3 and
+        // 2-3, 159.72 at 1-3. Verdict (and VTK, which gives 20.28421231314793 here) takes
+        // 180 - 159.72 at edge 1-3.
+        let t = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(0.5, 0.1, 0.05),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.5, 0.2, 0.0),
+        ];
+        assert!(tet_volume(&t) > 0.0);
+        let (lo, hi) = tet_dihedral_angles(&t);
+        assert!(near(lo, 0.5f64.atan().to_degrees()));
+        assert!((hi - 159.715_787_686_852).abs() < 1e-9);
+        assert!((tet_verdict_min_angle(&t) - 20.284_212_313_147_93).abs() < 1e-9);
+        assert!(near(tet_verdict_min_angle(&t), 180.0 - hi));
+    }
+
+    #[test]
+    fn degenerate_tets() {
+        let flat = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0)];
+        assert_eq!(tet_scaled_jacobian(&flat), 0.0);
+        assert_eq!(tet_radius_ratio(&flat), VERDICT_DBL_MAX);
+        assert_eq!(tet_radius_edge_ratio(&flat), f64::INFINITY);
+        assert_eq!(tet_dihedral_angles(&flat), (0.0, 180.0));
+        assert_eq!(tet_verdict_min_angle(&flat), 0.0);
+        assert_eq!(tet_volume(&flat), 0.0);
+        let pairs = [DVec3::ZERO, DVec3::ZERO, DVec3::X, DVec3::X];
+        assert_eq!(tet_scaled_jacobian(&pairs), VERDICT_DBL_MAX);
+        assert_eq!(tet_verdict_min_angle(&pairs), VERDICT_DBL_MAX);
+        assert_eq!(tet_dihedral_angles(&pairs), (0.0, 180.0));
+        assert_eq!(tet_radius_edge_ratio(&pairs), f64::INFINITY);
+        let one = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::ZERO];
+        assert_eq!(tet_scaled_jacobian(&one), 0.0);
+        // Tiny elements are scale-normalised: same value as the unit one.
+        let small = RIGHT_TET.map(|q| q * 1e-12);
+        assert!(near(tet_scaled_jacobian(&small), 2f64.sqrt() / 2.0));
+    }
+
+    #[test]
+    fn square_pyramids() {
+        // Ideal (equilateral sides): height 1/sqrt2 gives 1.
+        assert!(near(
+            pyramid_scaled_jacobian(&square_pyramid(0.5f64.sqrt())),
+            1.0
+        ));
+        // Height 1/2: each corner tet (e.g. 0,1,2,apex) has Jacobian 1/2 and largest edge-length
+        // product sqrt(1 * 2 * 3/4) at node 0, so SJ = sqrt2 (1/2) / sqrt(3/2) = 1/sqrt3; the
+        // pyramid value is sqrt2 / sqrt3.
+        assert!(near(
+            pyramid_scaled_jacobian(&square_pyramid(0.5)),
+            (2.0f64 / 3.0).sqrt()
+        ));
+        // Too tall: folded back below 1.
+        let tall = pyramid_scaled_jacobian(&square_pyramid(3.0));
+        assert!(tall > 0.0 && tall < 1.0);
+        assert_eq!(pyramid_scaled_jacobian(&square_pyramid(0.0)), 0.0);
+        assert_eq!(pyramid_scaled_jacobian(&square_pyramid(-0.7)), 0.0);
+        assert!(near(pyramid_volume(&square_pyramid(0.6)), 0.2));
+        assert!(pyramid_volume(&square_pyramid(-0.6)) < 0.0);
+        let tiny = square_pyramid(0.7).map(|q| q * 1e-16);
+        assert!(pyramid_scaled_jacobian(&tiny) < -1e29);
+    }
+
+    #[test]
+    fn cell_dispatch_and_bad_indices() {
+        let mut points = UNIT_HEX.to_vec();
+        points.push(DVec3::new(0.5, 0.5, 1.5));
+        let hex = Cell::Hex([0, 1, 2, 3, 4, 5, 6, 7]);
+        let pyr = Cell::Pyramid([4, 5, 6, 7, 8]);
+        let tet = Cell::Tet([0, 1, 3, 4]);
+        assert!(near(cell_volume(&hex, &points), 1.0));
+        assert!(near(cell_volume(&pyr, &points), 1.0 / 6.0));
+        assert!(near(cell_volume(&tet, &points), 1.0 / 6.0));
+        assert!(near(cell_scaled_jacobian(&hex, &points), 1.0));
+        assert!(near(cell_scaled_jacobian(&tet, &points), 2f64.sqrt() / 2.0));
+        assert!(cell_scaled_jacobian(&pyr, &points) > 0.0);
+        let bad = Cell::Tet([0, 1, 2, 99]);
+        assert!(cell_volume(&bad, &points).is_nan());
+        assert!(cell_scaled_jacobian(&bad, &points).is_nan());
+        assert!(cell_scaled_jacobian(&Cell::Hex([u32::MAX; 8]), &points).is_nan());
+    }
+
+    mod props {
+        use super::*;
+        use glam::{DQuat, EulerRot};
+        use proptest::prelude::*;
+
+        fn perturbed<const N: usize>(
+            base: [DVec3; N],
+            d: f64,
+        ) -> impl Strategy<Value = [DVec3; N]> {
+            proptest::collection::vec(-d..d, 3 * N).prop_map(move |v| {
+                let mut p = base;
+                for (i, q) in p.iter_mut().enumerate() {
+                    *q += DVec3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+                }
+                p
+            })
+        }
+
+        /// A rotation, a uniform scale and a translation.
+        fn motion() -> impl Strategy<Value = (DQuat, f64, DVec3)> {
+            (
+                (-3.2..3.2f64, -3.2..3.2f64, -3.2..3.2f64),
+                -3.0..3.0f64,
+                (-100.0..100.0f64, -100.0..100.0f64, -100.0..100.0f64),
+            )
+                .prop_map(|((a, b, c), s, (x, y, z))| {
+                    (
+                        DQuat::from_euler(EulerRot::XYZ, a, b, c),
+                        10f64.powf(s),
+                        DVec3::new(x, y, z),
+                    )
+                })
+        }
+
+        fn apply<const N: usize>(p: &[DVec3; N], (r, s, t): (DQuat, f64, DVec3)) -> [DVec3; N] {
+            p.map(|q| r * q * s + t)
+        }
+
+        fn same(a: f64, b: f64) -> bool {
+            (a - b).abs() <= 1e-9
+        }
+
+        proptest! {
+            #[test]
+            fn tet_sj_invariant_bounded_and_odd(p in perturbed(regular_tet(), 0.3), m in motion()) {
+                let sj = tet_scaled_jacobian(&p);
+                prop_assert!(sj <= 1.0 + 1e-12);
+                prop_assert!(same(tet_scaled_jacobian(&apply(&p, m)), sj));
+                prop_assert!(same(tet_radius_ratio(&apply(&p, m)) / tet_radius_ratio(&p), 1.0));
+                let (lo, hi) = tet_dihedral_angles(&p);
+                let (lo2, hi2) = tet_dihedral_angles(&apply(&p, m));
+                prop_assert!(same(lo, lo2) && same(hi, hi2));
+                let mirrored_sj = tet_scaled_jacobian(&mirrored(&p));
+                prop_assert!(same(mirrored_sj, -sj));
+                if sj.abs() > 1e-9 {
+                    prop_assert!(mirrored_sj.signum() == -sj.signum());
+                }
+            }
+
+            #[test]
+            fn hex_sj_invariant_bounded_and_sign_flips(p in perturbed(UNIT_HEX, 0.3), m in motion()) {
+                let sj = hex_scaled_jacobian(&p);
+                prop_assert!(sj <= 1.0 + 1e-12);
+                prop_assert!(same(hex_scaled_jacobian(&apply(&p, m)), sj));
+                let s = m.1;
+                prop_assert!(same(hex_jacobian(&apply(&p, m)) / (s * s * s), hex_jacobian(&p)));
+                prop_assert!(same(hex_volume(&apply(&p, m)) / (s * s * s), hex_volume(&p)));
+                let mirrored_sj = hex_scaled_jacobian(&mirrored(&p));
+                prop_assert!(mirrored_sj <= 1.0 + 1e-12);
+                if sj > 1e-9 {
+                    // Every corner of a valid hex is positive, so every corner of its mirror is
+                    // negative.
+                    prop_assert!(mirrored_sj < 0.0);
+                }
+            }
+
+            #[test]
+            fn pyramid_sj_invariant_and_bounded(p in perturbed(square_pyramid(0.7), 0.3), m in motion()) {
+                let sj = pyramid_scaled_jacobian(&p);
+                prop_assert!((0.0..=1.0 + 1e-12).contains(&sj));
+                prop_assert!(same(pyramid_scaled_jacobian(&apply(&p, m)), sj));
+                // Pyramids report 0, not a negative value, once inverted.
+                prop_assert_eq!(pyramid_scaled_jacobian(&mirrored(&p)), 0.0);
+            }
+        }
+    }
 
     #[test]
     fn beta_of_square_and_folded_quads() {
