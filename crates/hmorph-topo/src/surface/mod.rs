@@ -1,4 +1,20 @@
-//! Closed surfaces of triangles and quadrilaterals: the input of the pipeline.
+//! Closed surfaces of triangles and quadrilaterals: the input of the pipeline, its checks
+//! ([`prepare_surface`]) and test surfaces ([`generate`]). The rules are in `docs/surface.md`.
+
+mod bvh;
+pub mod check;
+pub mod error;
+pub mod exact;
+pub mod generate;
+pub mod intersect;
+pub mod merge;
+pub mod orient;
+pub mod report;
+pub mod topology;
+
+pub use check::{prepare_surface, CheckOptions, PreparedSurface};
+pub use error::SurfaceError;
+pub use report::{ComponentReport, SurfaceReport};
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};

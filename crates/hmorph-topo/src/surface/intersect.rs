@@ -1,0 +1,87 @@
+//! Self-intersection of a surface: its faces as triangles (quads split on diagonal 0-2), candidate
+//! pairs from a [`Bvh`](super::bvh::Bvh) of their boxes, each pair decided exactly.
+//!
+//! Faces that share nodes legally touch there; such a pair counts as intersecting only when the
+//! triangles meet beyond the shared part (see [`super::exact`]).
+
+use super::bvh::{Aabb, Bvh};
+use super::exact::{edge_neighbours_overlap, node_neighbours_overlap, triangles_intersect};
+use super::Face;
+use glam::DVec3;
+
+/// The surface's triangles: quads split on diagonal 0-2, each with the id of its face.
+pub fn triangles(faces: &[Face]) -> Vec<([u32; 3], usize)> {
+    let mut out = Vec::with_capacity(faces.len() * 2);
+    for (f, face) in faces.iter().enumerate() {
+        match *face {
+            Face::Tri(t) => out.push((t, f)),
+            Face::Quad([a, b, c, d]) => {
+                out.push(([a, b, c], f));
+                out.push(([a, c, d], f));
+            }
+        }
+    }
+    out
+}
+
+fn pos(points: &[DVec3], t: [u32; 3]) -> Option<[DVec3; 3]> {
+    Some([
+        *points.get(t[0] as usize)?,
+        *points.get(t[1] as usize)?,
+        *points.get(t[2] as usize)?,
+    ])
+}
+
+/// Do the (non-degenerate) triangles `s` and `t` meet anywhere their shared nodes do not explain?
+fn pair_intersects(points: &[DVec3], s: [u32; 3], t: [u32; 3]) -> bool {
+    let (Some(ps), Some(pt)) = (pos(points, s), pos(points, t)) else {
+        return false;
+    };
+    let shared: Vec<(usize, usize)> = (0..3)
+        .flat_map(|i| (0..3).map(move |j| (i, j)))
+        .filter(|&(i, j)| s[i] == t[j])
+        .collect();
+    match shared.as_slice() {
+        [] => triangles_intersect(ps, pt),
+        &[(i, j)] => node_neighbours_overlap(
+            ps[i],
+            ps[(i + 1) % 3],
+            ps[(i + 2) % 3],
+            pt[(j + 1) % 3],
+            pt[(j + 2) % 3],
+        ),
+        &[(i0, _), (i1, _)] => {
+            let wi = 3 - i0 - i1;
+            let wj = (0..3).find(|&j| !s.contains(&t[j])).unwrap_or(0);
+            edge_neighbours_overlap(ps[i0], ps[i1], ps[wi], pt[wj])
+        }
+        // The same three nodes: the triangles coincide.
+        _ => true,
+    }
+}
+
+/// The first pair of faces (lowest triangle index, then lowest partner) whose triangles intersect
+/// illegally, as `(first, second)` face ids with `first <= second`; `first == second` means a quad
+/// whose two triangles overlap. Faces must be non-degenerate and refer to valid nodes.
+pub fn find_self_intersection(points: &[DVec3], faces: &[Face]) -> Option<(usize, usize)> {
+    let tris = triangles(faces);
+    let boxes: Vec<Aabb> = tris
+        .iter()
+        .map(|(t, _)| pos(points, *t).map_or(Aabb::EMPTY, |p| Aabb::of(&p)))
+        .collect();
+    let bvh = Bvh::build(&boxes);
+    let mut cand = Vec::new();
+    for (i, (ti, fi)) in tris.iter().enumerate() {
+        cand.clear();
+        bvh.query(&boxes[i], &mut cand);
+        cand.retain(|&j| j as usize > i);
+        cand.sort_unstable();
+        for &j in &cand {
+            let (tj, fj) = tris[j as usize];
+            if pair_intersects(points, *ti, tj) {
+                return Some(((*fi).min(fj), (*fi).max(fj)));
+            }
+        }
+    }
+    None
+}
