@@ -196,7 +196,10 @@ fn blocky_volume_is_its_voxel_count() {
 fn err(m: SurfaceMesh) -> SurfaceError {
     match prepare_surface(m, &opts()) {
         Ok(p) => panic!("accepted: {:?}", p.report),
-        Err(e) => e,
+        Err(e) => {
+            eprintln!("refused: {e}");
+            e
+        }
     }
 }
 
@@ -450,15 +453,15 @@ fn err_with(m: SurfaceMesh, t: Option<f64>) -> SurfaceError {
 
 #[test]
 fn coplanar_fold_between_neighbours_is_caught() {
-    // Pull the centre node of face z = 1 of a 2x2 cube sideways past its neighbours, in the
-    // plane: the quads around it fold onto each other.
-    let mut m = cube(2, 1.0);
+    // Pull a node of face z = 1 of a 4x4 cube sideways past its neighbour at x = 0.75, staying
+    // in the plane and inside the face: the quads around it fold onto their neighbours.
+    let mut m = cube(4, 1.0);
     let i = m
         .points
         .iter()
         .position(|p| *p == DVec3::new(0.5, 0.5, 1.0))
         .unwrap();
-    m.points[i] = DVec3::new(1.25, 0.5, 1.0);
+    m.points[i] = DVec3::new(0.875, 0.5, 1.0);
     let e = err(m);
     assert!(
         matches!(
@@ -495,7 +498,11 @@ fn serde_json_string<T: serde::Serialize>(t: &T) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
     #[test]
     fn rigid_motions_keep_the_cube_valid(
         ax in -1.0f64..1.0, ay in -1.0f64..1.0, az in -1.0f64..1.0,

@@ -38,9 +38,10 @@ impl Lattice {
         let (b, c) = ((axis + 1) % 3, (axis + 2) % 3);
         let corner = |du: i64, dv: i64| {
             let mut p = cell;
-            p[axis] += i64::from(positive);
-            p[b] += du;
-            p[c] += dv;
+            // Saturating: absurd cell coordinates must not panic.
+            p[axis] = p[axis].saturating_add(i64::from(positive));
+            p[b] = p[b].saturating_add(du);
+            p[c] = p[c].saturating_add(dv);
             p
         };
         // (0,0) (1,0) (1,1) (0,1) in (b, c) turns about +axis, since e_b x e_c = e_axis.
@@ -94,7 +95,7 @@ pub fn voxel_surface(cells: &[[i64; 3]]) -> SurfaceMesh {
         for axis in 0..3 {
             for positive in [false, true] {
                 let mut nb = c;
-                nb[axis] += if positive { 1 } else { -1 };
+                nb[axis] = nb[axis].saturating_add(if positive { 1 } else { -1 });
                 if !occupied.contains(&nb) {
                     faces.push(lat.cell_face(c, axis, positive, 1.0));
                 }

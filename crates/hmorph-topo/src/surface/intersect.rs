@@ -85,3 +85,42 @@ pub fn find_self_intersection(points: &[DVec3], faces: &[Face]) -> Option<(usize
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad_surface(pts: &[(f64, f64)]) -> (Vec<DVec3>, Vec<Face>) {
+        (
+            pts.iter().map(|&(x, y)| DVec3::new(x, y, 0.0)).collect(),
+            vec![Face::Quad([0, 1, 2, 3])],
+        )
+    }
+
+    #[test]
+    fn reflex_quad_folds_only_when_the_diagonal_is_outside() {
+        // Arrow head with its reflex node at 2: diagonal 0-2 is inside, the triangles are apart.
+        let (p, f) = quad_surface(&[(0.0, 0.0), (1.0, 0.2), (0.3, 0.3), (0.2, 1.0)]);
+        assert_eq!(find_self_intersection(&p, &f), None);
+        // The same quad started one node later: reflex node at 1, diagonal 0-2 outside.
+        let (p, f) = quad_surface(&[(1.0, 0.2), (0.3, 0.3), (0.2, 1.0), (0.0, 0.0)]);
+        assert_eq!(find_self_intersection(&p, &f), Some((0, 0)));
+    }
+
+    #[test]
+    fn faces_sharing_only_a_node_may_still_cross() {
+        // Two triangles sharing node 0; the second pierces the first.
+        let p = vec![
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(0.3, 0.3, -1.0),
+            DVec3::new(0.3, 0.3, 1.0),
+            DVec3::new(-1.0, -1.0, 0.5),
+        ];
+        let crossing = vec![Face::Tri([0, 1, 2]), Face::Tri([0, 3, 4])];
+        assert_eq!(find_self_intersection(&p, &crossing), Some((0, 1)));
+        let apart = vec![Face::Tri([0, 1, 2]), Face::Tri([0, 5, 3])];
+        assert_eq!(find_self_intersection(&p, &apart), None);
+    }
+}

@@ -149,13 +149,13 @@ pub fn analyse(n_nodes: usize, faces: &[Face], orig: &[usize]) -> Result<Topolog
     let mut id_of_root = vec![usize::MAX; faces.len()];
     let mut component_of_face = vec![0; faces.len()];
     let mut components = 0;
-    for f in 0..faces.len() {
+    for (f, slot) in component_of_face.iter_mut().enumerate() {
         let r = find(&mut parent, f);
         if id_of_root[r] == usize::MAX {
             id_of_root[r] = components;
             components += 1;
         }
-        component_of_face[f] = id_of_root[r];
+        *slot = id_of_root[r];
     }
     let mut counts = vec![[0usize; 3]; components];
     let mut component_of_node = vec![usize::MAX; n_nodes];
