@@ -11,6 +11,7 @@
 
 use crate::geom::{orient3d, tet_volume, Diagonal};
 use crate::mesh::*;
+use crate::quality::{hex_volume, pyramid_volume};
 use crate::surface::Face;
 use glam::DVec3;
 use rustc_hash::FxHashMap;
@@ -135,24 +136,6 @@ pub fn validate(mesh: &Mesh) -> Vec<Violation> {
     validate_with(mesh, &ValidateOptions::default())
 }
 
-/// Signed volume of a hex as the five tets the independent checker uses.
-fn hex_volume(p: &[DVec3]) -> f64 {
-    const T: [[usize; 4]; 5] = [
-        [0, 1, 3, 4],
-        [1, 2, 3, 6],
-        [1, 4, 5, 6],
-        [3, 4, 6, 7],
-        [1, 3, 4, 6],
-    ];
-    T.iter()
-        .map(|t| tet_volume(p[t[0]], p[t[1]], p[t[2]], p[t[3]]))
-        .sum()
-}
-
-fn pyramid_volume(p: &[DVec3]) -> f64 {
-    tet_volume(p[0], p[1], p[2], p[4]) + tet_volume(p[0], p[2], p[3], p[4])
-}
-
 /// The elements that use one face: the first two with the face as they see it (outward), and
 /// how many there are in all (more than two is a violation, so no more are kept).
 #[derive(Default)]
@@ -221,8 +204,8 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
         }
         volume += match e.kind() {
             ElemKind::Tet => tet_volume(p[0], p[1], p[2], p[3]),
-            ElemKind::Hex => hex_volume(&p),
-            ElemKind::Pyramid => pyramid_volume(&p),
+            ElemKind::Hex => hex_volume(&[p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]]),
+            ElemKind::Pyramid => pyramid_volume(&[p[0], p[1], p[2], p[3], p[4]]),
         };
     }
 
