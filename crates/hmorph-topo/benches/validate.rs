@@ -2,7 +2,7 @@
 #![allow(missing_docs)] // criterion_group! generates an undocumented public function
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use hmorph_topo::mesh::testing::kuhn_grid;
+use hmorph_topo::mesh::build::kuhn_grid;
 use hmorph_topo::validate;
 
 fn bench_validate(c: &mut Criterion) {

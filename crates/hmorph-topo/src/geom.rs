@@ -31,6 +31,13 @@ pub fn orient3d(a: DVec3, b: DVec3, c_: DVec3, d: DVec3) -> f64 {
     -robust::orient3d(c(a), c(b), c(c_), c(d))
 }
 
+/// Whether the tet `(a, b, c, d)` is positively oriented, exactly. False for coplanar points and
+/// for any non-finite coordinate.
+#[inline]
+pub fn is_positive(a: DVec3, b: DVec3, c_: DVec3, d: DVec3) -> bool {
+    orient3d(a, b, c_, d) > 0.0
+}
+
 /// Exact in-sphere test: positive when `e` lies strictly inside the circumsphere of the tet
 /// `(a, b, c, d)`, zero when on it, negative outside. The tet must be positively oriented
 /// ([`orient3d`] `> 0`); for a negative one the sign is reversed.

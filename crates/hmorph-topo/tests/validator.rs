@@ -2,7 +2,7 @@
 //! reported as that violation.
 
 use hmorph_topo::geom::Diagonal;
-use hmorph_topo::mesh::testing::*;
+use hmorph_topo::mesh::build::*;
 use hmorph_topo::mesh::*;
 use hmorph_topo::surface::Face;
 use hmorph_topo::{validate, DVec3, Violation};

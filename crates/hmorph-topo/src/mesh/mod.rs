@@ -6,10 +6,10 @@
 //! (last freed, first reused), so ids stay small and the order of operations alone decides them,
 //! which keeps runs deterministic. [`Mesh::to_volume`] compacts the live elements for output.
 
+pub mod build;
 mod constraint;
 mod elements;
 mod shell;
-pub mod testing;
 
 pub use constraint::{ConstrainedFace, ConstraintId, ConstraintKind};
 pub use elements::*;

@@ -1,4 +1,5 @@
-//! Small hand-built meshes for tests and benches of this and the later stage crates.
+//! Builders of simple meshes: boxes, their Kuhn (Freudenthal) tets, grids. Used by the Delaunay
+//! insertion's enclosing box, and by tests and benches across the workspace.
 
 use super::{BoundaryRecord, Mesh, NodeId, NodeTag};
 use crate::geom::{orient3d, Diagonal};

@@ -1,0 +1,308 @@
+//! Delaunay point insertion (Bowyer-Watson): locate the point by walking, grow the cavity of tets
+//! whose circumsphere holds it (exact insphere; never across a constrained face), make the cavity
+//! star-shaped from the point, and fill it with the fan of new tets.
+//!
+//! Without constrained faces the result is the Delaunay tetrahedralization of the points (up to
+//! cospherical ties, which count as outside: see `hmorph_topo::geom`). Constrained faces bound
+//! cavities, which gives a constrained Delaunay mesh in the sense used by boundary recovery.
+
+use crate::outcome::{Change, OpKind, Refusal};
+use crate::plan::{Plan, NEW_NODE};
+use glam::DVec3;
+use hmorph_topo::geom::{insphere, orient3d};
+use hmorph_topo::mesh::build::{add_box_nodes, kuhn_tets};
+use hmorph_topo::mesh::*;
+use hmorph_topo::{Mesh, NodeTag};
+
+/// Where a point lies in the tet mesh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Location {
+    /// Inside or on the boundary of this tet.
+    Tet(TetId),
+    /// Exactly at this node.
+    Node(NodeId),
+}
+
+/// Finds the tet that contains `p`, walking from `start` towards it across the faces `p` lies
+/// beyond. The face tried first rotates from step to step, which keeps the walk from cycling in
+/// degenerate configurations; if the walk leaves the tets (a non-convex region), every tet is
+/// searched.
+pub fn locate(mesh: &Mesh, p: DVec3, start: TetId) -> Result<Location, Refusal> {
+    let mut t = if mesh.tet_exists(start) {
+        start
+    } else {
+        mesh.tet_ids().next().ok_or(Refusal::Outside)?
+    };
+    let limit = 4 * mesh.tet_count() + 16;
+    let mut rot = 0usize;
+    'walk: for _ in 0..limit {
+        rot = rot.wrapping_add(1);
+        for k in 0..4 {
+            let f = ((k + rot) % 4) as u8;
+            let tri = mesh.tet_face(t, f).map(|n| mesh.pos(n));
+            if orient3d(tri[0], tri[1], tri[2], p) > 0.0 {
+                match mesh.tet(t).adj[f as usize].tet() {
+                    Some(u) => {
+                        t = u;
+                        continue 'walk;
+                    }
+                    None => return scan(mesh, p),
+                }
+            }
+        }
+        return Ok(at_node(mesh, t, p));
+    }
+    scan(mesh, p)
+}
+
+fn at_node(mesh: &Mesh, t: TetId, p: DVec3) -> Location {
+    match mesh.tet(t).v.iter().find(|&&n| mesh.pos(n) == p) {
+        Some(&n) => Location::Node(n),
+        None => Location::Tet(t),
+    }
+}
+
+fn contains(mesh: &Mesh, t: TetId, p: DVec3) -> bool {
+    (0..4u8).all(|f| {
+        let tri = mesh.tet_face(t, f).map(|n| mesh.pos(n));
+        orient3d(tri[0], tri[1], tri[2], p) <= 0.0
+    })
+}
+
+fn scan(mesh: &Mesh, p: DVec3) -> Result<Location, Refusal> {
+    mesh.tet_ids()
+        .find(|&t| contains(mesh, t, p))
+        .map(|t| at_node(mesh, t, p))
+        .ok_or(Refusal::Outside)
+}
+
+/// Plans the Bowyer-Watson insertion of a new node at `p`, starting the walk at `hint`.
+pub fn plan_insert(mesh: &Mesh, p: DVec3, hint: TetId) -> Result<Plan, Refusal> {
+    let mut cavity = Vec::new();
+    let mut in_cavity = rustc_hash::FxHashSet::default();
+    plan_insert_with(mesh, p, hint, &mut cavity, &mut in_cavity)
+}
+
+fn plan_insert_with(
+    mesh: &Mesh,
+    p: DVec3,
+    hint: TetId,
+    cavity: &mut Vec<TetId>,
+    in_cavity: &mut rustc_hash::FxHashSet<TetId>,
+) -> Result<Plan, Refusal> {
+    if !p.is_finite() {
+        return Err(Refusal::NotApplicable("point is not finite"));
+    }
+    let t0 = match locate(mesh, p, hint)? {
+        Location::Node(n) => return Err(Refusal::Duplicate(n)),
+        Location::Tet(t) => t,
+    };
+    cavity.clear();
+    in_cavity.clear();
+    cavity.push(t0);
+    in_cavity.insert(t0);
+    let mut i = 0;
+    while i < cavity.len() {
+        let t = cavity[i];
+        i += 1;
+        for f in 0..4u8 {
+            let Some(u) = mesh.tet(t).adj[f as usize].tet() else {
+                continue;
+            };
+            if in_cavity.contains(&u) || mesh.constraint_of_triangle(mesh.tet_face(t, f)).is_some()
+            {
+                continue;
+            }
+            let q = mesh.tet_points(u);
+            if insphere(q[0], q[1], q[2], q[3], p) > 0.0 {
+                cavity.push(u);
+                in_cavity.insert(u);
+            }
+        }
+    }
+    // Star-shape: every cavity boundary face must have p strictly behind it. Shrinking can expose
+    // new boundary faces, so repeat until nothing changes.
+    loop {
+        let mut drop = None;
+        'find: for &t in cavity.iter() {
+            for f in 0..4u8 {
+                let outside = mesh.tet(t).adj[f as usize]
+                    .tet()
+                    .is_none_or(|u| !in_cavity.contains(&u));
+                if !outside {
+                    continue;
+                }
+                let tri = mesh.tet_face(t, f).map(|n| mesh.pos(n));
+                if orient3d(tri[0], tri[1], tri[2], p) >= 0.0 {
+                    drop = Some(t);
+                    break 'find;
+                }
+            }
+        }
+        match drop {
+            None => break,
+            Some(t) if t == t0 => {
+                return Err(Refusal::NotApplicable(
+                    "point lies on a constrained face or the boundary of the tets",
+                ));
+            }
+            Some(t) => {
+                in_cavity.remove(&t);
+                cavity.retain(|&x| x != t);
+            }
+        }
+    }
+    let mut plan = Plan::new(OpKind::Insert);
+    plan.new_node = Some(p);
+    for &t in cavity.iter() {
+        for f in 0..4u8 {
+            let outside = mesh.tet(t).adj[f as usize]
+                .tet()
+                .is_none_or(|u| !in_cavity.contains(&u));
+            if outside {
+                let [x, y, z] = mesh.tet_face(t, f);
+                plan.create.push([x, z, y, NEW_NODE]);
+            }
+        }
+    }
+    plan.remove = cavity.clone();
+    plan.check(mesh)
+}
+
+/// A tet mesh of the box around `points`, enlarged by `margin` times its diagonal on every side,
+/// made of six Kuhn tets over eight new nodes, tagged fixed so that no transformation moves the
+/// box: the starting mesh of an insertion.
+/// Returns the mesh and the box's corner nodes.
+pub fn enclosing_box(points: &[DVec3], margin: f64) -> (Mesh, [NodeId; 8]) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for &p in points {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        lo = DVec3::ZERO;
+        hi = DVec3::ONE;
+    }
+    let d = (hi - lo).length().max(1.0e-300) * margin.max(0.01);
+    let mut mesh = Mesh::new();
+    let c = add_box_nodes(
+        &mut mesh,
+        lo - DVec3::splat(d),
+        hi + DVec3::splat(d),
+        NodeTag::Boundary,
+    );
+    for t in kuhn_tets(&mesh, c) {
+        // The six Kuhn tets of a box always fit together; add_tet cannot refuse them.
+        let _ = mesh.add_tet(t);
+    }
+    (mesh, c)
+}
+
+/// Inserts `points` one by one in a Hilbert-curve order with biased randomised rounds (BRIO,
+/// Amenta, Choi & Rote 2003), which keeps walks short and the cavities small. Returns the node of
+/// each point in input order (`None` where the insertion was refused: a duplicate, a point outside
+/// the tets, or on a constrained face) and what was applied.
+pub fn insert_points(
+    mesh: &mut Mesh,
+    points: &[DVec3],
+    counters: &mut crate::Counters,
+) -> Vec<Option<NodeId>> {
+    let order = brio_order(points);
+    let mut nodes = vec![None; points.len()];
+    let mut hint = mesh.tet_ids().next().unwrap_or(0);
+    let mut cavity = Vec::new();
+    let mut in_cavity = rustc_hash::FxHashSet::default();
+    for i in order {
+        let Ok(plan) = plan_insert_with(mesh, points[i], hint, &mut cavity, &mut in_cavity) else {
+            continue;
+        };
+        if let Ok(Change {
+            created, new_node, ..
+        }) = plan.apply(mesh)
+        {
+            counters.record(OpKind::Insert);
+            nodes[i] = new_node;
+            if let Some(&t) = created.first() {
+                hint = t;
+            }
+        }
+    }
+    nodes
+}
+
+/// The BRIO insertion order of `points`: rounds of geometrically growing size (each point's
+/// round drawn from a fixed-seed hash of its index, so the order is deterministic), each round
+/// sorted along a Hilbert curve.
+pub fn brio_order(points: &[DVec3]) -> Vec<usize> {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in points.iter().filter(|p| p.is_finite()) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let ext = (hi - lo).max_element().max(f64::MIN_POSITIVE);
+    let mut keyed: Vec<(u32, u64, usize)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let q = ((*p - lo) / ext * 65535.0).clamp(DVec3::ZERO, DVec3::splat(65535.0));
+            let h = hilbert_index([q.x as u32, q.y as u32, q.z as u32], 16);
+            // Round r holds about half of the points of round r + 1: the last round is about half.
+            let r = splitmix64(i as u64 ^ 0x9e37_79b9_7f4a_7c15);
+            let round = 32 - (r as u32 | 1).leading_zeros().min(31);
+            (round, h, i)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|k| k.2).collect()
+}
+
+fn splitmix64(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// Position along the 3D Hilbert curve of the cell `x` (each coordinate below `2^bits`), by
+/// Skilling's transposition algorithm ("Programming the Hilbert curve", 2004).
+pub fn hilbert_index(mut x: [u32; 3], bits: u32) -> u64 {
+    let m = 1u32 << (bits - 1);
+    // Inverse undo of the excess work.
+    let mut q = m;
+    while q > 1 {
+        let p = q - 1;
+        for i in 0..3 {
+            if x[i] & q != 0 {
+                x[0] ^= p;
+            } else {
+                let t = (x[0] ^ x[i]) & p;
+                x[0] ^= t;
+                x[i] ^= t;
+            }
+        }
+        q >>= 1;
+    }
+    // Gray encode.
+    for i in 1..3 {
+        x[i] ^= x[i - 1];
+    }
+    let mut t = 0;
+    let mut q = m;
+    while q > 1 {
+        if x[2] & q != 0 {
+            t ^= q - 1;
+        }
+        q >>= 1;
+    }
+    for xi in x.iter_mut() {
+        *xi ^= t;
+    }
+    // Interleave the transposed bits, most significant first.
+    let mut h = 0u64;
+    for b in (0..bits).rev() {
+        for xi in x {
+            h = (h << 1) | ((xi >> b) & 1) as u64;
+        }
+    }
+    h
+}

@@ -1,0 +1,89 @@
+//! edge_suppress (paper 3.7): remove edge `a-b` by triangulating the ring polygon
+//! `P = {n_1, ..., n_N}` of its shell and forming `n_k n_j n_i a` and `n_i n_j n_k b` for each
+//! triangle. Of the Catalan-many triangulations, the one that maximises the worst resulting tet
+//! quality is found by dynamic programming over the ring (Klincsek 1980; Shewchuk's edge removal):
+//! the best triangulation of the sub-polygon `i..j` is the best over the apex `k` of the worst of
+//! its two sub-polygons and the triangle `(i, k, j)`.
+
+use crate::flips::{closed_shell_any, ring_triangle_tets, shell_plan};
+use crate::outcome::{OpKind, Refusal};
+use crate::plan::Plan;
+use hmorph_topo::geom::is_positive;
+use hmorph_topo::mesh::*;
+use hmorph_topo::quality::tet_scaled_jacobian;
+use hmorph_topo::Mesh;
+
+/// Largest shell edge_suppress takes on (the DP is cubic in it).
+pub const MAX_RING: usize = 32;
+
+/// Quality of the two tets a ring triangle makes: the worse Verdict scaled Jacobian, or
+/// `-inf` if either is not positive by the exact predicate.
+pub fn ring_triangle_quality(mesh: &Mesh, shell: &Shell, tri: [usize; 3]) -> f64 {
+    let mut q = f64::INFINITY;
+    for t in ring_triangle_tets(shell, tri) {
+        let p = t.map(|n| mesh.pos(n));
+        if !is_positive(p[0], p[1], p[2], p[3]) {
+            return f64::NEG_INFINITY;
+        }
+        q = q.min(tet_scaled_jacobian(&p));
+    }
+    q
+}
+
+/// The triangulation of the shell's ring that maximises the worst tet quality, as ring-index
+/// triangles in ring order, with that worst quality (`-inf` if every triangulation inverts a tet).
+pub fn best_ring_triangulation(mesh: &Mesh, shell: &Shell) -> (Vec<[usize; 3]>, f64) {
+    let n = shell.ring.len();
+    if n < 3 {
+        return (Vec::new(), f64::NEG_INFINITY);
+    }
+    // best[i * n + j]: worst quality of the best triangulation of ring i..=j; apex[..] its k.
+    let mut best = vec![f64::INFINITY; n * n];
+    let mut apex = vec![usize::MAX; n * n];
+    for len in 2..n {
+        for i in 0..n - len {
+            let j = i + len;
+            let mut b = f64::NEG_INFINITY;
+            let mut arg = i + 1;
+            for k in i + 1..j {
+                let q = best[i * n + k]
+                    .min(best[k * n + j])
+                    .min(ring_triangle_quality(mesh, shell, [i, k, j]));
+                if q > b {
+                    b = q;
+                    arg = k;
+                }
+            }
+            best[i * n + j] = b;
+            apex[i * n + j] = arg;
+        }
+    }
+    let mut tris = Vec::with_capacity(n - 2);
+    let mut stack = vec![(0usize, n - 1)];
+    while let Some((i, j)) = stack.pop() {
+        if j < i + 2 {
+            continue;
+        }
+        let k = apex[i * n + j];
+        tris.push([i, k, j]);
+        stack.push((i, k));
+        stack.push((k, j));
+    }
+    (tris, best[n - 1])
+}
+
+/// edge_suppress of edge `a-b` with the best ring triangulation. Refused when the shell is open
+/// or larger than [`MAX_RING`], when every triangulation inverts a tet, or when a constrained
+/// face or edge (`a-b` itself, or a face of the shell) would be lost.
+pub fn plan_edge_suppress(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
+    let s = closed_shell_any(mesh, a, b)?;
+    if s.len() > MAX_RING {
+        return Err(Refusal::NotApplicable("shell too large to suppress"));
+    }
+    let (tris, worst) = best_ring_triangulation(mesh, &s);
+    if worst == f64::NEG_INFINITY {
+        let t = ring_triangle_tets(&s, [0, 1, 2])[0];
+        return Err(Refusal::Inverted(t));
+    }
+    shell_plan(mesh, &s, OpKind::EdgeSuppress, &tris)
+}
