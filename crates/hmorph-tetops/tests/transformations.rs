@@ -210,7 +210,10 @@ fn tet_split_and_edge_collapse_undo_each_other() {
     assert_valid(&m);
     let n = ch.new_node.unwrap();
     // Two fixed nodes never collapse.
-    assert!(matches!(plan_edge_collapse(&m, v[0], v[1]), Err(Refusal::FixedNode(_))));
+    assert!(matches!(
+        plan_edge_collapse(&m, v[0], v[1]),
+        Err(Refusal::FixedNode(_))
+    ));
     // The new interior node merges into the fixed corner, which does not move.
     let before = m.pos(v[0]);
     let ch = ops.edge_collapse(&mut m, n, v[0]).unwrap();
