@@ -1,4 +1,5 @@
 //! Reading speed of the OBJ and MSH readers on the bundled fixtures.
+#![allow(missing_docs)] // criterion_group! generates an undocumented public function
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use hmorph_io::{read_msh_surface, read_msh_volume, read_obj, write_msh_surface, write_msh_volume};

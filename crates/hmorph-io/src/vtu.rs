@@ -233,18 +233,19 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                                 ))
                             }
                         };
-                        let zlib =
-                            match attr(e, "compressor").as_deref() {
-                                None | Some("") => false,
-                                Some("vtkZLibDataCompressor") => true,
-                                Some(c) => return Err(ErrorKind::at(
+                        let zlib = match attr(e, "compressor").as_deref() {
+                            None | Some("") => false,
+                            Some("vtkZLibDataCompressor") => true,
+                            Some(c) => {
+                                return Err(ErrorKind::at(
                                     line(),
                                     format!(
                                         "unsupported compressor '{}' (only vtkZLibDataCompressor)",
                                         short(c)
                                     ),
-                                )),
-                            };
+                                ))
+                            }
+                        };
                         header = Some(Header {
                             little,
                             hsize,
