@@ -1,3 +1,82 @@
-//! The `hmorph` command.
+//! The `hmorph` command: checks surfaces, reports mesh quality, converts between formats and
+//! generates the bundled fixtures. Errors are rendered here, once, as one line on stderr.
 
-fn main() {}
+mod commands;
+mod error;
+
+use clap::{Parser, Subcommand};
+use error::CliError;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// hmorph: hex-dominant meshing of closed quad surfaces (H-Morph, Owen & Saigal 2000).
+#[derive(Parser)]
+#[command(name = "hmorph", version, about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check a surface (closed, manifold, outward, no self-intersection) and report its counts.
+    /// Exits 0 only for a surface the pipeline accepts.
+    Check {
+        /// The surface: .obj, .msh, .vtk, .vtu, .gltf or .glb.
+        surface: PathBuf,
+        /// Print the report as one JSON object.
+        #[arg(long)]
+        json: bool,
+        /// Merge nodes closer than this distance (exact duplicates are always merged).
+        #[arg(long, value_name = "DISTANCE")]
+        merge_tolerance: Option<f64>,
+    },
+    /// Report the quality of a volume mesh per element kind (Verdict scaled Jacobian).
+    Quality {
+        /// The volume mesh: .vtu, .msh or .vtk.
+        mesh: PathBuf,
+        /// Print the report as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Convert a mesh from one format to another (chosen by the file extensions).
+    Convert {
+        /// Input mesh.
+        input: PathBuf,
+        /// Output mesh.
+        output: PathBuf,
+    },
+    /// Write one of the generated fixture surfaces.
+    Generate {
+        /// Which surface.
+        #[command(subcommand)]
+        shape: commands::generate::Shape,
+        /// Output surface file (.obj, .vtk, .vtu).
+        #[arg(short, long, global = true, default_value = "out.obj")]
+        output: PathBuf,
+    },
+}
+
+fn run(cli: Cli) -> Result<ExitCode, CliError> {
+    match cli.command {
+        Command::Check {
+            surface,
+            json,
+            merge_tolerance,
+        } => commands::check::run(&surface, json, merge_tolerance),
+        Command::Quality { mesh, json } => commands::quality::run(&mesh, json),
+        Command::Convert { input, output } => commands::convert::run(&input, &output),
+        Command::Generate { shape, output } => commands::generate::run(&shape, &output),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("hmorph: {e}");
+            e.exit_code()
+        }
+    }
+}

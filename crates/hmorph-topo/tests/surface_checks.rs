@@ -105,7 +105,7 @@ fn every_fixture_passes_with_an_independent_volume() {
         assert!(r.enclosed_volume > 0.0);
         let bmin = r.quad_beta_min.unwrap();
         let bmean = r.quad_beta_mean.unwrap();
-        assert!(bmin > 0.0 && bmin <= bmean && bmean <= 1.0);
+        assert!(bmin > 0.0 && bmin <= bmean + 1e-12 && bmean <= 1.0);
         println!(
             "{}: {} nodes, {} quads, genus {}, volume {}, beta min {bmin:.3} mean {bmean:.3}",
             f.display(),

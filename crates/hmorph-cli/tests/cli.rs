@@ -1,0 +1,260 @@
+//! The `hmorph` binary end to end: the fixtures pass `check`, bad input gets one clear line and a
+//! non-zero exit (never a panic), `quality` matches VTK's Verdict, `convert` round-trips, and the
+//! generated fixtures are reproduced byte for byte.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn hmorph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hmorph"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn fixture(name: &str) -> String {
+    root()
+        .join("fixtures")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+#[test]
+fn every_fixture_passes_check() {
+    for name in [
+        "cutblock.obj",
+        "cube_cyls.obj",
+        "cube_cyls_fine.obj",
+        "penta.obj",
+        "blocky.obj",
+        "cube.obj",
+    ] {
+        let r = json(&hmorph(&["check", "--json", &fixture(name)]));
+        assert_eq!(r["components"], 1, "{name}");
+        assert_eq!(r["flipped"], false, "{name}");
+        assert!(r["enclosed_volume"].as_f64().unwrap() > 0.0, "{name}");
+        assert_eq!(r["triangles"], 0, "{name} is all quads");
+    }
+    let vol = |name: &str| {
+        json(&hmorph(&["check", "--json", &fixture(name)]))["enclosed_volume"]
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(vol("cube.obj"), 1.0, "the cube's volume is exact");
+    assert_eq!(vol("blocky.obj"), 750.0, "one per unit cell");
+    // A regular pentagon of circumradius 1, height 1: (5/2) sin(72 deg).
+    let penta = 2.5 * (72f64).to_radians().sin();
+    assert!((vol("penta.obj") - penta).abs() < 1e-12 * penta);
+    let cutblock = json(&hmorph(&["check", "--json", &fixture("cutblock.obj")]));
+    assert_eq!(cutblock["genus"], 0);
+    let cyls = json(&hmorph(&["check", "--json", &fixture("cube_cyls.obj")]));
+    assert_eq!(cyls["genus"], 3, "two intersecting bores through a cube");
+}
+
+/// Runs `check` on a file with `contents` and returns (exit code, stderr).
+fn check_bytes(name: &str, contents: &[u8]) -> (i32, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(name);
+    std::fs::write(&path, contents).unwrap();
+    let out = hmorph(&["check", path.to_str().unwrap()]);
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn assert_refused(name: &str, contents: &[u8], expect: &str) {
+    let (code, err) = check_bytes(name, contents);
+    assert!(code == 1 || code == 2, "{name}: exit code {code}");
+    assert_eq!(err.lines().count(), 1, "{name}: one line, got {err:?}");
+    assert!(
+        err.contains(name),
+        "{name}: the message names the file: {err}"
+    );
+    assert!(
+        err.contains(expect),
+        "{name}: {err:?} should say {expect:?}"
+    );
+    assert!(!err.contains("panicked"), "{name}: {err}");
+}
+
+const TET: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
+
+#[test]
+fn bad_input_gets_one_clear_line() {
+    let cutblock = std::fs::read_to_string(fixture("cutblock.obj")).unwrap();
+    assert_refused("empty.obj", b"", "empty");
+    let garbage: Vec<u8> = (0..400u32)
+        .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
+        .collect();
+    assert_refused("garbage.obj", &garbage, "line");
+    assert_refused("truncated.obj", &cutblock.as_bytes()[..2000], "line");
+    assert_refused("nofaces.obj", TET.as_bytes(), "no faces");
+    assert_refused(
+        "nan.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n",
+        "non-finite",
+    );
+    assert_refused(
+        "range.obj",
+        format!("{TET}f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 9\n").as_bytes(),
+        "out of range",
+    );
+    // The cutblock with its first face removed, and with its first face reversed.
+    let mut first = true;
+    let hole: String = cutblock
+        .lines()
+        .filter(|l| !(l.starts_with("f ") && std::mem::replace(&mut first, false)))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_refused("hole.obj", hole.as_bytes(), "open surface");
+    let mut first = true;
+    let flipped: String = cutblock
+        .lines()
+        .map(|l| {
+            if l.starts_with("f ") && std::mem::replace(&mut first, false) {
+                let mut idx: Vec<&str> = l.split_whitespace().skip(1).collect();
+                idx.reverse();
+                format!("f {}\n", idx.join(" "))
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    assert_refused("flipped.obj", flipped.as_bytes(), "flipped");
+    // Two unit cubes sharing one edge.
+    let mut s = String::new();
+    for o in [0.0, 1.0] {
+        for i in 0..8 {
+            s += &format!(
+                "v {} {} {}\n",
+                o + (i & 1) as f64,
+                o + ((i >> 1) & 1) as f64,
+                ((i >> 2) & 1) as f64
+            );
+        }
+    }
+    for o in [0, 8] {
+        for q in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
+            s += &format!(
+                "f {} {} {} {}\n",
+                q[0] + o + 1,
+                q[1] + o + 1,
+                q[2] + o + 1,
+                q[3] + o + 1
+            );
+        }
+    }
+    assert_refused("nonmanifold.obj", s.as_bytes(), "non-manifold");
+    assert_refused("mesh.foo", b"v 0 0 0\n", "unknown file extension");
+    let out = hmorph(&["check", "/nonexistent/missing.obj"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.obj"));
+}
+
+#[test]
+fn quality_matches_vtk_verdict() {
+    let data = root().join("crates/hmorph-topo/tests/data");
+    let reference: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(data.join("verdict_reference.json")).unwrap(),
+    )
+    .unwrap();
+    let ours = json(&hmorph(&[
+        "quality",
+        "--json",
+        data.join("verdict_mixed.vtu").to_str().unwrap(),
+    ]));
+    let per_kind = reference["mixed_vtu"]["per_kind"].as_object().unwrap();
+    assert_eq!(per_kind.len(), 3);
+    for (kind, want) in per_kind {
+        let got = &ours["kinds"][kind.as_str()];
+        assert_eq!(got["count"], want["count"], "{kind}");
+        for (ours_key, vtk_key) in [
+            ("min_sj", "min_scaled_jacobian"),
+            ("mean_sj", "mean_scaled_jacobian"),
+        ] {
+            let (g, w) = (
+                got[ours_key].as_f64().unwrap(),
+                want[vtk_key].as_f64().unwrap(),
+            );
+            assert!(
+                (g - w).abs() <= 1e-9 * w.abs().max(1e-3),
+                "{kind} {ours_key}: ours {g}, VTK {w}"
+            );
+        }
+    }
+}
+
+#[test]
+fn convert_round_trips_through_every_volume_format() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = root().join("crates/hmorph-topo/tests/data/verdict_mixed.vtu");
+    let original = hmorph_io::read_volume(&src).unwrap();
+    let mut prev = src.clone();
+    for ext in ["msh", "vtk", "vtu"] {
+        let next = dir.path().join(format!("m.{ext}"));
+        let out = hmorph(&["convert", prev.to_str().unwrap(), next.to_str().unwrap()]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let back = hmorph_io::read_volume(&next).unwrap();
+        assert_eq!(back.points, original.points, "{ext}: points");
+        assert_eq!(back.cells, original.cells, "{ext}: cells");
+        prev = next;
+    }
+    // A failed write leaves nothing behind.
+    let bad = dir.path().join("no/such/dir/m.vtu");
+    let out = hmorph(&["convert", src.to_str().unwrap(), bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!bad.exists());
+}
+
+#[test]
+fn generated_fixtures_are_reproduced_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    for (shape, args) in [
+        ("penta", vec!["penta"]),
+        ("blocky", vec!["blocky"]),
+        ("cube", vec!["cube", "--n", "4"]),
+    ] {
+        let out_path = dir.path().join(format!("{shape}.obj"));
+        let mut a = vec!["generate"];
+        a.extend(args.iter());
+        a.extend(["-o", out_path.to_str().unwrap()]);
+        let out = hmorph(&a);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let fresh = std::fs::read(&out_path).unwrap();
+        let committed = std::fs::read(fixture(&format!("{shape}.obj"))).unwrap();
+        assert!(
+            fresh == committed,
+            "fixtures/{shape}.obj differs from `hmorph generate {shape}`"
+        );
+    }
+}
