@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use hmorph_tetops::{enclosing_box, insert_points, plan_swap23, Counters, TetOps};
-use hmorph_topo::mesh::{NodeId, TetId};
+use hmorph_topo::mesh::NodeId;
 use hmorph_topo::{DVec3, Mesh};
 
 fn random_points(n: usize, mut seed: u64) -> Vec<DVec3> {
@@ -37,14 +37,15 @@ fn bench_insertion(c: &mut Criterion) {
     g.finish();
 }
 
-/// Faces of the mesh where swap23 applies, with the edge the swap creates.
-fn swappable(m: &Mesh, limit: usize) -> Vec<(TetId, u8, NodeId, NodeId)> {
+/// Faces of the mesh where swap23 applies (by their nodes, since tet ids change as tets are
+/// replaced), with the edge the swap creates.
+fn swappable(m: &Mesh, limit: usize) -> Vec<([NodeId; 3], NodeId, NodeId)> {
     let mut out = Vec::new();
     for t in m.tet_ids() {
         for f in 0..4u8 {
             if let Ok(p) = plan_swap23(m, t, f) {
                 let e = p.create[0];
-                out.push((t, f, e[2], e[3]));
+                out.push((m.tet_face(t, f), e[2], e[3]));
                 break;
             }
         }
@@ -68,12 +69,17 @@ fn bench_swaps(c: &mut Criterion) {
             let mut ops = TetOps::default();
             b.iter(|| {
                 // Each pair leaves the mesh as it was, so the same faces stay swappable.
-                for &(t, f, d, e) in &faces {
-                    if let Ok(ch) = ops.swap23(&mut m, t, f) {
-                        let _ = ch;
-                        let _ = ops.swap32(&mut m, d, e);
+                let mut done = 0;
+                for &(tri, d, e) in &faces {
+                    let Some(r) = m.tets_on_face(tri).0 else {
+                        continue;
+                    };
+                    let t = r.tet().unwrap_or(0);
+                    if ops.swap23(&mut m, t, r.face()).is_ok() && ops.swap32(&mut m, d, e).is_ok() {
+                        done += 1;
                     }
                 }
+                assert_eq!(done, faces.len(), "every pair applies and undoes itself");
             })
         },
     );

@@ -76,6 +76,7 @@ pub fn plan_swap22(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
         return Err(Refusal::NotApplicable("the outer faces are not coplanar"));
     }
     let mut p = Plan::new(OpKind::Swap22);
+    p.reshapes_open_faces = true;
     p.remove = s.tets.clone();
     p.create = ring_triangle_tets(&s, [0, 1, 2]).to_vec();
     let outer = [[a, b, r0], [a, b, r2]];

@@ -29,6 +29,9 @@ pub struct Plan {
     pub remove_node: Option<NodeId>,
     /// A constrained quad whose diagonal this transformation flips (swap22).
     pub flip_diagonal: Option<ConstraintId>,
+    /// Whether the plan retriangulates open faces (faces with no tet beyond) of the removed tets,
+    /// as swap22 does with two coplanar open faces; otherwise the outside is kept face for face.
+    pub reshapes_open_faces: bool,
 }
 
 impl Plan {
@@ -41,6 +44,7 @@ impl Plan {
             moves: Vec::new(),
             remove_node: None,
             flip_diagonal: None,
+            reshapes_open_faces: false,
         }
     }
 
@@ -124,23 +128,44 @@ impl Plan {
         Ok(self)
     }
 
-    /// Applies the plan: all or nothing. Fails only if the mesh changed since the plan was made
-    /// (the plan is then stale); the mesh is then restored.
+    /// Applies the plan: all or nothing. Fails only if the plan does not fit the mesh (it is
+    /// stale, or its tets do not fill exactly the space of the removed ones); the mesh is then
+    /// restored.
+    ///
+    /// The new tets are linked without searching the mesh: each of their faces is either a face
+    /// on the outside of the removed tets, whose neighbour beyond is known, or a face shared with
+    /// another new tet. Every outside face must be used exactly once, which also checks that the
+    /// new tets fill the same polyhedron.
     pub fn apply(&self, mesh: &mut Mesh) -> Result<Change, Refusal> {
-        let mut change = Change::default();
-        let mut old = Vec::with_capacity(self.remove.len());
+        if self.remove.iter().any(|&t| !mesh.tet_exists(t))
+            || (1..self.remove.len()).any(|i| self.remove[..i].contains(&self.remove[i]))
+        {
+            return Err(Refusal::NotApplicable(
+                "stale plan: a tet to remove is gone",
+            ));
+        }
+        // The outside of the removed tets: each face (sorted) with the face beyond it (or none).
+        let mut removed_sorted = self.remove.clone();
+        removed_sorted.sort_unstable();
+        let mut faces: Vec<([NodeId; 3], FaceRef, bool)> =
+            Vec::with_capacity(4 * (self.remove.len() + self.create.len()));
         for &t in &self.remove {
-            match mesh.remove_tet(t) {
-                Ok(tet) => {
-                    old.push(tet.v);
-                    change.removed.push(t);
+            for f in 0..4u8 {
+                let r = mesh.tet(t).adj[f as usize];
+                if r.tet()
+                    .is_some_and(|u| removed_sorted.binary_search(&u).is_ok())
+                {
+                    continue;
                 }
-                Err(_) => {
-                    restore(mesh, &[], &old, None);
-                    return Err(Refusal::NotApplicable(
-                        "stale plan: a tet to remove is gone",
-                    ));
-                }
+                faces.push((tri_key(mesh.tet_face(t, f)), r, false));
+            }
+        }
+        let mut old = Vec::with_capacity(self.remove.len());
+        let mut change = Change::default();
+        for &t in &self.remove {
+            if let Ok(tet) = mesh.remove_tet(t) {
+                old.push(tet.v);
+                change.removed.push(t);
             }
         }
         let new_node = self.new_node.map(|p| mesh.add_node(p, NodeTag::Interior));
@@ -150,6 +175,13 @@ impl Plan {
         for &(n, p) in &self.moves {
             mesh.set_pos(n, p);
         }
+        let fail = |mesh: &mut Mesh, change: &Change, msg: &'static str| {
+            for &(n, p) in &old_pos {
+                mesh.set_pos(n, p);
+            }
+            restore(mesh, &change.created, &old, new_node);
+            Err(Refusal::NotApplicable(msg))
+        };
         for c in &self.create {
             let v = c.map(|n| {
                 if n == NEW_NODE {
@@ -158,18 +190,38 @@ impl Plan {
                     n
                 }
             });
-            match mesh.add_tet(v) {
+            match mesh.add_tet_unlinked(v) {
                 Ok(t) => change.created.push(t),
-                Err(_) => {
-                    for &(n, p) in &old_pos {
-                        mesh.set_pos(n, p);
-                    }
-                    restore(mesh, &change.created, &old, new_node);
-                    return Err(Refusal::NotApplicable(
-                        "stale plan: a created tet does not fit",
-                    ));
+                Err(_) => return fail(mesh, &change, "stale plan: a created tet does not fit"),
+            }
+        }
+        // Link by sorting: each face key appears twice (outside and new, or two new tets), or
+        // once where swap22 retriangulates open faces.
+        for &t in &change.created {
+            for f in 0..4u8 {
+                faces.push((tri_key(mesh.tet_face(t, f)), FaceRef::new(t, f), true));
+            }
+        }
+        faces.sort_unstable_by_key(|x| x.0);
+        let mut i = 0;
+        while i < faces.len() {
+            let mut j = i + 1;
+            while j < faces.len() && faces[j].0 == faces[i].0 {
+                j += 1;
+            }
+            match j - i {
+                // Two outside faces cannot share a key: only a new tet may pair with one.
+                2 if faces[i].2 || faces[i + 1].2 => mesh.link_faces(faces[i].1, faces[i + 1].1),
+                1 if self.reshapes_open_faces && (faces[i].2 || faces[i].1.is_none()) => {}
+                _ => {
+                    return fail(
+                        mesh,
+                        &change,
+                        "the new tets do not fill the space of the removed ones",
+                    )
                 }
             }
+            i = j;
         }
         if let Some(n) = self.remove_node {
             if mesh.remove_node(n).is_ok() {

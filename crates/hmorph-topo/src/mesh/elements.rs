@@ -211,9 +211,14 @@ pub const TET_EDGES: [[usize; 2]; 6] = [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], 
 
 /// A triangle as a sorted node triple: the key of a face regardless of orientation.
 #[inline]
-pub fn tri_key(mut t: [NodeId; 3]) -> [NodeId; 3] {
-    t.sort_unstable();
-    t
+pub fn tri_key(t: [NodeId; 3]) -> [NodeId; 3] {
+    // A three-element sorting network: this runs for every face lookup, where a general sort
+    // costs more than the lookup itself.
+    let [a, b, c] = t;
+    let (a, b) = if a < b { (a, b) } else { (b, a) };
+    let (b, c) = if b < c { (b, c) } else { (c, b) };
+    let (a, b) = if a < b { (a, b) } else { (b, a) };
+    [a, b, c]
 }
 
 /// A quad as a sorted node quadruple.

@@ -252,6 +252,46 @@ impl Mesh {
         Ok(t)
     }
 
+    /// Adds a tet without looking for its neighbours: every face starts open. For transformations
+    /// that know the neighbours already (a cavity's outside faces, the new tets among
+    /// themselves) and link them with [`Mesh::link_faces`]: the store is consistent again only once
+    /// every face shared with another tet is linked, which the validator checks.
+    pub fn add_tet_unlinked(&mut self, v: [NodeId; 4]) -> Result<TetId, MeshError> {
+        self.check_nodes(&v)?;
+        let t = match self.free_tets.pop() {
+            Some(t) => t,
+            None => {
+                if self.tets.len() as u32 > ElemRef::MAX_SLOT {
+                    return Err(MeshError::Capacity);
+                }
+                self.tets.push(Tet {
+                    v: [NONE; 4],
+                    adj: [FaceRef::NONE; 4],
+                });
+                (self.tets.len() - 1) as TetId
+            }
+        };
+        self.tets[t as usize] = Tet {
+            v,
+            adj: [FaceRef::NONE; 4],
+        };
+        for &n in &v {
+            self.stars[n as usize].push(ElemRef::tet(t));
+        }
+        self.live_tets += 1;
+        Ok(t)
+    }
+
+    /// Links two tet faces as neighbours (either may be [`FaceRef::NONE`], which opens the other).
+    pub fn link_faces(&mut self, a: FaceRef, b: FaceRef) {
+        if let Some(t) = a.tet() {
+            self.tets[t as usize].adj[a.face() as usize] = b;
+        }
+        if let Some(t) = b.tet() {
+            self.tets[t as usize].adj[b.face() as usize] = a;
+        }
+    }
+
     /// Removes tet `t`, unlinking its neighbours (their faces become open).
     pub fn remove_tet(&mut self, t: TetId) -> Result<Tet, MeshError> {
         if !self.tet_exists(t) {
