@@ -6,7 +6,7 @@
 //! cospherical ties, which count as outside: see `hmorph_topo::geom`). Constrained faces bound
 //! cavities, which gives a constrained Delaunay mesh in the sense used by boundary recovery.
 
-use crate::outcome::{Change, OpKind, Refusal};
+use crate::outcome::{OpKind, Refusal};
 use crate::plan::{Plan, NEW_NODE};
 use glam::DVec3;
 use hmorph_topo::geom::{insphere, orient3d};
@@ -198,6 +198,139 @@ pub fn enclosing_box(points: &[DVec3], margin: f64) -> (Mesh, [NodeId; 8]) {
     (mesh, c)
 }
 
+/// The Bowyer-Watson kernel for inserting many points: the same cavity as [`plan_insert`], but
+/// with reusable buffers, tets marked by an epoch stamp instead of a set, and the fan linked
+/// directly (each new tet to the tet beyond its cavity face, and to its fan neighbours through the
+/// cavity's boundary edges), so an insertion allocates nothing once the buffers have grown.
+#[derive(Clone, Debug, Default)]
+pub struct Inserter {
+    stamp: Vec<u32>,
+    epoch: u32,
+    cavity: Vec<TetId>,
+    boundary: Vec<([NodeId; 3], FaceRef)>,
+    fan: Vec<([NodeId; 2], FaceRef)>,
+}
+
+impl Inserter {
+    fn in_cavity(&self, t: TetId) -> bool {
+        self.stamp.get(t as usize) == Some(&self.epoch)
+    }
+
+    fn mark(&mut self, t: TetId, on: bool) {
+        if self.stamp.len() <= t as usize {
+            self.stamp.resize(t as usize + 1, 0);
+        }
+        self.stamp[t as usize] = if on { self.epoch } else { 0 };
+    }
+
+    /// Inserts a node at `p` (walk from `hint`); returns it and one of the new tets. Refusals are
+    /// those of [`plan_insert`]; the mesh is then unchanged.
+    pub fn insert(
+        &mut self,
+        mesh: &mut Mesh,
+        p: DVec3,
+        hint: TetId,
+    ) -> Result<(NodeId, TetId), Refusal> {
+        if !p.is_finite() {
+            return Err(Refusal::NotApplicable("point is not finite"));
+        }
+        let t0 = match locate(mesh, p, hint)? {
+            Location::Node(n) => return Err(Refusal::Duplicate(n)),
+            Location::Tet(t) => t,
+        };
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            // The stamps wrapped around: clear them so no old stamp reads as current.
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.epoch = 1;
+        }
+        self.cavity.clear();
+        self.cavity.push(t0);
+        self.mark(t0, true);
+        let mut i = 0;
+        while i < self.cavity.len() {
+            let t = self.cavity[i];
+            i += 1;
+            for f in 0..4u8 {
+                let Some(u) = mesh.tet(t).adj[f as usize].tet() else {
+                    continue;
+                };
+                if self.in_cavity(u) || mesh.constraint_of_triangle(mesh.tet_face(t, f)).is_some() {
+                    continue;
+                }
+                let q = mesh.tet_points(u);
+                if insphere(q[0], q[1], q[2], q[3], p) > 0.0 {
+                    self.cavity.push(u);
+                    self.mark(u, true);
+                }
+            }
+        }
+        // Star-shape from p (only constrained faces can break it), collecting the boundary.
+        loop {
+            self.boundary.clear();
+            let mut drop = None;
+            'scan: for &t in &self.cavity {
+                for f in 0..4u8 {
+                    let beyond = mesh.tet(t).adj[f as usize];
+                    if beyond.tet().is_some_and(|u| self.in_cavity(u)) {
+                        continue;
+                    }
+                    let face = mesh.tet_face(t, f);
+                    let tri = face.map(|n| mesh.pos(n));
+                    if orient3d(tri[0], tri[1], tri[2], p) >= 0.0 {
+                        drop = Some(t);
+                        break 'scan;
+                    }
+                    self.boundary.push((face, beyond));
+                }
+            }
+            match drop {
+                None => break,
+                Some(t) if t == t0 => {
+                    return Err(Refusal::NotApplicable(
+                        "point lies on a constrained face or the boundary of the tets",
+                    ));
+                }
+                Some(t) => {
+                    self.mark(t, false);
+                    self.cavity.retain(|&x| x != t);
+                }
+            }
+        }
+        let n = mesh.add_node(p, NodeTag::Interior);
+        for &t in &self.cavity {
+            let _ = mesh.remove_tet(t);
+        }
+        self.fan.clear();
+        let mut first = NONE;
+        for &([x, y, z], beyond) in &self.boundary {
+            // The face (x, y, z) is outward from the cavity; the new tet (x, z, y, n) is positive
+            // because n is strictly behind it, and its face 3 is (x, y, z) again.
+            let Ok(t) = mesh.add_tet_unlinked([x, z, y, n]) else {
+                return Err(Refusal::NotApplicable("mesh capacity"));
+            };
+            if first == NONE {
+                first = t;
+            }
+            mesh.link_faces(FaceRef::new(t, 3), beyond);
+            // Face i (< 3) holds n and the boundary edge opposite v[i].
+            let v = [x, z, y];
+            for i in 0..3usize {
+                let e = edge_key(v[(i + 1) % 3], v[(i + 2) % 3]);
+                let here = FaceRef::new(t, i as u8);
+                match self.fan.iter().position(|x| x.0 == e) {
+                    Some(k) => {
+                        let (_, other) = self.fan.swap_remove(k);
+                        mesh.link_faces(here, other);
+                    }
+                    None => self.fan.push((e, here)),
+                }
+            }
+        }
+        Ok((n, first))
+    }
+}
+
 /// Inserts `points` one by one in a Hilbert-curve order with biased randomised rounds (BRIO,
 /// Amenta, Choi & Rote 2003), which keeps walks short and the cavities small. Returns the node of
 /// each point in input order (`None` where the insertion was refused: a duplicate, a point outside
@@ -210,21 +343,12 @@ pub fn insert_points(
     let order = brio_order(points);
     let mut nodes = vec![None; points.len()];
     let mut hint = mesh.tet_ids().next().unwrap_or(0);
-    let mut cavity = Vec::new();
-    let mut in_cavity = rustc_hash::FxHashSet::default();
+    let mut kernel = Inserter::default();
     for i in order {
-        let Ok(plan) = plan_insert_with(mesh, points[i], hint, &mut cavity, &mut in_cavity) else {
-            continue;
-        };
-        if let Ok(Change {
-            created, new_node, ..
-        }) = plan.apply(mesh)
-        {
+        if let Ok((n, t)) = kernel.insert(mesh, points[i], hint) {
             counters.record(OpKind::Insert);
-            nodes[i] = new_node;
-            if let Some(&t) = created.first() {
-                hint = t;
-            }
+            nodes[i] = Some(n);
+            hint = t;
         }
     }
     nodes
