@@ -174,15 +174,7 @@ fn plan_insert_with(
 /// box: the starting mesh of an insertion.
 /// Returns the mesh and the box's corner nodes.
 pub fn enclosing_box(points: &[DVec3], margin: f64) -> (Mesh, [NodeId; 8]) {
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for &p in points {
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
-    if !lo.is_finite() || !hi.is_finite() {
-        lo = DVec3::ZERO;
-        hi = DVec3::ONE;
-    }
+    let (lo, hi) = bounds(points);
     let d = (hi - lo).length().max(1.0e-300) * margin.max(0.01);
     let mut mesh = Mesh::new();
     let c = add_box_nodes(
@@ -229,6 +221,31 @@ impl Inserter {
         &mut self,
         mesh: &mut Mesh,
         p: DVec3,
+        hint: TetId,
+    ) -> Result<(NodeId, TetId), Refusal> {
+        self.insert_at(mesh, p, None, hint)
+    }
+
+    /// Inserts the existing node `n`, which no element uses yet (a surface node added before the
+    /// tets, say); returns one of the new tets.
+    pub fn insert_node(
+        &mut self,
+        mesh: &mut Mesh,
+        n: NodeId,
+        hint: TetId,
+    ) -> Result<TetId, Refusal> {
+        if !mesh.node_exists(n) || !mesh.star(n).is_empty() {
+            return Err(Refusal::NotApplicable("the node must exist and be unused"));
+        }
+        self.insert_at(mesh, mesh.pos(n), Some(n), hint)
+            .map(|(_, t)| t)
+    }
+
+    fn insert_at(
+        &mut self,
+        mesh: &mut Mesh,
+        p: DVec3,
+        node: Option<NodeId>,
         hint: TetId,
     ) -> Result<(NodeId, TetId), Refusal> {
         if !p.is_finite() {
@@ -297,7 +314,7 @@ impl Inserter {
                 }
             }
         }
-        let n = mesh.add_node(p, NodeTag::Interior);
+        let n = node.unwrap_or_else(|| mesh.add_node(p, NodeTag::Interior));
         for &t in &self.cavity {
             let _ = mesh.remove_tet(t);
         }
@@ -328,6 +345,56 @@ impl Inserter {
             }
         }
         Ok((n, first))
+    }
+}
+
+/// The Delaunay tetrahedralization of the existing, unused nodes `nodes` (their ids are kept),
+/// inside an enclosing box of eight new fixed nodes added after them (`margin` as in
+/// [`enclosing_box`]). Returns the box's corner nodes and how many of `nodes` were inserted
+/// (exact duplicates are skipped). The mesh must have no tets yet.
+pub fn delaunay_of_nodes(
+    mesh: &mut Mesh,
+    nodes: &[NodeId],
+    margin: f64,
+) -> Result<([NodeId; 8], usize), Refusal> {
+    if mesh.tet_count() > 0 {
+        return Err(Refusal::NotApplicable("the mesh already has tets"));
+    }
+    let points: Vec<DVec3> = nodes.iter().map(|&n| mesh.pos(n)).collect();
+    let (lo, hi) = bounds(&points);
+    let d = (hi - lo).length().max(1.0e-300) * margin.max(0.01);
+    let c = add_box_nodes(
+        mesh,
+        lo - DVec3::splat(d),
+        hi + DVec3::splat(d),
+        NodeTag::Boundary,
+    );
+    for t in kuhn_tets(mesh, c) {
+        mesh.add_tet(t)
+            .map_err(|_| Refusal::NotApplicable("enclosing box"))?;
+    }
+    let mut hint = mesh.tet_ids().next().unwrap_or(0);
+    let mut kernel = Inserter::default();
+    let mut inserted = 0;
+    for i in brio_order(&points) {
+        if let Ok(t) = kernel.insert_node(mesh, nodes[i], hint) {
+            inserted += 1;
+            hint = t;
+        }
+    }
+    Ok((c, inserted))
+}
+
+fn bounds(points: &[DVec3]) -> (DVec3, DVec3) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for &p in points {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        (DVec3::ZERO, DVec3::ONE)
+    } else {
+        (lo, hi)
     }
 }
 

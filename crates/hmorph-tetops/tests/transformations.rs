@@ -367,3 +367,30 @@ fn insertion_does_not_cross_constrained_faces() {
     // Every constrained face is still there; the cavity was the one tet holding the point.
     assert_eq!(m.tet_count(), 12 + 3);
 }
+
+#[test]
+fn delaunay_of_existing_nodes_keeps_their_ids() {
+    let mut m = Mesh::new();
+    let ids: Vec<NodeId> = (0..30)
+        .map(|i| {
+            let f = i as f64;
+            m.add_node(
+                DVec3::new(
+                    (f * 0.618034).fract(),
+                    (f * 0.414214).fract(),
+                    (f * 0.732051).fract(),
+                ),
+                NodeTag::Boundary,
+            )
+        })
+        .collect();
+    let dup = m.add_node(m.pos(ids[5]), NodeTag::Boundary);
+    let mut all = ids.clone();
+    all.push(dup);
+    let (corners, inserted) = delaunay_of_nodes(&mut m, &all, 0.5).unwrap();
+    assert_eq!(inserted, 30, "the duplicate is skipped");
+    assert!(corners.iter().all(|&c| c as usize >= 31));
+    assert!(ids.iter().all(|&n| !m.star(n).is_empty()));
+    assert!(m.star(dup).is_empty());
+    assert_valid(&m);
+}
