@@ -1,3 +1,6 @@
-//! Edge and face recovery and the boundary-constrained tetrahedralization (paper 3.2, 3.3, 3.8.3).
-//!
-//! This crate is filled by the tetmesh issue; it is empty until then.
+//! The boundary-constrained tetrahedral mesh of a quad surface (paper 3.2, 3.3) and the edge and
+//! face recovery it is built with, which the advancing front uses again for every hex face
+//! (3.8.3).
+
+pub mod boundary;
+pub mod split;

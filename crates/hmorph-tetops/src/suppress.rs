@@ -33,6 +33,24 @@ pub fn ring_triangle_quality(mesh: &Mesh, shell: &Shell, tri: [usize; 3]) -> f64
 /// The triangulation of the shell's ring that maximises the worst tet quality, as ring-index
 /// triangles in ring order, with that worst quality (`-inf` if every triangulation inverts a tet).
 pub fn best_ring_triangulation(mesh: &Mesh, shell: &Shell) -> (Vec<[usize; 3]>, f64) {
+    best_ring_triangulation_with(mesh, shell, &[])
+}
+
+/// Whether the chords `(i, j)` and `(r, s)` of a convex polygon cross (their ends interleave).
+fn chords_cross(i: usize, j: usize, r: usize, s: usize) -> bool {
+    let (i, j) = (i.min(j), i.max(j));
+    let (r, s) = (r.min(s), r.max(s));
+    (i < r && r < j && j < s) || (r < i && i < s && s < j)
+}
+
+/// As [`best_ring_triangulation`], among the triangulations that contain every ring chord in
+/// `required` (ring indices): no triangle may cross one. This is how recovery asks edge suppress
+/// for an edge or face that must appear.
+pub fn best_ring_triangulation_with(
+    mesh: &Mesh,
+    shell: &Shell,
+    required: &[(usize, usize)],
+) -> (Vec<[usize; 3]>, f64) {
     let n = shell.ring.len();
     if n < 3 {
         return (Vec::new(), f64::NEG_INFINITY);
@@ -46,6 +64,12 @@ pub fn best_ring_triangulation(mesh: &Mesh, shell: &Shell) -> (Vec<[usize; 3]>, 
             let mut b = f64::NEG_INFINITY;
             let mut arg = i + 1;
             for k in i + 1..j {
+                let crosses = required.iter().any(|&(r, t)| {
+                    chords_cross(i, k, r, t) || chords_cross(k, j, r, t) || chords_cross(i, j, r, t)
+                });
+                if crosses {
+                    continue;
+                }
                 let q = best[i * n + k]
                     .min(best[k * n + j])
                     .min(ring_triangle_quality(mesh, shell, [i, k, j]));
@@ -76,11 +100,35 @@ pub fn best_ring_triangulation(mesh: &Mesh, shell: &Shell) -> (Vec<[usize; 3]>, 
 /// or larger than [`MAX_RING`], when every triangulation inverts a tet, or when a constrained
 /// face or edge (`a-b` itself, or a face of the shell) would be lost.
 pub fn plan_edge_suppress(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
+    plan_edge_suppress_requiring(mesh, a, b, &[])
+}
+
+/// edge_suppress of `a-b` whose ring triangulation must contain the edges `required` (pairs of
+/// ring nodes): the best such triangulation, or a refusal if the shell's ring lacks one of their
+/// nodes or no such triangulation keeps every tet positive.
+pub fn plan_edge_suppress_requiring(
+    mesh: &Mesh,
+    a: NodeId,
+    b: NodeId,
+    required: &[(NodeId, NodeId)],
+) -> Result<Plan, Refusal> {
     let s = closed_shell_any(mesh, a, b)?;
     if s.len() > MAX_RING {
         return Err(Refusal::NotApplicable("shell too large to suppress"));
     }
-    let (tris, worst) = best_ring_triangulation(mesh, &s);
+    let mut chords = Vec::with_capacity(required.len());
+    for &(u, v) in required {
+        let (Some(i), Some(j)) = (
+            s.ring.iter().position(|&x| x == u),
+            s.ring.iter().position(|&x| x == v),
+        ) else {
+            return Err(Refusal::NotApplicable(
+                "a required edge's node is not on the ring",
+            ));
+        };
+        chords.push((i, j));
+    }
+    let (tris, worst) = best_ring_triangulation_with(mesh, &s, &chords);
     if worst == f64::NEG_INFINITY {
         let t = ring_triangle_tets(&s, [0, 1, 2])[0];
         return Err(Refusal::Inverted(t));

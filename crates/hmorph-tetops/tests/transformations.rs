@@ -394,3 +394,21 @@ fn delaunay_of_existing_nodes_keeps_their_ids() {
     assert!(m.star(dup).is_empty());
     assert_valid(&m);
 }
+
+#[test]
+fn edge_suppress_can_be_asked_for_an_edge() {
+    // A regular hexagon ring: the best triangulation is free to choose; requiring r0-r3 forces
+    // the long diagonal through the middle.
+    let (m, a, b) = ring_shell(&ngon(6), 0.8);
+    let ring = m.shell(a, b).unwrap().ring;
+    let plan = plan_edge_suppress_requiring(&m, a, b, &[(ring[0], ring[3])]).unwrap();
+    let mut m2 = m.clone();
+    plan.apply(&mut m2).unwrap();
+    assert!(m2.tet_edge_exists(ring[0], ring[3]));
+    assert_valid(&m2);
+    // A node off the ring cannot be required.
+    assert!(matches!(
+        plan_edge_suppress_requiring(&m, a, b, &[(a, ring[2])]),
+        Err(Refusal::NotApplicable(_))
+    ));
+}
