@@ -3,4 +3,11 @@
 //! (3.8.3).
 
 pub mod boundary;
+pub mod exterior;
+pub mod recovery;
+pub mod segment;
 pub mod split;
+pub mod tetmesh;
+
+pub use recovery::{recover_edge, recover_triangle, RecoveryError, RecoveryOptions, RecoveryStats};
+pub use tetmesh::{tetmesh, TetMeshError, TetMeshReport};

@@ -135,3 +135,64 @@ pub fn plan_edge_suppress_requiring(
     }
     shell_plan(mesh, &s, OpKind::EdgeSuppress, &tris)
 }
+
+/// Makes `u-v` an edge while keeping edge `a-b`, where `u` and `v` are both on the ring of the
+/// shell of `a-b`: the tets of one arc of the shell from `u` to `v` are replaced by the tet
+/// `(a, b, u, v)` and the best triangulation of the arc's polygon joined to `a` and to `b`
+/// (the arc whose tets keep every new tet positive; the one of the better worst quality if both
+/// do). This is the flip that swaps a nearly planar quad's diagonal on one side of it, where the
+/// full suppress of `a-b` cannot, because the other side of the shell is in the way.
+pub fn plan_shell_chord(
+    mesh: &Mesh,
+    a: NodeId,
+    b: NodeId,
+    u: NodeId,
+    v: NodeId,
+) -> Result<Plan, Refusal> {
+    let s = closed_shell_any(mesh, a, b)?;
+    let n = s.ring.len();
+    let (Some(i), Some(j)) = (
+        s.ring.iter().position(|&x| x == u),
+        s.ring.iter().position(|&x| x == v),
+    ) else {
+        return Err(Refusal::NotApplicable("a chord node is not on the ring"));
+    };
+    let mut best: Option<(f64, Plan)> = None;
+    let mut last_err = Refusal::NotApplicable("no arc keeps the tets positive");
+    for (from, to) in [(i, j), (j, i)] {
+        // The arc from `from` to `to` in ring order: its nodes and its tets.
+        let len = (to + n - from) % n;
+        if len < 2 {
+            continue;
+        }
+        let ring: Vec<NodeId> = (0..=len).map(|k| s.ring[(from + k) % n]).collect();
+        let tets: Vec<TetId> = (0..len).map(|k| s.tets[(from + k) % n]).collect();
+        let arc = Shell {
+            a,
+            b,
+            tets: tets.clone(),
+            ring: ring.clone(),
+            closed: true,
+        };
+        let (tris, worst) = best_ring_triangulation(mesh, &arc);
+        if worst == f64::NEG_INFINITY {
+            continue;
+        }
+        let mut plan = Plan::new(OpKind::EdgeSuppress);
+        plan.remove = tets;
+        plan.create.push([a, b, ring[0], ring[len]]);
+        for t in tris {
+            plan.create.extend(ring_triangle_tets(&arc, t));
+        }
+        match plan.check(mesh) {
+            Ok(p) => {
+                let q = p.worst_quality(mesh);
+                if best.as_ref().is_none_or(|(bq, _)| q > *bq) {
+                    best = Some((q, p));
+                }
+            }
+            Err(e) => last_err = e,
+        }
+    }
+    best.map(|(_, p)| p).ok_or(last_err)
+}

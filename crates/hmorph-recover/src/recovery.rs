@@ -1,0 +1,333 @@
+//! Edge and face recovery (paper 3.8.3): make a segment between two nodes an edge of the tets, or
+//! a triangle between three edges a face, by flips; where flips alone cannot, perturb a nearby
+//! interior node; only then add an interior (Steiner) node. Each call either succeeds or leaves
+//! the mesh exactly as it was, and reports what it did.
+//!
+//! The flips used, in order of preference:
+//! - for an edge `a-b` whose segment crosses faces `F1..Fk` (from `a`): swap23 on `F1` or `Fk`,
+//!   which shortens the crossing by one face; edge suppress of an edge of a crossed face whose
+//!   shell's ring holds both `a` and `b`, with the ring chord `a-b` required, which makes the
+//!   edge at once; otherwise edge suppress of such an edge with the best triangulation;
+//! - for a triangle `a-b-c` whose edges exist: each tet edge piercing it is suppressed, requiring
+//!   the triangle when all three nodes are on its ring, else keeping the triangle's edges.
+
+use crate::segment::{piercing_edges, walk, Walk};
+use hmorph_tetops::{
+    plan_edge_suppress, plan_edge_suppress_requiring, plan_relocate, plan_shell_chord, plan_swap23,
+    Inserter, Refusal, TetOps,
+};
+use hmorph_topo::mesh::*;
+use hmorph_topo::{DVec3, Mesh, NodeTag};
+use serde::{Deserialize, Serialize};
+
+/// What a recovery did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RecoveryStats {
+    /// Flips applied (swap23, edge suppress).
+    pub flips: u32,
+    /// Interior nodes moved.
+    pub perturbations: u32,
+    /// Interior nodes added.
+    pub steiner_points: u32,
+}
+
+impl std::ops::AddAssign for RecoveryStats {
+    fn add_assign(&mut self, o: Self) {
+        self.flips += o.flips;
+        self.perturbations += o.perturbations;
+        self.steiner_points += o.steiner_points;
+    }
+}
+
+/// Why a recovery failed. The mesh is as it was before the call.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RecoveryError {
+    /// A node of the edge or triangle does not exist or has no tets.
+    #[error("node {0} is not in the tet mesh")]
+    NoSuchNode(NodeId),
+    /// An edge of the triangle is missing (recover the edges first).
+    #[error("edge {0:?} of the triangle is missing")]
+    MissingEdge([NodeId; 2]),
+    /// Nothing applicable made progress within the step budget.
+    #[error("recovery of {0:?} is stuck")]
+    Stuck(Vec<NodeId>),
+}
+
+/// Limits of one recovery.
+#[derive(Clone, Copy, Debug)]
+pub struct RecoveryOptions {
+    /// Most transformations tried in one call.
+    pub max_steps: usize,
+    /// Whether interior nodes may be moved.
+    pub allow_perturbation: bool,
+    /// Most interior nodes one call may add (0: flips and perturbations only).
+    pub max_steiner: u32,
+}
+
+impl Default for RecoveryOptions {
+    fn default() -> Self {
+        RecoveryOptions {
+            max_steps: 200,
+            allow_perturbation: true,
+            max_steiner: 4,
+        }
+    }
+}
+
+/// Recovers edge `a-b`. `inward` points from the segment into the volume (where a Steiner point
+/// may go); zero means no Steiner point.
+pub fn recover_edge(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    a: NodeId,
+    b: NodeId,
+    inward: DVec3,
+    opts: &RecoveryOptions,
+) -> Result<RecoveryStats, RecoveryError> {
+    for n in [a, b] {
+        if !mesh.node_exists(n) || mesh.tets_around(n).next().is_none() {
+            return Err(RecoveryError::NoSuchNode(n));
+        }
+    }
+    if mesh.tet_edge_exists(a, b) {
+        return Ok(RecoveryStats::default());
+    }
+    let backup = mesh.clone();
+    let counters = ops.counters;
+    let mut stats = RecoveryStats::default();
+    for _ in 0..opts.max_steps {
+        let step = match walk(mesh, a, b) {
+            Walk::Exists => return Ok(stats),
+            Walk::Faces(faces) => edge_step(mesh, ops, a, b, &faces),
+            Walk::ThroughEdge([u, v]) => suppress_for(mesh, ops, u, v, &[(a, b)])
+                .or_else(|_| perturb_one(mesh, ops, &[u, v], a, b, opts).map(|_| Step::Perturbed)),
+            Walk::ThroughNode(n) => {
+                perturb_one(mesh, ops, &[n], a, b, opts).map(|_| Step::Perturbed)
+            }
+            Walk::Lost => Err(Refusal::Outside),
+        };
+        match step {
+            Ok(Step::Flipped) => stats.flips += 1,
+            Ok(Step::Perturbed) => stats.perturbations += 1,
+            Err(_) => {
+                // Flips are exhausted here: an interior node near the segment changes the
+                // configuration.
+                if stats.steiner_points < opts.max_steiner && inward != DVec3::ZERO {
+                    let len = mesh.pos(a).distance(mesh.pos(b));
+                    let frac = 0.5 + 0.1 * stats.steiner_points as f64;
+                    let p = mesh.pos(a).lerp(mesh.pos(b), frac) + inward.normalize() * (0.2 * len);
+                    if steiner(mesh, ops, p).is_ok() {
+                        stats.steiner_points += 1;
+                        continue;
+                    }
+                }
+                *mesh = backup;
+                ops.counters = counters;
+                return Err(RecoveryError::Stuck(vec![a, b]));
+            }
+        }
+    }
+    if mesh.tet_edge_exists(a, b) {
+        return Ok(stats);
+    }
+    *mesh = backup;
+    ops.counters = counters;
+    Err(RecoveryError::Stuck(vec![a, b]))
+}
+
+enum Step {
+    Flipped,
+    Perturbed,
+}
+
+/// The number of faces segment `a-b` crosses: 0 when it is an edge, `usize::MAX` when the walk
+/// is degenerate or lost.
+fn crossings(mesh: &Mesh, a: NodeId, b: NodeId) -> usize {
+    match walk(mesh, a, b) {
+        Walk::Exists => 0,
+        Walk::Faces(f) => f.len(),
+        _ => usize::MAX,
+    }
+}
+
+fn edge_step(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    a: NodeId,
+    b: NodeId,
+    faces: &[[NodeId; 3]],
+) -> Result<Step, Refusal> {
+    let before = faces.len();
+    let mut edges: Vec<[NodeId; 2]> = Vec::new();
+    for f in faces {
+        for i in 0..3 {
+            let e = edge_key(f[i], f[(i + 1) % 3]);
+            if !edges.contains(&e) {
+                edges.push(e);
+            }
+        }
+    }
+    // The edge at once: suppress a crossed face's edge whose ring holds both ends, or keep that
+    // edge and retriangulate the arc of its shell between them.
+    for &[u, v] in &edges {
+        if let Ok(s) = suppress_for(mesh, ops, u, v, &[(a, b)]) {
+            return Ok(s);
+        }
+        if let Ok(p) = plan_shell_chord(mesh, u, v, a, b) {
+            ops.apply(mesh, &p)?;
+            return Ok(Step::Flipped);
+        }
+    }
+    // Fewer crossings: swap23 on a crossed face (undone by swap32 on its new edge if it does not
+    // help), then edge suppress of a crossed face's edge (tried on a copy).
+    for &f in faces {
+        let Some(r) = mesh.tets_on_face(f).0.or(mesh.tets_on_face(f).1) else {
+            continue;
+        };
+        let Some(t) = r.tet() else { continue };
+        let Ok(p) = plan_swap23(mesh, t, r.face()) else {
+            continue;
+        };
+        let [_, _, d, e] = p.create[0];
+        if p.apply(mesh).is_err() {
+            continue;
+        }
+        if crossings(mesh, a, b) < before {
+            ops.counters.record(p.kind);
+            return Ok(Step::Flipped);
+        }
+        // Undo: the three tets around d-e go back to two.
+        if let Ok(back) = hmorph_tetops::plan_swap32(mesh, d, e) {
+            let _ = back.apply(mesh);
+        }
+    }
+    for &[u, v] in &edges {
+        if mesh.is_constrained_edge(u, v) {
+            continue;
+        }
+        if let Ok(p) = plan_edge_suppress(mesh, u, v) {
+            let mut trial = mesh.clone();
+            if p.apply(&mut trial).is_ok() && crossings(&trial, a, b) < before {
+                ops.apply(mesh, &p)?;
+                return Ok(Step::Flipped);
+            }
+        }
+    }
+    Err(Refusal::NotApplicable("no flip makes progress"))
+}
+
+fn suppress_for(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    u: NodeId,
+    v: NodeId,
+    required: &[(NodeId, NodeId)],
+) -> Result<Step, Refusal> {
+    let p = plan_edge_suppress_requiring(mesh, u, v, required)?;
+    ops.apply(mesh, &p)?;
+    Ok(Step::Flipped)
+}
+
+/// Moves one of `nodes` (interior ones only) off the segment `a-b`, by a tenth of its length.
+fn perturb_one(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    nodes: &[NodeId],
+    a: NodeId,
+    b: NodeId,
+    opts: &RecoveryOptions,
+) -> Result<(), Refusal> {
+    if !opts.allow_perturbation {
+        return Err(Refusal::NotApplicable("perturbation not allowed"));
+    }
+    let d = mesh.pos(b) - mesh.pos(a);
+    let len = d.length();
+    for &n in nodes {
+        if mesh.node(n).tag != NodeTag::Interior {
+            continue;
+        }
+        // Any direction perpendicular to the segment will do; try a few, deterministically.
+        let ortho = d.any_orthonormal_pair();
+        for dir in [ortho.0, ortho.1, -ortho.0, -ortho.1] {
+            if let Ok((p, f)) = plan_relocate(mesh, n, mesh.pos(n) + dir * (0.1 * len)) {
+                if f > 0.1 {
+                    ops.apply(mesh, &p)?;
+                    return Ok(());
+                }
+            }
+        }
+    }
+    Err(Refusal::NotApplicable("no interior node to move"))
+}
+
+fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3) -> Result<NodeId, Refusal> {
+    let hint = mesh.tet_ids().next().unwrap_or(0);
+    let (n, _) = Inserter::default().insert(mesh, p, hint)?;
+    ops.counters.insert += 1;
+    Ok(n)
+}
+
+/// Recovers triangle `tri` (its edges must exist). `inward` as in [`recover_edge`].
+pub fn recover_triangle(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    tri: [NodeId; 3],
+    inward: DVec3,
+    opts: &RecoveryOptions,
+) -> Result<RecoveryStats, RecoveryError> {
+    for k in 0..3 {
+        let (a, b) = (tri[k], tri[(k + 1) % 3]);
+        if !mesh.tet_edge_exists(a, b) {
+            return Err(RecoveryError::MissingEdge(edge_key(a, b)));
+        }
+    }
+    if mesh.triangle_exists(tri) {
+        return Ok(RecoveryStats::default());
+    }
+    let backup = mesh.clone();
+    let counters = ops.counters;
+    let mut stats = RecoveryStats::default();
+    let [a, b, c] = tri;
+    let whole = [(a, b), (b, c), (c, a)];
+    for _ in 0..opts.max_steps {
+        if mesh.triangle_exists(tri) {
+            return Ok(stats);
+        }
+        let edges = piercing_edges(mesh, tri);
+        let mut done = false;
+        for &[u, v] in &edges {
+            let ring_has_all = mesh
+                .shell(u, v)
+                .is_some_and(|s| tri.iter().all(|n| s.ring.contains(n)));
+            let req: &[(NodeId, NodeId)] = if ring_has_all { &whole } else { &[] };
+            if suppress_for(mesh, ops, u, v, req).is_ok() {
+                stats.flips += 1;
+                done = true;
+                break;
+            }
+        }
+        if done {
+            continue;
+        }
+        if !edges.is_empty() && stats.steiner_points < opts.max_steiner && inward != DVec3::ZERO {
+            let centroid = (mesh.pos(a) + mesh.pos(b) + mesh.pos(c)) / 3.0;
+            let size = mesh
+                .pos(a)
+                .distance(mesh.pos(b))
+                .max(mesh.pos(b).distance(mesh.pos(c)));
+            let p =
+                centroid + inward.normalize() * (0.2 * size * (1.0 + stats.steiner_points as f64));
+            if steiner(mesh, ops, p).is_ok() {
+                stats.steiner_points += 1;
+                continue;
+            }
+        }
+        break;
+    }
+    if mesh.triangle_exists(tri) {
+        return Ok(stats);
+    }
+    *mesh = backup;
+    ops.counters = counters;
+    Err(RecoveryError::Stuck(tri.to_vec()))
+}
