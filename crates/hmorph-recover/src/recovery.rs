@@ -331,3 +331,198 @@ pub fn recover_triangle(
     ops.counters = counters;
     Err(RecoveryError::Stuck(tri.to_vec()))
 }
+
+/// Recovers the diagonal `q[i]-q[i+2]` of a warped quad `q` (outward orientation) whose other
+/// diagonal `e` the tets have, with both of its triangles. The two diagonals bound a sliver tet
+/// on one side of the current triangles; flips alone often cannot make it, because every other
+/// node near it is a surface node almost in the quad's plane. So an interior node is added on the
+/// sliver's side, a quarter of the quad's size away (with the current triangles constrained for
+/// the moment, so the insertion stays on that side), and the arc of `e`'s shell through it is
+/// retriangulated around the sliver ([`plan_shell_chord`]). On the outside of the surface the
+/// node goes with the exterior tets; inside it stays as a Steiner point.
+pub fn recover_quad_diagonal(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    q: [NodeId; 4],
+    i: usize,
+) -> Result<RecoveryStats, RecoveryError> {
+    let (a, b) = (q[i], q[i + 2]);
+    let (e0, e1) = (q[i + 1], q[(i + 3) % 4]);
+    if mesh.tet_edge_exists(a, b) {
+        return Ok(RecoveryStats::default());
+    }
+    let tri_a = [e0, e1, a];
+    let tri_b = [e1, e0, b];
+    if !mesh.triangle_exists(tri_a) || !mesh.triangle_exists(tri_b) {
+        return Err(RecoveryError::Stuck(vec![a, b]));
+    }
+    let backup = mesh.clone();
+    let counters = ops.counters;
+    let p = q.map(|n| mesh.pos(n));
+    let size = (p[0].distance(p[2]) + p[1].distance(p[3])) * 0.5;
+    // The sliver is on the side of the current triangles that the chord a-b passes on.
+    let side = {
+        let n = (mesh.pos(e1) - mesh.pos(e0)).cross(mesh.pos(a) - mesh.pos(e0));
+        let mid = (mesh.pos(a) + mesh.pos(b)) * 0.5 - (mesh.pos(e0) + mesh.pos(e1)) * 0.5;
+        if n.dot(mid) >= 0.0 {
+            n.normalize_or_zero()
+        } else {
+            -n.normalize_or_zero()
+        }
+    };
+    let mut temporary = Vec::new();
+    for t in [tri_a, tri_b] {
+        if mesh.constraint_of_triangle(t).is_none() {
+            temporary.push(mesh.add_constraint(ConstrainedFace {
+                face: hmorph_topo::surface::Face::Tri(t),
+                diagonal: hmorph_topo::geom::Diagonal::D02,
+                kind: ConstraintKind::Front,
+            }));
+        }
+    }
+    let centre = (mesh.pos(a) + mesh.pos(b)) * 0.5;
+    let mut stats = RecoveryStats::default();
+    let mut ok = false;
+    // The direct way: the sliver itself, and the rest of the tets around `e` on its side fanned
+    // from one new node there.
+    'fan: for w in [0.5, 0.3, 0.7, 0.15] {
+        for (u, v) in [(a, b), (b, a)] {
+            let Ok(plan) = plan_sliver_fan(mesh, e0, e1, u, v, w) else {
+                continue;
+            };
+            if ops.apply(mesh, &plan).is_ok() {
+                stats.steiner_points += 1;
+                stats.flips += 1;
+                ok = true;
+                break 'fan;
+            }
+        }
+    }
+    // First, a node in a tet the chord passes through, between the chord and the tet's centre:
+    // splitting that tet puts the node on the ring of `e` right next to the sliver.
+    if let Walk::Faces(faces) = walk(mesh, a, b) {
+        let mid = faces[faces.len() / 2];
+        let (x, y) = mesh.tets_on_face(mid);
+        for r in [x, y].into_iter().flatten() {
+            let Some(t) = r.tet() else { continue };
+            let c = mesh.tet_points(t).iter().sum::<DVec3>() / 4.0;
+            let Ok(split) = hmorph_tetops::plan_tet_split(mesh, t, (centre + c) * 0.5) else {
+                continue;
+            };
+            let snapshot = mesh.clone();
+            if ops.apply(mesh, &split).is_err() {
+                continue;
+            }
+            if let Ok(plan) = plan_shell_chord(mesh, e0, e1, a, b) {
+                if ops.apply(mesh, &plan).is_ok() {
+                    stats.steiner_points += 1;
+                    stats.flips += 1;
+                    ok = true;
+                    break;
+                }
+            }
+            *mesh = snapshot;
+        }
+    }
+    for scale in [0.25, 0.15, 0.4] {
+        if ok {
+            break;
+        }
+        let Ok(_) = steiner(mesh, ops, centre + side * (scale * size)) else {
+            continue;
+        };
+        stats.steiner_points += 1;
+        if let Ok(plan) = plan_shell_chord(mesh, e0, e1, a, b) {
+            if ops.apply(mesh, &plan).is_ok() {
+                stats.flips += 1;
+                ok = true;
+                break;
+            }
+        }
+        // Other nodes near the quad (earlier Steiner points, say) may stand in the way: the
+        // general edge recovery, by flips only, with the node just added to work with.
+        let flips_only = RecoveryOptions {
+            max_steiner: 0,
+            ..RecoveryOptions::default()
+        };
+        if let Ok(s) = recover_edge(mesh, ops, a, b, DVec3::ZERO, &flips_only) {
+            stats += s;
+            ok = true;
+            break;
+        }
+    }
+    for id in temporary {
+        mesh.remove_constraint(id);
+    }
+    if ok && mesh.tet_edge_exists(a, b) {
+        return Ok(stats);
+    }
+    *mesh = backup;
+    ops.counters = counters;
+    Err(RecoveryError::Stuck(vec![a, b]))
+}
+
+/// The tets of the arc of the shell of `e0-e1` that runs from `u` to `v` (ring order) become the
+/// tet `(e0, e1, u, v)` and a fan, from a new node, of the rest of the arc's region. The new node
+/// is `w` of the way from the chord's midpoint to the centroid of the arc's other ring nodes.
+fn plan_sliver_fan(
+    mesh: &Mesh,
+    e0: NodeId,
+    e1: NodeId,
+    u: NodeId,
+    v: NodeId,
+    w: f64,
+) -> Result<hmorph_tetops::Plan, Refusal> {
+    let s = mesh
+        .shell(e0, e1)
+        .ok_or(Refusal::NotApplicable("not a tet edge"))?;
+    if !s.closed {
+        return Err(Refusal::NotApplicable("open shell"));
+    }
+    let n = s.ring.len();
+    let (Some(i), Some(j)) = (
+        s.ring.iter().position(|&x| x == u),
+        s.ring.iter().position(|&x| x == v),
+    ) else {
+        return Err(Refusal::NotApplicable("chord not on the ring"));
+    };
+    let len = (j + n - i) % n;
+    if len < 2 {
+        return Err(Refusal::NotApplicable("arc too short"));
+    }
+    let arc: Vec<TetId> = (0..len).map(|k| s.tets[(i + k) % n]).collect();
+    let inner: Vec<NodeId> = (1..len).map(|k| s.ring[(i + k) % n]).collect();
+    let sliver = [e0, e1, u, v];
+    let chord_mid = (mesh.pos(u) + mesh.pos(v)) * 0.5;
+    let c = inner.iter().map(|&x| mesh.pos(x)).sum::<DVec3>() / inner.len() as f64;
+    let mut plan = hmorph_tetops::Plan::new_insertion(chord_mid.lerp(c, w));
+    plan.remove = arc.clone();
+    plan.create.push(sliver);
+    for &t in &arc {
+        for f in 0..4u8 {
+            if mesh.tet(t).adj[f as usize]
+                .tet()
+                .is_some_and(|x| arc.contains(&x))
+            {
+                continue;
+            }
+            let face = mesh.tet_face(t, f);
+            // The arc's end faces (e0, e1, u) and (e0, e1, v) are faces of the sliver.
+            if face.contains(&e0) && face.contains(&e1) {
+                continue;
+            }
+            plan.create
+                .push([face[0], face[2], face[1], hmorph_tetops::NEW_NODE]);
+        }
+    }
+    // The sliver's two other faces, seen from the fan's side.
+    for f in hmorph_topo::mesh::TET_FACES {
+        let face = f.map(|k| sliver[k]);
+        if face.contains(&e0) && face.contains(&e1) {
+            continue;
+        }
+        plan.create
+            .push([face[0], face[1], face[2], hmorph_tetops::NEW_NODE]);
+    }
+    plan.checked(mesh)
+}

@@ -5,7 +5,8 @@
 use crate::boundary::{is_planar, mesh_of_surface};
 use crate::exterior::remove_exterior;
 use crate::recovery::{
-    recover_edge, recover_triangle, RecoveryError, RecoveryOptions, RecoveryStats,
+    recover_edge, recover_quad_diagonal, recover_triangle, RecoveryError, RecoveryOptions,
+    RecoveryStats,
 };
 use hmorph_tetops::{delaunay_of_nodes, Refusal, TetOps};
 use hmorph_topo::mesh::*;
@@ -33,10 +34,15 @@ pub struct TetMeshReport {
     /// Boundary faces missing after edge recovery (quads whose other diagonal was present are not
     /// counted: their diagonal is flipped instead).
     pub missing_faces: usize,
+    /// Warped quads recovered by making the sliver tet between their two diagonals.
+    pub slivers: usize,
     /// Quads whose diagonal was flipped to the one the tets have.
     pub flipped_diagonals: usize,
     /// What recovery did, in all.
     pub recovery: RecoveryStats,
+    /// Interior nodes in the final mesh that are not surface nodes (Steiner points added by
+    /// recovery inside the volume; those added outside go with the exterior tets).
+    pub steiner_points_kept: usize,
     /// Tets removed outside the surface.
     pub exterior_tets: usize,
     /// How much the volume the boundary encloses changed because warped quads had to take their
@@ -63,11 +69,55 @@ fn inward_of(mesh: &Mesh, f: &Face) -> DVec3 {
 
 /// Builds the boundary-constrained tet mesh of `surface` (checked and outward, as
 /// `prepare_surface` returns it), whose enclosed volume is `volume`.
+///
+/// Recovery is greedy, so the order matters: a warped quad that could only be recovered on its
+/// other diagonal (changing the enclosed volume) is often recovered on its own diagonal when it
+/// goes first. So the stage is rerun, up to [`MAX_RERUNS`] times, with those quads first, and the
+/// run that changed the volume least is kept.
 pub fn tetmesh(
     surface: &SurfaceMesh,
     volume: f64,
     ops: &mut TetOps,
 ) -> Result<(Mesh, TetMeshReport), TetMeshError> {
+    let start = ops.counters;
+    let mut sliver_first: Vec<ConstraintId> = Vec::new();
+    let mut best: Option<(Mesh, TetMeshReport, hmorph_tetops::Counters)> = None;
+    for _ in 0..=MAX_RERUNS {
+        let mut run_ops = TetOps { counters: start };
+        let (mesh, report, flipped) = tetmesh_once(surface, volume, &mut run_ops, &sliver_first)?;
+        let better = best
+            .as_ref()
+            .is_none_or(|(_, b, _)| report.volume_change.abs() < b.volume_change.abs());
+        let done = flipped.is_empty();
+        if better {
+            best = Some((mesh, report, run_ops.counters));
+        }
+        if done || flipped.iter().all(|f| sliver_first.contains(f)) {
+            break;
+        }
+        for f in flipped {
+            if !sliver_first.contains(&f) {
+                sliver_first.push(f);
+            }
+        }
+    }
+    let (mesh, report, counters) =
+        best.ok_or(TetMeshError::Delaunay(Refusal::NotApplicable("no run")))?;
+    ops.counters = counters;
+    Ok((mesh, report))
+}
+
+/// How many times [`tetmesh`] reruns to recover warped quads on their own diagonal.
+pub const MAX_RERUNS: usize = 3;
+
+/// One run of the stage; also returns the warped quads it had to flip.
+fn tetmesh_once(
+    surface: &SurfaceMesh,
+    volume: f64,
+    ops: &mut TetOps,
+    sliver_first: &[ConstraintId],
+) -> Result<(Mesh, TetMeshReport, Vec<ConstraintId>), TetMeshError> {
+    let mut flipped_warped = Vec::new();
     let mut report = TetMeshReport::default();
     let mut mesh = mesh_of_surface(surface, volume);
     let nodes: Vec<NodeId> = (0..surface.points.len() as NodeId).collect();
@@ -99,20 +149,49 @@ pub fn tetmesh(
             report.recovery += s;
         }
     }
-    // Then faces: a quad takes whichever diagonal the tets offer, else both its triangles on its
-    // chosen diagonal are recovered (the diagonals themselves are edges to recover first).
+    // Then faces, in three passes, each for what the one before could not do:
+    // 1. flips only (a planar quad may instead take the diagonal the tets offer);
+    // 2. with interior nodes: a warped quad's sliver first, then Steiner points;
+    // 3. a quad's other diagonal (for a warped quad this changes the enclosed volume a little,
+    //    which the report keeps and the boundary record follows).
+    let flips_only = RecoveryOptions {
+        max_steiner: 0,
+        ..opts
+    };
+    let present = |m: &Mesh, id: ConstraintId| {
+        let (t0, t1) = m.constraint(id).triangles();
+        m.triangle_exists(t0) && t1.is_none_or(|t| m.triangle_exists(t))
+    };
+    let planar_of = |m: &Mesh, id: ConstraintId| match m.constraint(id).face {
+        Face::Quad(q) => is_planar(q.map(|n| m.pos(n))),
+        Face::Tri(_) => true,
+    };
+    // 0. The warped quads that a run before this one had to flip: their sliver (the tet between
+    //    their two diagonals), before anything else changes the tets around them.
     for &id in &ids {
         let c = *mesh.constraint(id);
-        let (t0, t1) = c.triangles();
-        let present = |m: &Mesh, d: (&[NodeId; 3], Option<[NodeId; 3]>)| {
-            m.triangle_exists(*d.0) && d.1.is_none_or(|t| m.triangle_exists(t))
-        };
-        if present(&mesh, (&t0, t1)) {
+        if !sliver_first.contains(&id) || present(&mesh, id) || planar_of(&mesh, id) {
             continue;
         }
-        let planar = matches!(c.face, Face::Quad(q) if is_planar(q.map(|n| mesh.pos(n))));
-        let planar = planar || matches!(c.face, Face::Tri(_));
-        if let (Face::Quad(q), true) = (c.face, planar) {
+        if let Face::Quad(q) = c.face {
+            let i = if c.diagonal == hmorph_topo::geom::Diagonal::D02 {
+                0
+            } else {
+                1
+            };
+            if let Ok(s) = recover_quad_diagonal(&mut mesh, ops, q, i) {
+                report.recovery += s;
+                report.slivers += 1;
+            }
+        }
+    }
+    let mut pending = Vec::new();
+    for &id in &ids {
+        if present(&mesh, id) {
+            continue;
+        }
+        let c = *mesh.constraint(id);
+        if let (Face::Quad(q), true) = (c.face, planar_of(&mesh, id)) {
             let [u0, u1] = c.diagonal.flipped().triangles(q);
             if mesh.triangle_exists(u0) && mesh.triangle_exists(u1) {
                 mesh.flip_constraint_diagonal(id);
@@ -122,37 +201,69 @@ pub fn tetmesh(
         }
         report.missing_faces += 1;
         let inward = inward_of(&mesh, &c.face);
-        let result = recover_face(&mut mesh, ops, id, inward, &opts);
-        match result {
+        match recover_face(&mut mesh, ops, id, inward, &flips_only) {
             Ok(s) => report.recovery += s,
-            Err(e) => {
-                // The other diagonal may recover where this one cannot. For a warped quad that
-                // changes the volume the boundary encloses by the quad's warp; the recorded
-                // volume follows, and the report keeps the total change.
-                let Face::Quad(q) = c.face else {
-                    return Err(TetMeshError::Recovery(e));
-                };
-                mesh.flip_constraint_diagonal(id);
-                match recover_face(&mut mesh, ops, id, inward, &opts) {
-                    Ok(s) => {
-                        report.recovery += s;
-                        report.flipped_diagonals += 1;
-                        if !planar {
-                            let p = q.map(|n| mesh.pos(n));
-                            let dv = quad_volume_term(p, c.diagonal.flipped())
-                                - quad_volume_term(p, c.diagonal);
-                            report.volume_change += dv;
-                            if let Some(mut r) = mesh.boundary().cloned() {
-                                r.enclosed_volume += dv;
-                                mesh.set_boundary(r);
-                            }
-                        }
-                    }
-                    Err(_) => {
-                        mesh.flip_constraint_diagonal(id);
-                        return Err(TetMeshError::Recovery(e));
+            Err(_) => pending.push(id),
+        }
+    }
+    let mut last_resort = Vec::new();
+    for id in pending {
+        if present(&mesh, id) {
+            continue;
+        }
+        let c = *mesh.constraint(id);
+        let inward = inward_of(&mesh, &c.face);
+        if let (Face::Quad(q), false) = (c.face, planar_of(&mesh, id)) {
+            let i = if c.diagonal == hmorph_topo::geom::Diagonal::D02 {
+                0
+            } else {
+                1
+            };
+            if let Ok(s) = recover_quad_diagonal(&mut mesh, ops, q, i) {
+                report.recovery += s;
+            }
+        }
+        match recover_face(&mut mesh, ops, id, inward, &opts) {
+            Ok(s) => report.recovery += s,
+            Err(_) => last_resort.push(id),
+        }
+    }
+    for id in last_resort {
+        if present(&mesh, id) {
+            continue;
+        }
+        let c = *mesh.constraint(id);
+        let inward = inward_of(&mesh, &c.face);
+        let err = match recover_face(&mut mesh, ops, id, inward, &opts) {
+            Ok(s) => {
+                report.recovery += s;
+                continue;
+            }
+            Err(e) => e,
+        };
+        let Face::Quad(q) = c.face else {
+            return Err(TetMeshError::Recovery(err));
+        };
+        mesh.flip_constraint_diagonal(id);
+        match recover_face(&mut mesh, ops, id, inward, &opts) {
+            Ok(s) => {
+                report.recovery += s;
+                report.flipped_diagonals += 1;
+                if !planar_of(&mesh, id) {
+                    flipped_warped.push(id);
+                    let p = q.map(|n| mesh.pos(n));
+                    let dv =
+                        quad_volume_term(p, c.diagonal.flipped()) - quad_volume_term(p, c.diagonal);
+                    report.volume_change += dv;
+                    if let Some(mut r) = mesh.boundary().cloned() {
+                        r.enclosed_volume += dv;
+                        mesh.set_boundary(r);
                     }
                 }
+            }
+            Err(_) => {
+                mesh.flip_constraint_diagonal(id);
+                return Err(TetMeshError::Recovery(err));
             }
         }
     }
@@ -160,8 +271,9 @@ pub fn tetmesh(
 
     let t2 = Instant::now();
     report.exterior_tets = remove_exterior(&mut mesh, &corners);
+    report.steiner_points_kept = mesh.node_count() - surface.points.len();
     report.seconds_exterior = t2.elapsed().as_secs_f64();
-    Ok((mesh, report))
+    Ok((mesh, report, flipped_warped))
 }
 
 /// A quad face's term in the divergence-theorem volume, split on diagonal `d`.
@@ -179,17 +291,30 @@ fn recover_face(
     inward: DVec3,
     opts: &RecoveryOptions,
 ) -> Result<RecoveryStats, RecoveryError> {
+    // All or nothing, like the recoveries it is made of.
+    let backup = mesh.clone();
+    let counters = ops.counters;
     let c = *mesh.constraint(id);
     let (t0, t1) = c.triangles();
     let mut stats = RecoveryStats::default();
-    for t in std::iter::once(t0).chain(t1) {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if !mesh.tet_edge_exists(a, b) {
-                stats += recover_edge(mesh, ops, a, b, inward, opts)?;
+    let mut attempt = || -> Result<(), RecoveryError> {
+        for t in std::iter::once(t0).chain(t1) {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if !mesh.tet_edge_exists(a, b) {
+                    stats += recover_edge(mesh, ops, a, b, inward, opts)?;
+                }
             }
+            stats += recover_triangle(mesh, ops, t, inward, opts)?;
         }
-        stats += recover_triangle(mesh, ops, t, inward, opts)?;
+        Ok(())
+    };
+    match attempt() {
+        Ok(()) => Ok(stats),
+        Err(e) => {
+            *mesh = backup;
+            ops.counters = counters;
+            Err(e)
+        }
     }
-    Ok(stats)
 }

@@ -16,6 +16,25 @@ fn run(name: &str) -> (usize, hmorph_recover::TetMeshReport) {
     let mut ops = TetOps::default();
     let (mesh, report) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops)
         .unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert_eq!(
+        report.volume_change, 0.0,
+        "{name}: every quad keeps its own diagonal"
+    );
+    assert_eq!(
+        mesh.boundary().unwrap().enclosed_volume,
+        p.report.enclosed_volume
+    );
+    let surface_nodes = p.mesh.points.len();
+    assert_eq!(
+        mesh.node_count() - surface_nodes,
+        report.steiner_points_kept,
+        "{name}: nodes beyond the surface's are Steiner points"
+    );
+    assert!(
+        (0..surface_nodes as u32)
+            .all(|n| mesh.node_exists(n) && mesh.pos(n) == p.mesh.points[n as usize]),
+        "{name}: surface nodes kept in place"
+    );
     let v = validate(&mesh);
     assert!(
         v.is_empty(),

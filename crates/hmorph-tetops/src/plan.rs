@@ -48,6 +48,21 @@ impl Plan {
         }
     }
 
+    /// An empty plan that adds a node at `p`: the start of a custom retriangulation (remove some
+    /// tets, create others joined to [`NEW_NODE`]), which [`Plan::checked`] then verifies.
+    pub fn new_insertion(p: DVec3) -> Self {
+        let mut plan = Plan::new(OpKind::Insert);
+        plan.new_node = Some(p);
+        plan
+    }
+
+    /// Runs every check a plan must pass (see `plan_*`): created tets positive, no constrained
+    /// face or edge lost, no fixed node moved. [`Plan::apply`] also checks that the created tets
+    /// fill exactly the space of the removed ones.
+    pub fn checked(self, mesh: &Mesh) -> Result<Plan, Refusal> {
+        self.check(mesh)
+    }
+
     /// The worst Verdict scaled Jacobian of the tets the plan creates (1 if it creates none).
     pub fn worst_quality(&self, mesh: &Mesh) -> f64 {
         self.create
