@@ -457,7 +457,7 @@ pub fn torus(
         r_major.is_finite() && r_major > r_minor,
         "r_major",
         r_major,
-        "finite and greater than r_minor",
+        "finite and greater than the tube radius",
     )?;
     let mut points = Vec::with_capacity(nu * nv);
     for i in 0..nu {
