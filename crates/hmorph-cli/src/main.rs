@@ -6,6 +6,7 @@ mod error;
 
 use clap::{Parser, Subcommand};
 use error::CliError;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -46,6 +47,17 @@ enum Command {
         /// Output mesh.
         output: PathBuf,
     },
+    /// Build the boundary-constrained tet mesh of a surface (the first stage of H-Morph).
+    Tetmesh {
+        /// The surface.
+        surface: PathBuf,
+        /// The tet mesh to write (.vtu, .msh, .vtk).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Print the summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Write one of the generated fixture surfaces.
     Generate {
         /// Which surface.
@@ -66,6 +78,11 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         } => commands::check::run(&surface, json, merge_tolerance),
         Command::Quality { mesh, json } => commands::quality::run(&mesh, json),
         Command::Convert { input, output } => commands::convert::run(&input, &output),
+        Command::Tetmesh {
+            surface,
+            output,
+            json,
+        } => commands::tetmesh::run(&surface, &output, json),
         Command::Generate { shape, output } => commands::generate::run(&shape, &output),
     }
 }
@@ -75,7 +92,8 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("hmorph: {e}");
+            // A closed stderr must not turn an error into a panic either.
+            let _ = writeln!(std::io::stderr(), "hmorph: {e}");
             e.exit_code()
         }
     }

@@ -258,3 +258,62 @@ fn generated_fixtures_are_reproduced_byte_for_byte() {
         );
     }
 }
+
+#[test]
+fn tetmesh_writes_a_valid_conforming_tet_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["cube.obj", "penta.obj", "cutblock.obj"] {
+        let out_path = dir.path().join(name.replace(".obj", ".vtu"));
+        let r = json(&hmorph(&[
+            "tetmesh",
+            &fixture(name),
+            "-o",
+            out_path.to_str().unwrap(),
+            "--json",
+        ]));
+        let vol = hmorph_io::read_volume(&out_path).unwrap();
+        assert_eq!(
+            r["tets"].as_u64().unwrap() as usize,
+            vol.cells.len(),
+            "{name}"
+        );
+        assert!(r["min_sj"].as_f64().unwrap() > 0.0, "{name}");
+        // Its volume is the surface's, and `quality` agrees on the count.
+        let q = json(&hmorph(&["quality", "--json", out_path.to_str().unwrap()]));
+        let v = q["volume"].as_f64().unwrap();
+        let want = r["volume"].as_f64().unwrap();
+        assert!((v - want).abs() <= 1e-9 * want, "{name}: {v} vs {want}");
+        assert_eq!(q["kinds"]["tet"]["count"], r["tets"]);
+    }
+    // A bad surface is refused before anything is written.
+    let bad = dir.path().join("bad.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let out_path = dir.path().join("bad.vtu");
+    let out = hmorph(&[
+        "tetmesh",
+        bad.to_str().unwrap(),
+        "-o",
+        out_path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!out_path.exists());
+}
+
+#[test]
+fn a_closed_stdout_is_an_error_not_a_panic() {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hmorph"))
+        .args(["check", &fixture("cutblock.obj")])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_ne!(
+        out.status.code(),
+        Some(101),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -51,8 +51,22 @@ pub fn mesh_of_surface(surface: &SurfaceMesh, enclosed_volume: f64) -> Mesh {
     mesh
 }
 
-/// Whether the quad's four nodes are exactly coplanar (so both of its splits are the same shape
-/// and its diagonal may be chosen or flipped without changing the enclosed volume).
+/// Relative warp below which a quad counts as planar: `|orient3d|` (six times the volume of
+/// the tet of its four nodes) at most this times the cube of its longest edge.
+pub const PLANAR_WARP: f64 = 1e-10;
+
+/// Whether the quad is planar for the purpose of choosing its diagonal: exactly coplanar, or so
+/// nearly that either split encloses the same volume to within `PLANAR_WARP` of its size cubed
+/// (a difference far below what any volume check can see). The two splits of such a quad are
+/// the same shape, so its diagonal may be chosen or flipped; forcing one would leave a sliver
+/// tet of next to no volume between the two.
 pub fn is_planar(q: [hmorph_topo::DVec3; 4]) -> bool {
-    orient3d(q[0], q[1], q[2], q[3]) == 0.0
+    let o = orient3d(q[0], q[1], q[2], q[3]);
+    if o == 0.0 {
+        return true;
+    }
+    let l = (0..4)
+        .map(|i| q[i].distance(q[(i + 1) % 4]))
+        .fold(0.0, f64::max);
+    o.abs() <= PLANAR_WARP * l * l * l
 }

@@ -4,6 +4,7 @@
 
 pub mod boundary;
 pub mod exterior;
+pub mod improve;
 pub mod recovery;
 pub mod segment;
 pub mod split;

@@ -54,6 +54,10 @@ pub struct TetMeshReport {
     pub seconds_recovery: f64,
     /// Seconds for exterior removal.
     pub seconds_exterior: f64,
+    /// Flips applied by the quality pass.
+    pub improvement_flips: usize,
+    /// Seconds for the quality pass.
+    pub seconds_improvement: f64,
 }
 
 /// The inward direction at a boundary face (for Steiner points), from its outward normal.
@@ -272,6 +276,13 @@ fn tetmesh_once(
     let t2 = Instant::now();
     report.exterior_tets = remove_exterior(&mut mesh, &corners);
     report.steiner_points_kept = mesh.node_count() - surface.points.len();
+    let t3 = Instant::now();
+    report.improvement_flips = crate::improve::improve_by_flips(
+        &mut mesh,
+        ops,
+        &crate::improve::ImproveOptions::default(),
+    );
+    report.seconds_improvement = t3.elapsed().as_secs_f64();
     report.seconds_exterior = t2.elapsed().as_secs_f64();
     Ok((mesh, report, flipped_warped))
 }

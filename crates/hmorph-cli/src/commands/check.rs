@@ -26,33 +26,39 @@ pub fn run(path: &Path, json: bool, merge_tolerance: Option<f64>) -> Result<Exit
         super::print_json(report)?;
     } else {
         let r = report;
-        println!("{}: accepted", path.display());
-        println!(
+        out!("{}: accepted", path.display());
+        out!(
             "  nodes {}, quads {}, triangles {}, edges {}",
-            r.nodes, r.quads, r.triangles, r.edges
+            r.nodes,
+            r.quads,
+            r.triangles,
+            r.edges
         );
-        println!(
+        out!(
             "  components {}, Euler characteristic {}, genus {}",
-            r.components, r.euler_characteristic, r.genus
+            r.components,
+            r.euler_characteristic,
+            r.genus
         );
-        println!("  enclosed volume {}", r.enclosed_volume);
+        out!("  enclosed volume {}", r.enclosed_volume);
         if let (Some(min), Some(mean)) = (r.quad_beta_min, r.quad_beta_mean) {
-            println!("  quad quality (beta, eq. 3): min {min:.4}, mean {mean:.4}");
+            out!("  quad quality (beta, eq. 3): min {min:.4}, mean {mean:.4}");
         }
         if r.merged_nodes > 0 || r.unused_nodes_removed > 0 {
-            println!(
+            out!(
                 "  merged {} duplicate nodes, removed {} unused nodes",
-                r.merged_nodes, r.unused_nodes_removed
+                r.merged_nodes,
+                r.unused_nodes_removed
             );
         }
         if r.flipped {
-            println!(
+            out!(
                 "  note: the surface was inward and has been flipped (components {:?})",
                 r.flipped_components
             );
         }
         if !r.even_quads {
-            println!("  note: odd number of quads: no all-hex mesh exists (Mitchell), hex-dominant is still possible");
+            out!("  note: odd number of quads: no all-hex mesh exists (Mitchell), hex-dominant is still possible");
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -50,7 +50,7 @@ pub fn run(input: &Path, output: &Path) -> Result<ExitCode, CliError> {
         let vol = hmorph_io::read_volume(input)?;
         if !vol.cells.is_empty() {
             hmorph_io::write_volume(output, &vol, &standard_cell_data(&vol))?;
-            println!(
+            out!(
                 "{} -> {}: {} nodes, {} cells",
                 input.display(),
                 output.display(),
@@ -62,7 +62,7 @@ pub fn run(input: &Path, output: &Path) -> Result<ExitCode, CliError> {
     }
     let surf = hmorph_io::read_surface(input)?;
     hmorph_io::write_surface(output, &surf)?;
-    println!(
+    out!(
         "{} -> {}: {} nodes, {} faces",
         input.display(),
         output.display(),

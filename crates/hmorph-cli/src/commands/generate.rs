@@ -124,7 +124,7 @@ pub fn run(shape: &Shape, output: &Path) -> Result<ExitCode, CliError> {
         Shape::Star { seed, n } => generated(output, generate::star_shaped(seed, n))?,
     };
     hmorph_io::write_surface(output, &surface)?;
-    println!(
+    out!(
         "{}: {} nodes, {} faces",
         output.display(),
         surface.points.len(),

@@ -96,26 +96,36 @@ pub fn run(path: &Path, json: bool) -> Result<ExitCode, CliError> {
         super::print_json(&r)?;
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    out!(
         "{}: {} nodes, {} elements, volume {}",
         path.display(),
         r.nodes,
         r.elements,
         r.volume
     );
-    println!(
+    out!(
         "{:<8} {:>9} {:>8} {:>8} {:>10} {:>10}",
-        "kind", "count", "% count", "% vol", "min SJ", "mean SJ"
+        "kind",
+        "count",
+        "% count",
+        "% vol",
+        "min SJ",
+        "mean SJ"
     );
     for (name, k) in &r.kinds {
-        println!(
+        out!(
             "{:<8} {:>9} {:>8.2} {:>8.2} {:>10.4} {:>10.4}",
-            name, k.count, k.share_count_pct, k.share_volume_pct, k.min_sj, k.mean_sj
+            name,
+            k.count,
+            k.share_count_pct,
+            k.share_volume_pct,
+            k.min_sj,
+            k.mean_sj
         );
     }
     for (name, k) in &r.kinds {
         let bins: Vec<String> = k.histogram.iter().map(|n| n.to_string()).collect();
-        println!(
+        out!(
             "{name} scaled Jacobian histogram (<=0, then tenths up to 1): {}",
             bins.join(" ")
         );

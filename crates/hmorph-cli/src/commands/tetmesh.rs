@@ -1,0 +1,130 @@
+//! `hmorph tetmesh SURFACE -o OUT`: the boundary-constrained tet mesh of a surface (paper steps
+//! 2-3), validated before it is written.
+
+use crate::error::CliError;
+use hmorph_recover::{tetmesh, TetMeshReport};
+use hmorph_tetops::{Counters, TetOps};
+use hmorph_topo::quality::{tet_dihedral_angles, tet_scaled_jacobian};
+use hmorph_topo::surface::{prepare_surface, CheckOptions};
+use hmorph_topo::validate;
+use serde::Serialize;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// What `tetmesh` prints (and `--json` writes as one object).
+#[derive(Serialize, Debug)]
+pub struct TetMeshSummary {
+    /// Nodes of the tet mesh.
+    pub nodes: usize,
+    /// Tets.
+    pub tets: usize,
+    /// Nodes of the input surface.
+    pub surface_nodes: usize,
+    /// Interior nodes added by recovery (Steiner points).
+    pub steiner_points: usize,
+    /// Smallest dihedral angle, degrees.
+    pub min_dihedral_deg: f64,
+    /// Smallest Verdict scaled Jacobian.
+    pub min_sj: f64,
+    /// Mean Verdict scaled Jacobian.
+    pub mean_sj: f64,
+    /// Enclosed volume of the surface.
+    pub volume: f64,
+    /// The stage's own report (recovery counts, seconds per phase).
+    pub stage: TetMeshReport,
+    /// Transformations applied.
+    pub transformations: Counters,
+    /// Seconds reading and checking the surface.
+    pub seconds_check: f64,
+    /// Seconds for the whole stage.
+    pub seconds_total: f64,
+}
+
+/// Runs the stage on `surface` and writes `output`.
+pub fn run(surface: &Path, output: &Path, json: bool) -> Result<ExitCode, CliError> {
+    let t0 = Instant::now();
+    let s = hmorph_io::read_surface(surface)?;
+    let prepared =
+        prepare_surface(s, &CheckOptions::default()).map_err(|source| CliError::Surface {
+            path: surface.to_path_buf(),
+            source,
+        })?;
+    let seconds_check = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let mut ops = TetOps::default();
+    let (mesh, report) = tetmesh(&prepared.mesh, prepared.report.enclosed_volume, &mut ops)
+        .map_err(|e| CliError::input(surface, e.to_string()))?;
+    let seconds_total = t1.elapsed().as_secs_f64();
+    let violations = validate(&mesh);
+    if let Some(v) = violations.first() {
+        return Err(CliError::input(
+            surface,
+            format!(
+                "internal error: the tet mesh is invalid ({} violations, first {v:?})",
+                violations.len()
+            ),
+        ));
+    }
+    let (mut min_dihedral, mut min_sj, mut sum_sj) = (180.0f64, f64::INFINITY, 0.0);
+    for t in mesh.tet_ids() {
+        let p = mesh.tet_points(t);
+        min_dihedral = min_dihedral.min(tet_dihedral_angles(&p).0);
+        let sj = tet_scaled_jacobian(&p);
+        min_sj = min_sj.min(sj);
+        sum_sj += sj;
+    }
+    let vol = mesh.to_volume();
+    hmorph_io::write_volume(output, &vol, &super::convert::standard_cell_data(&vol))?;
+    let summary = TetMeshSummary {
+        nodes: mesh.node_count(),
+        tets: mesh.tet_count(),
+        surface_nodes: prepared.mesh.points.len(),
+        steiner_points: report.steiner_points_kept,
+        min_dihedral_deg: min_dihedral,
+        min_sj,
+        mean_sj: sum_sj / mesh.tet_count().max(1) as f64,
+        volume: prepared.report.enclosed_volume,
+        stage: report,
+        transformations: ops.counters,
+        seconds_check,
+        seconds_total,
+    };
+    if json {
+        super::print_json(&summary)?;
+    } else {
+        let s = &summary;
+        out!(
+            "{} -> {}: {} tets, {} nodes ({} Steiner points inside)",
+            surface.display(),
+            output.display(),
+            s.tets,
+            s.nodes,
+            s.steiner_points
+        );
+        out!(
+            "  min dihedral {:.2} deg, scaled Jacobian min {:.4} mean {:.4}",
+            s.min_dihedral_deg,
+            s.min_sj,
+            s.mean_sj
+        );
+        let r = &s.stage;
+        out!(
+            "  recovery: {} edges and {} faces missing, {} flips, {} slivers, {} diagonals flipped",
+            r.missing_edges,
+            r.missing_faces,
+            r.recovery.flips,
+            r.slivers,
+            r.flipped_diagonals
+        );
+        out!(
+            "  seconds: check {:.3}, Delaunay {:.3}, recovery {:.3}, exterior {:.3}, stage {:.3}",
+            s.seconds_check,
+            r.seconds_delaunay,
+            r.seconds_recovery,
+            r.seconds_exterior,
+            s.seconds_total
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

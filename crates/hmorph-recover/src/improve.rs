@@ -1,0 +1,96 @@
+//! The quality pass by flips: every tet worse than a threshold is offered each flip around it
+//! (swap23 on its faces, edge suppress of its edges, which covers swap32 and swap44, and swap22 on
+//! planar boundary quads), and a flip is taken only if it raises the worst quality of the tets it
+//! replaces. Constrained faces are never lost (the transformations refuse), so the boundary stays.
+
+use hmorph_tetops::{plan_edge_suppress, plan_swap22, plan_swap23, Plan, TetOps};
+use hmorph_topo::mesh::*;
+use hmorph_topo::quality::tet_scaled_jacobian;
+use hmorph_topo::Mesh;
+
+/// Settings of the pass.
+#[derive(Clone, Copy, Debug)]
+pub struct ImproveOptions {
+    /// Tets whose Verdict scaled Jacobian is below this are worked on.
+    pub threshold: f64,
+    /// Most sweeps over the mesh.
+    pub max_sweeps: usize,
+}
+
+impl Default for ImproveOptions {
+    fn default() -> Self {
+        ImproveOptions {
+            threshold: 0.2,
+            max_sweeps: 6,
+        }
+    }
+}
+
+fn worst(mesh: &Mesh, tets: &[TetId]) -> f64 {
+    tets.iter()
+        .map(|&t| tet_scaled_jacobian(&mesh.tet_points(t)))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Whether applying `plan` raises the worst quality of the tets it removes.
+fn improves(mesh: &Mesh, plan: &Plan) -> bool {
+    plan.worst_quality(mesh) > worst(mesh, &plan.remove)
+}
+
+/// Runs the pass; returns how many flips it applied.
+pub fn improve_by_flips(mesh: &mut Mesh, ops: &mut TetOps, opts: &ImproveOptions) -> usize {
+    let mut applied = 0;
+    for _ in 0..opts.max_sweeps {
+        let mut bad: Vec<(f64, TetId)> = mesh
+            .tet_ids()
+            .map(|t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
+            .filter(|&(q, _)| q < opts.threshold)
+            .collect();
+        // Worst first, ties by id, so the pass is deterministic.
+        bad.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let mut this_sweep = 0;
+        for (_, t) in bad {
+            if !mesh.tet_exists(t) || tet_scaled_jacobian(&mesh.tet_points(t)) >= opts.threshold {
+                continue;
+            }
+            if try_flips(mesh, ops, t) {
+                this_sweep += 1;
+            }
+        }
+        applied += this_sweep;
+        if this_sweep == 0 {
+            break;
+        }
+    }
+    applied
+}
+
+fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
+    let v = mesh.tet(t).v;
+    let mut best: Option<(f64, Plan)> = None;
+    let mut consider = |mesh: &Mesh, p: Plan| {
+        if improves(mesh, &p) {
+            let q = p.worst_quality(mesh);
+            if best.as_ref().is_none_or(|(b, _)| q > *b) {
+                best = Some((q, p));
+            }
+        }
+    };
+    for f in 0..4u8 {
+        if let Ok(p) = plan_swap23(mesh, t, f) {
+            consider(mesh, p);
+        }
+    }
+    for [i, j] in TET_EDGES {
+        if let Ok(p) = plan_edge_suppress(mesh, v[i], v[j]) {
+            consider(mesh, p);
+        }
+        if let Ok(p) = plan_swap22(mesh, v[i], v[j]) {
+            consider(mesh, p);
+        }
+    }
+    match best {
+        Some((_, p)) => ops.apply(mesh, &p).is_ok(),
+        None => false,
+    }
+}
