@@ -33,10 +33,7 @@ pub enum CliError {
 impl CliError {
     /// An input problem with `path`.
     pub fn input(path: &Path, msg: impl Into<String>) -> Self {
-        CliError::Input {
-            path: path.to_path_buf(),
-            msg: msg.into(),
-        }
+        CliError::Input { path: path.to_path_buf(), msg: msg.into() }
     }
 
     /// Exit code: 1 for bad input (what a user must fix), 2 for an output failure.

@@ -71,18 +71,10 @@ enum Command {
 
 fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
-        Command::Check {
-            surface,
-            json,
-            merge_tolerance,
-        } => commands::check::run(&surface, json, merge_tolerance),
+        Command::Check { surface, json, merge_tolerance } => commands::check::run(&surface, json, merge_tolerance),
         Command::Quality { mesh, json } => commands::quality::run(&mesh, json),
         Command::Convert { input, output } => commands::convert::run(&input, &output),
-        Command::Tetmesh {
-            surface,
-            output,
-            json,
-        } => commands::tetmesh::run(&surface, &output, json),
+        Command::Tetmesh { surface, output, json } => commands::tetmesh::run(&surface, &output, json),
         Command::Generate { shape, output } => commands::generate::run(&shape, &output),
     }
 }

@@ -10,50 +10,28 @@ fn root() -> PathBuf {
 }
 
 fn hmorph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hmorph"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_hmorph")).args(args).output().expect("the binary runs")
 }
 
 fn fixture(name: &str) -> String {
-    root()
-        .join("fixtures")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
+    root().join("fixtures").join(name).to_string_lossy().into_owned()
 }
 
 fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).expect("one JSON object")
 }
 
 #[test]
 fn every_fixture_passes_check() {
-    for name in [
-        "cutblock.obj",
-        "cube_cyls.obj",
-        "cube_cyls_fine.obj",
-        "penta.obj",
-        "blocky.obj",
-        "cube.obj",
-    ] {
+    for name in ["cutblock.obj", "cube_cyls.obj", "cube_cyls_fine.obj", "penta.obj", "blocky.obj", "cube.obj"] {
         let r = json(&hmorph(&["check", "--json", &fixture(name)]));
         assert_eq!(r["components"], 1, "{name}");
         assert_eq!(r["flipped"], false, "{name}");
         assert!(r["enclosed_volume"].as_f64().unwrap() > 0.0, "{name}");
         assert_eq!(r["triangles"], 0, "{name} is all quads");
     }
-    let vol = |name: &str| {
-        json(&hmorph(&["check", "--json", &fixture(name)]))["enclosed_volume"]
-            .as_f64()
-            .unwrap()
-    };
+    let vol = |name: &str| json(&hmorph(&["check", "--json", &fixture(name)]))["enclosed_volume"].as_f64().unwrap();
     assert_eq!(vol("cube.obj"), 1.0, "the cube's volume is exact");
     assert_eq!(vol("blocky.obj"), 750.0, "one per unit cell");
     // A regular pentagon of circumradius 1, height 1: (5/2) sin(72 deg).
@@ -71,24 +49,15 @@ fn check_bytes(name: &str, contents: &[u8]) -> (i32, String) {
     let path = dir.path().join(name);
     std::fs::write(&path, contents).unwrap();
     let out = hmorph(&["check", path.to_str().unwrap()]);
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 
 fn assert_refused(name: &str, contents: &[u8], expect: &str) {
     let (code, err) = check_bytes(name, contents);
     assert!(code == 1 || code == 2, "{name}: exit code {code}");
     assert_eq!(err.lines().count(), 1, "{name}: one line, got {err:?}");
-    assert!(
-        err.contains(name),
-        "{name}: the message names the file: {err}"
-    );
-    assert!(
-        err.contains(expect),
-        "{name}: {err:?} should say {expect:?}"
-    );
+    assert!(err.contains(name), "{name}: the message names the file: {err}");
+    assert!(err.contains(expect), "{name}: {err:?} should say {expect:?}");
     assert!(!err.contains("panicked"), "{name}: {err}");
 }
 
@@ -98,9 +67,7 @@ const TET: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
 fn bad_input_gets_one_clear_line() {
     let cutblock = std::fs::read_to_string(fixture("cutblock.obj")).unwrap();
     assert_refused("empty.obj", b"", "empty");
-    let garbage: Vec<u8> = (0..400u32)
-        .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
-        .collect();
+    let garbage: Vec<u8> = (0..400u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect();
     assert_refused("garbage.obj", &garbage, "line");
     assert_refused("truncated.obj", &cutblock.as_bytes()[..2000], "line");
     assert_refused("nofaces.obj", TET.as_bytes(), "no faces");
@@ -109,11 +76,7 @@ fn bad_input_gets_one_clear_line() {
         b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n",
         "non-finite",
     );
-    assert_refused(
-        "range.obj",
-        format!("{TET}f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 9\n").as_bytes(),
-        "out of range",
-    );
+    assert_refused("range.obj", format!("{TET}f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 9\n").as_bytes(), "out of range");
     // The cutblock with its first face removed, and with its first face reversed.
     let mut first = true;
     let hole: String = cutblock
@@ -140,30 +103,12 @@ fn bad_input_gets_one_clear_line() {
     let mut s = String::new();
     for o in [0.0, 1.0] {
         for i in 0..8 {
-            s += &format!(
-                "v {} {} {}\n",
-                o + (i & 1) as f64,
-                o + ((i >> 1) & 1) as f64,
-                ((i >> 2) & 1) as f64
-            );
+            s += &format!("v {} {} {}\n", o + (i & 1) as f64, o + ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64);
         }
     }
     for o in [0, 8] {
-        for q in [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ] {
-            s += &format!(
-                "f {} {} {} {}\n",
-                q[0] + o + 1,
-                q[1] + o + 1,
-                q[2] + o + 1,
-                q[3] + o + 1
-            );
+        for q in [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]] {
+            s += &format!("f {} {} {} {}\n", q[0] + o + 1, q[1] + o + 1, q[2] + o + 1, q[3] + o + 1);
         }
     }
     assert_refused("nonmanifold.obj", s.as_bytes(), "non-manifold");
@@ -176,32 +121,17 @@ fn bad_input_gets_one_clear_line() {
 #[test]
 fn quality_matches_vtk_verdict() {
     let data = root().join("crates/hmorph-topo/tests/data");
-    let reference: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(data.join("verdict_reference.json")).unwrap(),
-    )
-    .unwrap();
-    let ours = json(&hmorph(&[
-        "quality",
-        "--json",
-        data.join("verdict_mixed.vtu").to_str().unwrap(),
-    ]));
+    let reference: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data.join("verdict_reference.json")).unwrap()).unwrap();
+    let ours = json(&hmorph(&["quality", "--json", data.join("verdict_mixed.vtu").to_str().unwrap()]));
     let per_kind = reference["mixed_vtu"]["per_kind"].as_object().unwrap();
     assert_eq!(per_kind.len(), 3);
     for (kind, want) in per_kind {
         let got = &ours["kinds"][kind.as_str()];
         assert_eq!(got["count"], want["count"], "{kind}");
-        for (ours_key, vtk_key) in [
-            ("min_sj", "min_scaled_jacobian"),
-            ("mean_sj", "mean_scaled_jacobian"),
-        ] {
-            let (g, w) = (
-                got[ours_key].as_f64().unwrap(),
-                want[vtk_key].as_f64().unwrap(),
-            );
-            assert!(
-                (g - w).abs() <= 1e-9 * w.abs().max(1e-3),
-                "{kind} {ours_key}: ours {g}, VTK {w}"
-            );
+        for (ours_key, vtk_key) in [("min_sj", "min_scaled_jacobian"), ("mean_sj", "mean_scaled_jacobian")] {
+            let (g, w) = (got[ours_key].as_f64().unwrap(), want[vtk_key].as_f64().unwrap());
+            assert!((g - w).abs() <= 1e-9 * w.abs().max(1e-3), "{kind} {ours_key}: ours {g}, VTK {w}");
         }
     }
 }
@@ -215,11 +145,7 @@ fn convert_round_trips_through_every_volume_format() {
     for ext in ["msh", "vtk", "vtu"] {
         let next = dir.path().join(format!("m.{ext}"));
         let out = hmorph(&["convert", prev.to_str().unwrap(), next.to_str().unwrap()]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let back = hmorph_io::read_volume(&next).unwrap();
         assert_eq!(back.points, original.points, "{ext}: points");
         assert_eq!(back.cells, original.cells, "{ext}: cells");
@@ -235,27 +161,16 @@ fn convert_round_trips_through_every_volume_format() {
 #[test]
 fn generated_fixtures_are_reproduced_byte_for_byte() {
     let dir = tempfile::tempdir().unwrap();
-    for (shape, args) in [
-        ("penta", vec!["penta"]),
-        ("blocky", vec!["blocky"]),
-        ("cube", vec!["cube", "--n", "4"]),
-    ] {
+    for (shape, args) in [("penta", vec!["penta"]), ("blocky", vec!["blocky"]), ("cube", vec!["cube", "--n", "4"])] {
         let out_path = dir.path().join(format!("{shape}.obj"));
         let mut a = vec!["generate"];
         a.extend(args.iter());
         a.extend(["-o", out_path.to_str().unwrap()]);
         let out = hmorph(&a);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let fresh = std::fs::read(&out_path).unwrap();
         let committed = std::fs::read(fixture(&format!("{shape}.obj"))).unwrap();
-        assert!(
-            fresh == committed,
-            "fixtures/{shape}.obj differs from `hmorph generate {shape}`"
-        );
+        assert!(fresh == committed, "fixtures/{shape}.obj differs from `hmorph generate {shape}`");
     }
 }
 
@@ -264,19 +179,9 @@ fn tetmesh_writes_a_valid_conforming_tet_mesh() {
     let dir = tempfile::tempdir().unwrap();
     for name in ["cube.obj", "penta.obj", "cutblock.obj"] {
         let out_path = dir.path().join(name.replace(".obj", ".vtu"));
-        let r = json(&hmorph(&[
-            "tetmesh",
-            &fixture(name),
-            "-o",
-            out_path.to_str().unwrap(),
-            "--json",
-        ]));
+        let r = json(&hmorph(&["tetmesh", &fixture(name), "-o", out_path.to_str().unwrap(), "--json"]));
         let vol = hmorph_io::read_volume(&out_path).unwrap();
-        assert_eq!(
-            r["tets"].as_u64().unwrap() as usize,
-            vol.cells.len(),
-            "{name}"
-        );
+        assert_eq!(r["tets"].as_u64().unwrap() as usize, vol.cells.len(), "{name}");
         assert!(r["min_sj"].as_f64().unwrap() > 0.0, "{name}");
         // Its volume is the surface's, and `quality` agrees on the count.
         let q = json(&hmorph(&["quality", "--json", out_path.to_str().unwrap()]));
@@ -289,12 +194,7 @@ fn tetmesh_writes_a_valid_conforming_tet_mesh() {
     let bad = dir.path().join("bad.obj");
     std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     let out_path = dir.path().join("bad.vtu");
-    let out = hmorph(&[
-        "tetmesh",
-        bad.to_str().unwrap(),
-        "-o",
-        out_path.to_str().unwrap(),
-    ]);
+    let out = hmorph(&["tetmesh", bad.to_str().unwrap(), "-o", out_path.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     assert!(!out_path.exists());
 }
@@ -310,10 +210,5 @@ fn a_closed_stdout_is_an_error_not_a_panic() {
         .unwrap();
     drop(child.stdout.take());
     let out = child.wait_with_output().unwrap();
-    assert_ne!(
-        out.status.code(),
-        Some(101),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ne!(out.status.code(), Some(101), "{}", String::from_utf8_lossy(&out.stderr));
 }

@@ -39,11 +39,7 @@ fn hex_block(n: u32) -> VolumeMesh {
             }
         }
     }
-    VolumeMesh {
-        points,
-        cells,
-        levels: None,
-    }
+    VolumeMesh { points, cells, levels: None }
 }
 
 fn bench_read(c: &mut Criterion) {
@@ -51,9 +47,7 @@ fn bench_read(c: &mut Criterion) {
     for name in ["cube_cyls.obj", "cube_cyls_fine.obj"] {
         let data = fixture(name);
         g.throughput(Throughput::Bytes(data.len() as u64));
-        g.bench_function(format!("obj/{name}"), |b| {
-            b.iter(|| read_obj(black_box(&data)).expect("fixture reads"))
-        });
+        g.bench_function(format!("obj/{name}"), |b| b.iter(|| read_obj(black_box(&data)).expect("fixture reads")));
     }
 
     let surface = read_obj(&fixture("cube_cyls_fine.obj")).expect("fixture reads");
@@ -67,9 +61,7 @@ fn bench_read(c: &mut Criterion) {
     let mut vol = Vec::new();
     write_msh_volume(&mut vol, &hex_block(30)).expect("volume writes");
     g.throughput(Throughput::Bytes(vol.len() as u64));
-    g.bench_function("msh/volume_hex_block_30", |b| {
-        b.iter(|| read_msh_volume(black_box(&vol)).expect("msh reads"))
-    });
+    g.bench_function("msh/volume_hex_block_30", |b| b.iter(|| read_msh_volume(black_box(&vol)).expect("msh reads")));
     g.finish();
 }
 

@@ -33,10 +33,7 @@ fn compact(points: &[DVec3], used: &[bool]) -> (Vec<DVec3>, Vec<u32>) {
 /// Checks that `nodes` index into `n` points; `elem` describes the element for the message.
 fn check_range(nodes: &[u32], n: usize, elem: impl Fn() -> String) -> Result<(), ErrorKind> {
     match nodes.iter().find(|&&v| v as usize >= n) {
-        Some(v) => Err(ErrorKind::invalid(format!(
-            "{} uses point index {v}, but there are only {n} points",
-            elem()
-        ))),
+        Some(v) => Err(ErrorKind::invalid(format!("{} uses point index {v}, but there are only {n} points", elem()))),
         None => Ok(()),
     }
 }
@@ -71,23 +68,13 @@ pub(crate) fn surface(points: Vec<DVec3>, faces: Vec<Face>) -> Result<SurfaceMes
 }
 
 /// A volume mesh from points, cells and optional per-cell levels: checks, then drops unused points.
-pub(crate) fn volume(
-    points: Vec<DVec3>,
-    cells: Vec<Cell>,
-    levels: Option<Vec<i32>>,
-) -> Result<VolumeMesh, ErrorKind> {
+pub(crate) fn volume(points: Vec<DVec3>, cells: Vec<Cell>, levels: Option<Vec<i32>>) -> Result<VolumeMesh, ErrorKind> {
     if cells.is_empty() {
-        return Err(ErrorKind::invalid(
-            "no tetrahedra, pyramids or hexahedra found",
-        ));
+        return Err(ErrorKind::invalid("no tetrahedra, pyramids or hexahedra found"));
     }
     if let Some(l) = &levels {
         if l.len() != cells.len() {
-            return Err(ErrorKind::invalid(format!(
-                "'level' has {} values for {} cells",
-                l.len(),
-                cells.len()
-            )));
+            return Err(ErrorKind::invalid(format!("'level' has {} values for {} cells", l.len(), cells.len())));
         }
     }
     let n = points.len();
@@ -100,11 +87,7 @@ pub(crate) fn volume(
     }
     if used.iter().all(|&u| u) {
         check_finite(&points, "point")?;
-        return Ok(VolumeMesh {
-            points,
-            cells,
-            levels,
-        });
+        return Ok(VolumeMesh { points, cells, levels });
     }
     let (points, map) = compact(&points, &used);
     check_finite(&points, "point")?;
@@ -117,11 +100,7 @@ pub(crate) fn volume(
             Cell::Hex(n) => Cell::Hex(n.each_ref().map(m)),
         })
         .collect();
-    Ok(VolumeMesh {
-        points,
-        cells,
-        levels,
-    })
+    Ok(VolumeMesh { points, cells, levels })
 }
 
 /// A face from 3 or 4 point indices.
@@ -190,9 +169,7 @@ pub(crate) fn classify_vtk(t: i64, n: usize) -> Result<VtkUse, String> {
         }
     };
     match want {
-        Some(w) if w != n => Err(format!(
-            "VTK cell of type {t} with {n} nodes (expected {w})"
-        )),
+        Some(w) if w != n => Err(format!("VTK cell of type {t} with {n} nodes (expected {w})")),
         _ => Ok(use_),
     }
 }

@@ -26,18 +26,13 @@ where
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o644));
     }
-    let mut tmp = builder
-        .tempfile_in(dir)
-        .map_err(|e| err(ErrorKind::write(&e)))?;
+    let mut tmp = builder.tempfile_in(dir).map_err(|e| err(ErrorKind::write(&e)))?;
     {
         let mut w = BufWriter::new(tmp.as_file_mut());
         body(&mut w).map_err(err)?;
         w.flush().map_err(|e| err(ErrorKind::write(&e)))?;
     }
-    tmp.as_file()
-        .sync_all()
-        .map_err(|e| err(ErrorKind::write(&e)))?;
-    tmp.persist(path)
-        .map_err(|e| err(ErrorKind::write(&e.error)))?;
+    tmp.as_file().sync_all().map_err(|e| err(ErrorKind::write(&e)))?;
+    tmp.persist(path).map_err(|e| err(ErrorKind::write(&e.error)))?;
     Ok(())
 }

@@ -42,10 +42,7 @@ pub enum ErrorKind {
 impl ErrorKind {
     /// An [`ErrorKind::AtLine`].
     pub(crate) fn at(line: usize, msg: impl Into<String>) -> Self {
-        ErrorKind::AtLine {
-            line,
-            msg: msg.into(),
-        }
+        ErrorKind::AtLine { line, msg: msg.into() }
     }
 
     /// An [`ErrorKind::Invalid`].
@@ -93,9 +90,6 @@ pub struct IoError {
 impl IoError {
     /// Attaches a file name to a problem.
     pub fn new(path: &Path, kind: ErrorKind) -> Self {
-        IoError {
-            file: path.display().to_string(),
-            kind,
-        }
+        IoError { file: path.display().to_string(), kind }
     }
 }

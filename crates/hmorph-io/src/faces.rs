@@ -10,14 +10,7 @@ use rustc_hash::FxHashMap;
 const TET: [[usize; 3]; 4] = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]];
 const PYR_BASE: [usize; 4] = [0, 3, 2, 1];
 const PYR_SIDES: [[usize; 3]; 4] = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]];
-const HEX: [[usize; 4]; 6] = [
-    [0, 3, 2, 1],
-    [4, 5, 6, 7],
-    [0, 1, 5, 4],
-    [1, 2, 6, 5],
-    [2, 3, 7, 6],
-    [3, 0, 4, 7],
-];
+const HEX: [[usize; 4]; 6] = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]];
 
 /// The faces of a cell, outward, in a fixed local order.
 pub fn cell_faces(cell: &Cell) -> Vec<Face> {
@@ -26,9 +19,7 @@ pub fn cell_faces(cell: &Cell) -> Vec<Face> {
     let quad = |f: &[usize; 4]| Face::Quad([n[f[0]], n[f[1]], n[f[2]], n[f[3]]]);
     match cell {
         Cell::Tet(_) => TET.iter().map(tri).collect(),
-        Cell::Pyramid(_) => std::iter::once(quad(&PYR_BASE))
-            .chain(PYR_SIDES.iter().map(tri))
-            .collect(),
+        Cell::Pyramid(_) => std::iter::once(quad(&PYR_BASE)).chain(PYR_SIDES.iter().map(tri)).collect(),
         Cell::Hex(_) => HEX.iter().map(quad).collect(),
     }
 }

@@ -22,8 +22,7 @@ pub fn read_gltf(data: &[u8], base: Option<&Path>) -> Result<SurfaceMesh, ErrorK
         return Err(ErrorKind::Empty);
     }
     check_glb_header(data)?;
-    let g = ::gltf::Gltf::from_slice(data)
-        .map_err(|e| ErrorKind::invalid(format!("invalid glTF: {e}")))?;
+    let g = ::gltf::Gltf::from_slice(data).map_err(|e| ErrorKind::invalid(format!("invalid glTF: {e}")))?;
     let doc = g.document;
     let buffers = ::gltf::import_buffers(&doc, base, g.blob)
         .map_err(|e| ErrorKind::invalid(format!("cannot load glTF buffers: {e}")))?;
@@ -45,19 +44,13 @@ pub fn read_gltf(data: &[u8], base: Option<&Path>) -> Result<SurfaceMesh, ErrorK
                 .ok_or_else(|| ErrorKind::invalid(format!("{what} has no readable POSITION")))?
                 .collect();
             let base = points.len();
-            points
-                .extend(pos.iter().map(|p| {
-                    m.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))
-                }));
+            points.extend(pos.iter().map(|p| m.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))));
             let idx: Vec<u32> = match reader.read_indices() {
                 Some(i) => i.into_u32().collect(),
                 None => (0..pos.len() as u32).collect(),
             };
             if idx.len() % 3 != 0 {
-                return Err(ErrorKind::invalid(format!(
-                    "{what} has {} indices, not a multiple of 3",
-                    idx.len()
-                )));
+                return Err(ErrorKind::invalid(format!("{what} has {} indices, not a multiple of 3", idx.len())));
             }
             for t in idx.chunks_exact(3) {
                 if let Some(&bad) = t.iter().find(|&&v| v as usize >= pos.len()) {
@@ -67,11 +60,7 @@ pub fn read_gltf(data: &[u8], base: Option<&Path>) -> Result<SurfaceMesh, ErrorK
                     )));
                 }
                 let f = [t[0], t[1], t[2]].map(|v| v + base as u32);
-                faces.push(if flip {
-                    Face::Tri([f[0], f[2], f[1]])
-                } else {
-                    Face::Tri(f)
-                });
+                faces.push(if flip { Face::Tri([f[0], f[2], f[1]]) } else { Face::Tri(f) });
             }
         }
         Ok(())
@@ -130,9 +119,7 @@ fn check_glb_header(data: &[u8]) -> Result<(), ErrorKind> {
         .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
         .ok_or_else(|| ErrorKind::truncated("GLB header shorter than 12 bytes"))?;
     if len < 12 {
-        return Err(ErrorKind::invalid(format!(
-            "GLB declares a length of {len} bytes"
-        )));
+        return Err(ErrorKind::invalid(format!("GLB declares a length of {len} bytes")));
     }
     Ok(())
 }

@@ -25,9 +25,7 @@ pub use faces::boundary_faces;
 pub use msh::{read_msh_surface, read_msh_volume, write_msh_surface, write_msh_volume};
 pub use obj::{read_obj, write_obj};
 pub use vtk_legacy::{read_vtk_surface, read_vtk_volume, write_vtk_surface, write_vtk_volume};
-pub use vtu::{
-    read_vtu_surface, read_vtu_volume, write_vtu_surface, write_vtu_volume, VtuEncoding,
-};
+pub use vtu::{read_vtu_surface, read_vtu_volume, write_vtu_surface, write_vtu_volume, VtuEncoding};
 
 use hmorph_topo::{SurfaceMesh, VolumeMesh};
 use std::path::Path;
@@ -56,23 +54,14 @@ const SURFACE_OUT_EXT: &str = ".obj, .msh, .vtk, .vtu";
 
 /// The lower-case extension of a path, without the dot.
 fn ext(path: &Path) -> String {
-    path.extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default()
+    path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default()
 }
 
 fn unknown(path: &Path, expected: &'static str) -> IoError {
     let e = ext(path);
     IoError::new(
         path,
-        ErrorKind::UnknownExtension {
-            ext: if e.is_empty() {
-                String::new()
-            } else {
-                format!(".{e}")
-            },
-            expected,
-        },
+        ErrorKind::UnknownExtension { ext: if e.is_empty() { String::new() } else { format!(".{e}") }, expected },
     )
 }
 
@@ -118,9 +107,7 @@ pub fn read_volume(path: &Path) -> Result<VolumeMesh, IoError> {
 /// `mesh.levels`, when set, is written as the Int32 cell array `level` (VTU, VTK).
 pub fn write_volume(path: &Path, mesh: &VolumeMesh, cell_data: &[CellData]) -> Result<(), IoError> {
     match ext(path).as_str() {
-        "vtu" => atomic::write_atomic(path, |w| {
-            write_vtu_volume(w, mesh, cell_data, VtuEncoding::AppendedRaw)
-        }),
+        "vtu" => atomic::write_atomic(path, |w| write_vtu_volume(w, mesh, cell_data, VtuEncoding::AppendedRaw)),
         "msh" => atomic::write_atomic(path, |w| {
             writers::check_volume(mesh, cell_data)?;
             write_msh_volume(w, mesh)
@@ -137,9 +124,7 @@ pub fn write_surface(path: &Path, mesh: &SurfaceMesh) -> Result<(), IoError> {
         "obj" => atomic::write_atomic(path, |w| write_obj(w, mesh)),
         "msh" => atomic::write_atomic(path, |w| write_msh_surface(w, mesh)),
         "vtk" => atomic::write_atomic(path, |w| write_vtk_surface(w, mesh)),
-        "vtu" => atomic::write_atomic(path, |w| {
-            write_vtu_surface(w, mesh, VtuEncoding::AppendedRaw)
-        }),
+        "vtu" => atomic::write_atomic(path, |w| write_vtu_surface(w, mesh, VtuEncoding::AppendedRaw)),
         _ => Err(unknown(path, SURFACE_OUT_EXT)),
     }
 }

@@ -81,11 +81,7 @@ impl Raw {
     fn push_elem(&mut self, tag: u64, gtype: i64, nodes: impl IntoIterator<Item = u64>) {
         let start = self.conn.len();
         self.conn.extend(nodes);
-        self.elems.push(RawElem {
-            tag,
-            gtype: gtype as u8,
-            start,
-        });
+        self.elems.push(RawElem { tag, gtype: gtype as u8, start });
     }
 }
 
@@ -165,12 +161,7 @@ fn node_map(raw: &Raw) -> Result<NodeMap, ErrorKind> {
     if raw.points.len() > u32::MAX as usize {
         return Err(ErrorKind::invalid("too many nodes"));
     }
-    if raw
-        .node_tags
-        .iter()
-        .enumerate()
-        .all(|(i, &t)| t == i as u64 + 1)
-    {
+    if raw.node_tags.iter().enumerate().all(|(i, &t)| t == i as u64 + 1) {
         return Ok(NodeMap::Dense);
     }
     let mut m = FxHashMap::default();
@@ -195,9 +186,7 @@ fn resolve(raw: &Raw, e: &RawElem, map: &NodeMap) -> Result<Vec<u32>, ErrorKind>
                 NodeMap::Dense => (t >= 1 && t <= raw.points.len() as u64).then(|| (t - 1) as u32),
                 NodeMap::Sparse(m) => m.get(&t).copied(),
             };
-            idx.ok_or_else(|| {
-                ErrorKind::invalid(format!("element {} uses undefined node {t}", e.tag))
-            })
+            idx.ok_or_else(|| ErrorKind::invalid(format!("element {} uses undefined node {t}", e.tag)))
         })
         .collect()
 }
@@ -216,10 +205,7 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
         };
         let Some(line) = c.next_line()? else { break };
         let Some(name) = line.strip_prefix('$') else {
-            return Err(ErrorKind::at(
-                line_no,
-                format!("expected a section like $Nodes, found '{}'", short(line)),
-            ));
+            return Err(ErrorKind::at(line_no, format!("expected a section like $Nodes, found '{}'", short(line))));
         };
         if name == "MeshFormat" {
             fmt = Some(mesh_format(&mut c)?);
@@ -227,10 +213,7 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
             continue;
         }
         let Some(f) = fmt else {
-            return Err(ErrorKind::at(
-                line_no,
-                "not a Gmsh MSH file (no $MeshFormat section first)",
-            ));
+            return Err(ErrorKind::at(line_no, "not a Gmsh MSH file (no $MeshFormat section first)"));
         };
         match (name, f.version, f.binary) {
             ("Nodes", Version::V2, b) => nodes_v2(&mut c, &mut raw, b)?,
@@ -264,12 +247,7 @@ fn mesh_format(c: &mut Cursor) -> Result<Format, ErrorKind> {
     let version = match ver {
         "2" | "2.0" | "2.1" | "2.2" => Version::V2,
         "4.1" => Version::V41,
-        v => {
-            return Err(ErrorKind::at(
-                line,
-                format!("unsupported MSH version {} (supported: 2.2, 4.1)", short(v)),
-            ))
-        }
+        v => return Err(ErrorKind::at(line, format!("unsupported MSH version {} (supported: 2.2, 4.1)", short(v)))),
     };
     let binary = match file_type {
         0 => false,
@@ -277,10 +255,7 @@ fn mesh_format(c: &mut Cursor) -> Result<Format, ErrorKind> {
         t => return Err(ErrorKind::at(line, format!("unknown MSH file type {t}"))),
     };
     if data_size != 8 {
-        return Err(ErrorKind::at(
-            line,
-            format!("unsupported data size {data_size} (only 8 is supported)"),
-        ));
+        return Err(ErrorKind::at(line, format!("unsupported data size {data_size} (only 8 is supported)")));
     }
     if binary {
         c.rest_of_line()?;
@@ -288,14 +263,10 @@ fn mesh_format(c: &mut Cursor) -> Result<Format, ErrorKind> {
         let le = i32::from_le_bytes([one[0], one[1], one[2], one[3]]);
         let be = i32::from_be_bytes([one[0], one[1], one[2], one[3]]);
         if be == 1 && le != 1 {
-            return Err(ErrorKind::invalid(
-                "big-endian binary MSH is not supported (only little-endian)",
-            ));
+            return Err(ErrorKind::invalid("big-endian binary MSH is not supported (only little-endian)"));
         }
         if le != 1 {
-            return Err(ErrorKind::invalid(
-                "binary MSH endianness check failed (expected the integer 1)",
-            ));
+            return Err(ErrorKind::invalid("binary MSH endianness check failed (expected the integer 1)"));
         }
     }
     Ok(Format { version, binary })
@@ -308,14 +279,8 @@ fn end_marker(c: &mut Cursor, name: &str) -> Result<(), ErrorKind> {
     let want = format!("$End{name}");
     match c.next_line()? {
         Some(l) if l == want => Ok(()),
-        Some(l) => Err(ErrorKind::at(
-            line_no,
-            format!("expected {want}, found '{}'", short(l)),
-        )),
-        None => Err(ErrorKind::at(
-            line_no,
-            format!("unexpected end of file, expected {want}"),
-        )),
+        Some(l) => Err(ErrorKind::at(line_no, format!("expected {want}, found '{}'", short(l)))),
+        None => Err(ErrorKind::at(line_no, format!("unexpected end of file, expected {want}"))),
     }
 }
 
@@ -338,9 +303,7 @@ fn skip_section(c: &mut Cursor, name: &str) -> Result<(), ErrorKind> {
 fn check_count(c: &Cursor, n: u64, min_bytes: usize, what: &str) -> Result<usize, ErrorKind> {
     let left = c.remaining().len() as u64;
     if n.saturating_mul(min_bytes as u64) > left {
-        return Err(ErrorKind::truncated(format!(
-            "{n} {what} announced, but only {left} bytes are left"
-        )));
+        return Err(ErrorKind::truncated(format!("{n} {what} announced, but only {left} bytes are left")));
     }
     Ok(n as usize)
 }
@@ -370,10 +333,9 @@ fn count_line(c: &mut Cursor, what: &str) -> Result<u64, ErrorKind> {
     let n: u64 = c.parse(what)?;
     let line = c.line();
     match c.rest_of_line()? {
-        Some(r) if !r.trim().is_empty() => Err(ErrorKind::at(
-            line,
-            format!("unexpected '{}' after {what}", short(r.trim())),
-        )),
+        Some(r) if !r.trim().is_empty() => {
+            Err(ErrorKind::at(line, format!("unexpected '{}' after {what}", short(r.trim()))))
+        }
         _ => Ok(n),
     }
 }
@@ -391,11 +353,7 @@ fn nodes_v2(c: &mut Cursor, raw: &mut Raw, binary: bool) -> Result<(), ErrorKind
                 return Err(ErrorKind::invalid(format!("invalid node tag {tag}")));
             }
             raw.node_tags.push(tag as u64);
-            raw.points.push(DVec3::new(
-                le_f64(&r[4..]),
-                le_f64(&r[12..]),
-                le_f64(&r[20..]),
-            ));
+            raw.points.push(DVec3::new(le_f64(&r[4..]), le_f64(&r[12..]), le_f64(&r[20..])));
         }
     } else {
         let n = check_count(c, n, 8, "nodes")?;
@@ -428,10 +386,7 @@ fn nodes_v41(c: &mut Cursor, raw: &mut Raw, binary: bool) -> Result<(), ErrorKin
             let tags = c.bytes(n * 8, "node tags")?;
             raw.node_tags.extend(tags.chunks_exact(8).map(le_u64));
             let xyz = c.bytes(n * rec, "node coordinates")?;
-            raw.points.extend(
-                xyz.chunks_exact(rec)
-                    .map(|r| DVec3::new(le_f64(r), le_f64(&r[8..]), le_f64(&r[16..]))),
-            );
+            raw.points.extend(xyz.chunks_exact(rec).map(|r| DVec3::new(le_f64(r), le_f64(&r[8..]), le_f64(&r[16..]))));
         }
     } else {
         let blocks: u64 = c.parse("the number of node blocks")?;
@@ -468,9 +423,7 @@ fn param_count(dim: i32, parametric: i32) -> Result<usize, ErrorKind> {
     match (parametric, dim) {
         (0, _) => Ok(0),
         (1, 0..=3) => Ok(dim as usize),
-        _ => Err(ErrorKind::invalid(format!(
-            "invalid node block (dimension {dim}, parametric {parametric})"
-        ))),
+        _ => Err(ErrorKind::invalid(format!("invalid node block (dimension {dim}, parametric {parametric})"))),
     }
 }
 
@@ -478,20 +431,12 @@ fn param_count(dim: i32, parametric: i32) -> Result<usize, ErrorKind> {
 fn elem_line(c: &mut Cursor, raw: &mut Raw, block_type: Option<i64>) -> Result<(), ErrorKind> {
     c.skip_ws();
     let line_no = c.line();
-    let line = c
-        .rest_of_line()?
-        .ok_or_else(|| ErrorKind::at(line_no, "unexpected end of file, expected an element"))?;
-    let bad = |t: &str| {
-        ErrorKind::at(
-            line_no,
-            format!("expected an integer, found '{}'", short(t)),
-        )
-    };
+    let line =
+        c.rest_of_line()?.ok_or_else(|| ErrorKind::at(line_no, "unexpected end of file, expected an element"))?;
+    let bad = |t: &str| ErrorKind::at(line_no, format!("expected an integer, found '{}'", short(t)));
     let mut it = line.split_whitespace();
     let mut int = |what: &str| -> Result<i64, ErrorKind> {
-        let t = it
-            .next()
-            .ok_or_else(|| ErrorKind::at(line_no, format!("element line ends before {what}")))?;
+        let t = it.next().ok_or_else(|| ErrorKind::at(line_no, format!("element line ends before {what}")))?;
         t.parse::<i64>().map_err(|_| bad(t))
     };
     let tag = int("the element tag")?;
@@ -501,10 +446,7 @@ fn elem_line(c: &mut Cursor, raw: &mut Raw, block_type: Option<i64>) -> Result<(
             let t = int("the element type")?;
             let ntags = int("the number of tags")?;
             if !(0..=1000).contains(&ntags) {
-                return Err(ErrorKind::at(
-                    line_no,
-                    format!("invalid number of tags {ntags}"),
-                ));
+                return Err(ErrorKind::at(line_no, format!("invalid number of tags {ntags}")));
             }
             for _ in 0..ntags {
                 int("a tag")?;
@@ -527,10 +469,7 @@ fn elem_line(c: &mut Cursor, raw: &mut Raw, block_type: Option<i64>) -> Result<(
     if let Some(extra) = it.next() {
         return Err(ErrorKind::at(
             line_no,
-            format!(
-                "element {tag} of type {gtype} has more than {n} nodes ('{}')",
-                short(extra)
-            ),
+            format!("element {tag} of type {gtype} has more than {n} nodes ('{}')", short(extra)),
         ));
     }
     if tag < 0 {
@@ -556,12 +495,10 @@ fn elements_v2(c: &mut Cursor, raw: &mut Raw, binary: bool) -> Result<(), ErrorK
         let gtype = le_i32(h) as i64;
         let count = le_i32(&h[4..]);
         let ntags = le_i32(&h[8..]);
-        let nn = gmsh_node_count(gtype)
-            .ok_or_else(|| ErrorKind::invalid(format!("unknown gmsh element type {gtype}")))?;
+        let nn =
+            gmsh_node_count(gtype).ok_or_else(|| ErrorKind::invalid(format!("unknown gmsh element type {gtype}")))?;
         if count < 1 || ntags < 0 || count as usize > total - done {
-            return Err(ErrorKind::invalid(format!(
-                "invalid binary element block ({count} elements, {ntags} tags)"
-            )));
+            return Err(ErrorKind::invalid(format!("invalid binary element block ({count} elements, {ntags} tags)")));
         }
         let rec = 4 * (1 + ntags as usize + nn);
         let count = check_count(c, count as u64, rec, "elements")?;
@@ -569,10 +506,7 @@ fn elements_v2(c: &mut Cursor, raw: &mut Raw, binary: bool) -> Result<(), ErrorK
         if kept(gtype) {
             for r in b.chunks_exact(rec) {
                 let tag = le_i32(r);
-                let nodes: Vec<i32> = r[4 * (1 + ntags as usize)..]
-                    .chunks_exact(4)
-                    .map(le_i32)
-                    .collect();
+                let nodes: Vec<i32> = r[4 * (1 + ntags as usize)..].chunks_exact(4).map(le_i32).collect();
                 if tag < 0 || nodes.iter().any(|&v| v < 1) {
                     return Err(ErrorKind::invalid(format!("invalid element {tag}")));
                 }
@@ -630,12 +564,7 @@ fn elements_v41(c: &mut Cursor, raw: &mut Raw, binary: bool) -> Result<(), Error
 /// fooled by the binary data).
 fn entities_v41_binary(c: &mut Cursor) -> Result<(), ErrorKind> {
     let h = c.bytes(32, "$Entities header")?;
-    let counts = [
-        le_u64(h),
-        le_u64(&h[8..]),
-        le_u64(&h[16..]),
-        le_u64(&h[24..]),
-    ];
+    let counts = [le_u64(h), le_u64(&h[8..]), le_u64(&h[16..]), le_u64(&h[24..])];
     for (dim, &n) in counts.iter().enumerate() {
         let n = check_count(c, n, 20, "entities")?;
         for _ in 0..n {
@@ -664,10 +593,7 @@ pub fn write_msh_volume<W: Write + ?Sized>(w: &mut W, mesh: &VolumeMesh) -> Resu
 }
 
 /// Writes a surface as MSH 4.1 ASCII: one surface entity, physical surface "boundary" (tag 2).
-pub fn write_msh_surface<W: Write + ?Sized>(
-    w: &mut W,
-    mesh: &SurfaceMesh,
-) -> Result<(), ErrorKind> {
+pub fn write_msh_surface<W: Write + ?Sized>(w: &mut W, mesh: &SurfaceMesh) -> Result<(), ErrorKind> {
     crate::writers::check_surface(mesh)?;
     write_msh41(w, &mesh.points, &mesh.faces, &[])
 }
@@ -710,20 +636,10 @@ fn write_msh41<W: Write + ?Sized>(
     // surface 1).
     let (slo, shi) = bbox(points, faces.iter().flat_map(|f| f.nodes()));
     writeln!(w, "$Entities\n0 0 1 {}", u8::from(has_vol)).map_err(io)?;
-    writeln!(
-        w,
-        "1 {:?} {:?} {:?} {:?} {:?} {:?} 1 2 0",
-        slo.x, slo.y, slo.z, shi.x, shi.y, shi.z
-    )
-    .map_err(io)?;
+    writeln!(w, "1 {:?} {:?} {:?} {:?} {:?} {:?} 1 2 0", slo.x, slo.y, slo.z, shi.x, shi.y, shi.z).map_err(io)?;
     if has_vol {
         let (lo, hi) = bbox(points, cells.iter().flat_map(|c| c.nodes()));
-        writeln!(
-            w,
-            "1 {:?} {:?} {:?} {:?} {:?} {:?} 1 1 1 1",
-            lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
-        )
-        .map_err(io)?;
+        writeln!(w, "1 {:?} {:?} {:?} {:?} {:?} {:?} 1 1 1 1", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z).map_err(io)?;
     }
     writeln!(w, "$EndEntities").map_err(io)?;
 
@@ -748,19 +664,14 @@ fn write_msh41<W: Write + ?Sized>(
     let total = nb + cells.len();
     let mut blocks: Vec<(u8, u8, Vec<usize>)> = Vec::new(); // (dim, gmsh type, tags)
     for (gtype, want) in [(2u8, 3usize), (3, 4)] {
-        let tags: Vec<usize> = (0..nb)
-            .filter(|&i| faces[i].nodes().len() == want)
-            .map(|i| i + 1)
-            .collect();
+        let tags: Vec<usize> = (0..nb).filter(|&i| faces[i].nodes().len() == want).map(|i| i + 1).collect();
         if !tags.is_empty() {
             blocks.push((2, gtype, tags));
         }
     }
     for (gtype, kind) in [(4u8, 10u8), (5, 12), (7, 14)] {
-        let tags: Vec<usize> = (0..cells.len())
-            .filter(|&i| crate::assemble::vtk_type(&cells[i]) == kind)
-            .map(|i| nb + i + 1)
-            .collect();
+        let tags: Vec<usize> =
+            (0..cells.len()).filter(|&i| crate::assemble::vtk_type(&cells[i]) == kind).map(|i| nb + i + 1).collect();
         if !tags.is_empty() {
             blocks.push((3, gtype, tags));
         }
@@ -774,11 +685,7 @@ fn write_msh41<W: Write + ?Sized>(
     for (dim, gtype, tags) in &blocks {
         writeln!(w, "{dim} 1 {gtype} {}", tags.len()).map_err(io)?;
         for &t in tags {
-            let nodes = if t <= nb {
-                faces[t - 1].nodes()
-            } else {
-                cells[t - nb - 1].nodes()
-            };
+            let nodes = if t <= nb { faces[t - 1].nodes() } else { cells[t - nb - 1].nodes() };
             write!(w, "{t}").map_err(io)?;
             for v in nodes {
                 write!(w, " {}", v + 1).map_err(io)?;

@@ -21,33 +21,19 @@ pub fn read_obj(data: &[u8]) -> Result<SurfaceMesh, ErrorKind> {
         return Err(ErrorKind::Empty);
     }
     prescan(data)?;
-    let opts = tobj::LoadOptions {
-        single_index: false,
-        triangulate: false,
-        ignore_points: true,
-        ignore_lines: true,
-    };
+    let opts = tobj::LoadOptions { single_index: false, triangulate: false, ignore_points: true, ignore_lines: true };
     let mut reader = data;
-    let (models, _materials) =
-        tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed))
-            .map_err(|e| ErrorKind::invalid(format!("cannot parse OBJ: {e}")))?;
+    let (models, _materials) = tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed))
+        .map_err(|e| ErrorKind::invalid(format!("cannot parse OBJ: {e}")))?;
     let mut points = Vec::new();
     let mut faces = Vec::new();
     for model in &models {
         let mesh = &model.mesh;
         let base = points.len() as u32;
-        points.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|c| DVec3::new(c[0], c[1], c[2])),
-        );
+        points.extend(mesh.positions.chunks_exact(3).map(|c| DVec3::new(c[0], c[1], c[2])));
         let mut start = 0usize;
         let arity = |i: usize| mesh.face_arities.get(i).map_or(3, |&a| a as usize);
-        let nfaces = if mesh.face_arities.is_empty() {
-            mesh.indices.len() / 3
-        } else {
-            mesh.face_arities.len()
-        };
+        let nfaces = if mesh.face_arities.is_empty() { mesh.indices.len() / 3 } else { mesh.face_arities.len() };
         for i in 0..nfaces {
             let k = arity(i);
             let idx = mesh
@@ -56,11 +42,8 @@ pub fn read_obj(data: &[u8]) -> Result<SurfaceMesh, ErrorKind> {
                 .ok_or_else(|| ErrorKind::invalid("tobj returned fewer indices than faces"))?;
             start += k;
             let nodes: Vec<u32> = idx.iter().map(|&v| v + base).collect();
-            let face = crate::assemble::face_from(&nodes).ok_or_else(|| {
-                ErrorKind::invalid(format!(
-                    "face with {k} vertices (only 3 or 4 are supported)"
-                ))
-            })?;
+            let face = crate::assemble::face_from(&nodes)
+                .ok_or_else(|| ErrorKind::invalid(format!("face with {k} vertices (only 3 or 4 are supported)")))?;
             faces.push(face);
         }
     }
@@ -82,8 +65,7 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
     let mut max_refs: Vec<(usize, i64)> = Vec::new();
     for (i, raw) in data.split(|&b| b == b'\n').enumerate() {
         let line_no = i + 1;
-        let line = std::str::from_utf8(raw)
-            .map_err(|_| ErrorKind::at(line_no, "not text (invalid UTF-8)"))?;
+        let line = std::str::from_utf8(raw).map_err(|_| ErrorKind::at(line_no, "not text (invalid UTF-8)"))?;
         let mut words = line.split_whitespace();
         let Some(kw) = words.next() else { continue };
         let rest: Vec<&str> = words.collect();
@@ -92,19 +74,13 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
                 if !matches!(rest.len(), 3 | 4 | 6) {
                     return Err(ErrorKind::at(
                         line_no,
-                        format!(
-                            "vertex has {} numbers (expected x y z, optionally w or r g b)",
-                            rest.len()
-                        ),
+                        format!("vertex has {} numbers (expected x y z, optionally w or r g b)", rest.len()),
                     ));
                 }
                 let mut xyz = [0.0f64; 4];
                 for (k, t) in rest.iter().enumerate() {
                     let v: f64 = t.parse().map_err(|_| {
-                        ErrorKind::at(
-                            line_no,
-                            format!("vertex coordinate '{}' is not a number", short(t)),
-                        )
+                        ErrorKind::at(line_no, format!("vertex coordinate '{}' is not a number", short(t)))
                     })?;
                     if k < 4 {
                         xyz[k] = v;
@@ -122,10 +98,7 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
             "vt" | "vn" => {
                 let need = if kw == "vt" { 2 } else { 3 };
                 if rest.len() < need || rest.iter().take(need).any(|t| t.parse::<f64>().is_err()) {
-                    return Err(ErrorKind::at(
-                        line_no,
-                        format!("'{kw}' needs {need} numbers"),
-                    ));
+                    return Err(ErrorKind::at(line_no, format!("'{kw}' needs {need} numbers")));
                 }
                 if kw == "vt" {
                     nvt += 1;
@@ -145,10 +118,7 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
                 if rest.len() > 4 {
                     return Err(ErrorKind::at(
                         line_no,
-                        format!(
-                            "face {nface} has {} vertices (only triangles and quads are supported)",
-                            rest.len()
-                        ),
+                        format!("face {nface} has {} vertices (only triangles and quads are supported)", rest.len()),
                     ));
                 }
                 let mut max_pos = 0i64;
@@ -161,16 +131,10 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
                             continue;
                         }
                         let idx: i64 = part.parse().map_err(|_| {
-                            ErrorKind::at(
-                                line_no,
-                                format!("face index '{}' is not an integer", short(t)),
-                            )
+                            ErrorKind::at(line_no, format!("face index '{}' is not an integer", short(t)))
                         })?;
                         if idx == 0 {
-                            return Err(ErrorKind::at(
-                                line_no,
-                                "face index 0 (OBJ indices start at 1)",
-                            ));
+                            return Err(ErrorKind::at(line_no, "face index 0 (OBJ indices start at 1)"));
                         }
                         if idx < 0 && counts[k] + idx < 0 {
                             return Err(ErrorKind::at(
@@ -187,18 +151,12 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
                         if k > 0 && idx > counts[k] {
                             return Err(ErrorKind::at(
                                 line_no,
-                                format!(
-                                    "{} index {idx} out of range ({} defined)",
-                                    names[k], counts[k]
-                                ),
+                                format!("{} index {idx} out of range ({} defined)", names[k], counts[k]),
                             ));
                         }
                     }
                     if parts.next().is_some() {
-                        return Err(ErrorKind::at(
-                            line_no,
-                            format!("malformed face vertex '{}'", short(t)),
-                        ));
+                        return Err(ErrorKind::at(line_no, format!("malformed face vertex '{}'", short(t))));
                     }
                 }
                 max_refs.push((line_no, max_pos));
@@ -209,10 +167,7 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
                 for t in &rest {
                     let first = t.split('/').next().unwrap_or_default();
                     if first.parse::<i64>().map_or(true, |v| v == 0) {
-                        return Err(ErrorKind::at(
-                            line_no,
-                            format!("malformed index '{}'", short(t)),
-                        ));
+                        return Err(ErrorKind::at(line_no, format!("malformed index '{}'", short(t))));
                     }
                 }
             }
@@ -223,10 +178,7 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
         return Err(ErrorKind::invalid("no faces (no 'f' lines)"));
     }
     if let Some(&(line, idx)) = max_refs.iter().find(|&&(_, m)| m > nv) {
-        return Err(ErrorKind::at(
-            line,
-            format!("vertex index {idx} out of range (the file has {nv} vertices)"),
-        ));
+        return Err(ErrorKind::at(line, format!("vertex index {idx} out of range (the file has {nv} vertices)")));
     }
     Ok(())
 }
@@ -236,13 +188,7 @@ fn prescan(data: &[u8]) -> Result<(), ErrorKind> {
 pub fn write_obj<W: Write + ?Sized>(w: &mut W, mesh: &SurfaceMesh) -> Result<(), ErrorKind> {
     crate::writers::check_surface(mesh)?;
     let io = |e: std::io::Error| ErrorKind::write(&e);
-    writeln!(
-        w,
-        "# hmorph surface: {} vertices, {} faces",
-        mesh.points.len(),
-        mesh.faces.len()
-    )
-    .map_err(io)?;
+    writeln!(w, "# hmorph surface: {} vertices, {} faces", mesh.points.len(), mesh.faces.len()).map_err(io)?;
     for p in &mesh.points {
         writeln!(w, "v {:?} {:?} {:?}", p.x, p.y, p.z).map_err(io)?;
     }

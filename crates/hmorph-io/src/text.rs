@@ -15,11 +15,7 @@ pub(crate) struct Cursor<'a> {
 impl<'a> Cursor<'a> {
     /// A cursor at the start of `data`, on line 1.
     pub(crate) fn new(data: &'a [u8]) -> Self {
-        Cursor {
-            data,
-            pos: 0,
-            line: 1,
-        }
+        Cursor { data, pos: 0, line: 1 }
     }
 
     /// The 1-based line of the next byte (exact as long as only text methods were used).
@@ -54,27 +50,21 @@ impl<'a> Cursor<'a> {
             return Ok(None);
         }
         let bytes = self.data.get(start..self.pos).unwrap_or_default();
-        std::str::from_utf8(bytes)
-            .map(Some)
-            .map_err(|_| ErrorKind::at(self.line, "not text (invalid UTF-8)"))
+        std::str::from_utf8(bytes).map(Some).map_err(|_| ErrorKind::at(self.line, "not text (invalid UTF-8)"))
     }
 
     /// The next token; at the end of the data an error saying what was expected.
     pub(crate) fn expect_token(&mut self, what: &str) -> Result<&'a str, ErrorKind> {
         match self.token()? {
             Some(t) => Ok(t),
-            None => Err(ErrorKind::at(
-                self.line,
-                format!("unexpected end of file, expected {what}"),
-            )),
+            None => Err(ErrorKind::at(self.line, format!("unexpected end of file, expected {what}"))),
         }
     }
 
     /// The next token parsed as `T`.
     pub(crate) fn parse<T: FromStr>(&mut self, what: &str) -> Result<T, ErrorKind> {
         let t = self.expect_token(what)?;
-        t.parse::<T>()
-            .map_err(|_| ErrorKind::at(self.line, format!("expected {what}, found '{}'", short(t))))
+        t.parse::<T>().map_err(|_| ErrorKind::at(self.line, format!("expected {what}, found '{}'", short(t))))
     }
 
     /// The next token parsed as a finite `f64`.
@@ -109,9 +99,7 @@ impl<'a> Cursor<'a> {
             self.line += 1;
         }
         self.pos = next;
-        std::str::from_utf8(bytes)
-            .map(Some)
-            .map_err(|_| ErrorKind::at(line, "not text (invalid UTF-8)"))
+        std::str::from_utf8(bytes).map(Some).map_err(|_| ErrorKind::at(line, "not text (invalid UTF-8)"))
     }
 
     /// Skips blank space and returns the next non-empty line, trimmed.
@@ -129,23 +117,14 @@ impl<'a> Cursor<'a> {
             }
             p += 1;
         }
-        self.data
-            .get(p..)
-            .is_some_and(|rest| rest.starts_with(prefix))
+        self.data.get(p..).is_some_and(|rest| rest.starts_with(prefix))
     }
 
     /// Exactly `n` raw bytes (for binary sections); `what` names them in the error.
     pub(crate) fn bytes(&mut self, n: usize, what: &str) -> Result<&'a [u8], ErrorKind> {
-        let end = self
-            .pos
-            .checked_add(n)
-            .filter(|&e| e <= self.data.len())
-            .ok_or_else(|| {
-                ErrorKind::truncated(format!(
-                    "{what} needs {n} bytes, {} left",
-                    self.data.len().saturating_sub(self.pos)
-                ))
-            })?;
+        let end = self.pos.checked_add(n).filter(|&e| e <= self.data.len()).ok_or_else(|| {
+            ErrorKind::truncated(format!("{what} needs {n} bytes, {} left", self.data.len().saturating_sub(self.pos)))
+        })?;
         let b = self.data.get(self.pos..end).unwrap_or_default();
         self.pos = end;
         Ok(b)

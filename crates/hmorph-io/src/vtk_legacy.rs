@@ -29,9 +29,7 @@ pub fn read_vtk_surface(data: &[u8]) -> Result<SurfaceMesh, ErrorKind> {
     let mut faces = Vec::new();
     for (i, &t) in raw.types.iter().enumerate() {
         let nodes = cell_nodes(&raw, i)?;
-        match classify_vtk(t, nodes.len())
-            .map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?
-        {
+        match classify_vtk(t, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))? {
             VtkUse::Face => faces.extend(crate::assemble::face_from(nodes)),
             VtkUse::Cell => {
                 return Err(ErrorKind::invalid(format!(
@@ -52,8 +50,7 @@ pub fn read_vtk_volume(data: &[u8]) -> Result<VolumeMesh, ErrorKind> {
     let mut levels = Vec::new();
     for (i, &t) in raw.types.iter().enumerate() {
         let nodes = cell_nodes(&raw, i)?;
-        let u = classify_vtk(t, nodes.len())
-            .map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?;
+        let u = classify_vtk(t, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?;
         if let VtkUse::Cell = u {
             cells.extend(crate::assemble::cell_from_vtk(t as u8, nodes));
             if let Some(l) = &raw.level {
@@ -68,10 +65,9 @@ pub fn read_vtk_volume(data: &[u8]) -> Result<VolumeMesh, ErrorKind> {
 fn cell_nodes(raw: &Raw, i: usize) -> Result<&[u32], ErrorKind> {
     let (a, b) = (raw.offsets.get(i), raw.offsets.get(i + 1));
     match (a, b) {
-        (Some(&a), Some(&b)) => raw
-            .conn
-            .get(a..b)
-            .ok_or_else(|| ErrorKind::invalid(format!("cell {i} has invalid offsets"))),
+        (Some(&a), Some(&b)) => {
+            raw.conn.get(a..b).ok_or_else(|| ErrorKind::invalid(format!("cell {i} has invalid offsets")))
+        }
         _ => Err(ErrorKind::invalid(format!("cell {i} has no connectivity"))),
     }
 }
@@ -95,12 +91,7 @@ fn dtype(line: usize, s: &str) -> Result<DType, ErrorKind> {
         "long" | "vtktypeint64" | "vtkidtype" => DType::I(8, true),
         "float" => DType::F32,
         "double" => DType::F64,
-        other => {
-            return Err(ErrorKind::at(
-                line,
-                format!("unsupported data type '{}'", short(other)),
-            ))
-        }
+        other => return Err(ErrorKind::at(line, format!("unsupported data type '{}'", short(other)))),
     })
 }
 
@@ -181,30 +172,22 @@ impl Reader<'_> {
     fn end_line(&mut self) -> Result<(), ErrorKind> {
         let line = self.c.line();
         match self.c.rest_of_line()? {
-            Some(r) if !r.trim().is_empty() => Err(ErrorKind::at(
-                line,
-                format!("unexpected '{}' at the end of the line", short(r.trim())),
-            )),
+            Some(r) if !r.trim().is_empty() => {
+                Err(ErrorKind::at(line, format!("unexpected '{}' at the end of the line", short(r.trim()))))
+            }
             _ => Ok(()),
         }
     }
 
     /// A cell list (CELLS, POLYGONS, ...) announced with `n` cells and `size` numbers, in either
     /// layout; returns offsets (n + 1) and connectivity.
-    fn cell_list(
-        &mut self,
-        n: u64,
-        size: u64,
-        npts: usize,
-    ) -> Result<(Vec<usize>, Vec<u32>), ErrorKind> {
+    fn cell_list(&mut self, n: u64, size: u64, npts: usize) -> Result<(Vec<usize>, Vec<u32>), ErrorKind> {
         self.end_line()?;
         let id = |v: i64, i: usize| -> Result<u32, ErrorKind> {
             if v >= 0 && (v as u64) < npts as u64 {
                 Ok(v as u32)
             } else {
-                Err(ErrorKind::invalid(format!(
-                    "cell {i} uses point id {v} (the file has {npts} points)"
-                )))
+                Err(ErrorKind::invalid(format!("cell {i} uses point id {v} (the file has {npts} points)")))
             }
         };
         if self.c.peek_starts_with(b"OFFSETS") {
@@ -226,9 +209,7 @@ impl Reader<'_> {
                 || offs.windows(2).any(|w| w[1] < w[0])
                 || offs.last().map_or(0, |&o| o) != conn.len() as i64
             {
-                return Err(ErrorKind::invalid(
-                    "OFFSETS are not increasing from 0 to the connectivity size",
-                ));
+                return Err(ErrorKind::invalid("OFFSETS are not increasing from 0 to the connectivity size"));
             }
             let offsets: Vec<usize> = offs.iter().map(|&o| o as usize).collect();
             let mut ids = Vec::with_capacity(conn.len());
@@ -256,11 +237,7 @@ impl Reader<'_> {
                 let nodes = usize::try_from(m)
                     .ok()
                     .and_then(|m| data.get(k + 1..k + 1 + m))
-                    .ok_or_else(|| {
-                        ErrorKind::invalid(format!(
-                            "cell {i} announces {m} nodes past the end of CELLS"
-                        ))
-                    })?;
+                    .ok_or_else(|| ErrorKind::invalid(format!("cell {i} announces {m} nodes past the end of CELLS")))?;
                 for &v in nodes {
                     ids.push(id(v, i)?);
                 }
@@ -268,10 +245,7 @@ impl Reader<'_> {
                 offsets.push(ids.len());
             }
             if offsets.len() - 1 != n {
-                return Err(ErrorKind::invalid(format!(
-                    "CELLS announces {n} cells but holds {}",
-                    offsets.len() - 1
-                )));
+                return Err(ErrorKind::invalid(format!("CELLS announces {n} cells but holds {}", offsets.len() - 1)));
             }
             Ok((offsets, ids))
         }
@@ -284,33 +258,16 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
     }
     let mut c = Cursor::new(data);
     let first = c.rest_of_line()?.unwrap_or_default();
-    if !first
-        .trim_start()
-        .to_ascii_lowercase()
-        .starts_with("# vtk datafile version")
-    {
-        return Err(ErrorKind::at(
-            1,
-            "not a VTK legacy file (no '# vtk DataFile Version' header)",
-        ));
+    if !first.trim_start().to_ascii_lowercase().starts_with("# vtk datafile version") {
+        return Err(ErrorKind::at(1, "not a VTK legacy file (no '# vtk DataFile Version' header)"));
     }
     c.rest_of_line()?; // title
     let line = c.line();
     let binary = match c.next_line()?.map(|s| s.to_ascii_uppercase()) {
         Some(s) if s == "ASCII" => false,
         Some(s) if s == "BINARY" => true,
-        Some(s) => {
-            return Err(ErrorKind::at(
-                line,
-                format!("expected ASCII or BINARY, found '{}'", short(&s)),
-            ))
-        }
-        None => {
-            return Err(ErrorKind::at(
-                line,
-                "unexpected end of file, expected ASCII or BINARY",
-            ))
-        }
+        Some(s) => return Err(ErrorKind::at(line, format!("expected ASCII or BINARY, found '{}'", short(&s)))),
+        None => return Err(ErrorKind::at(line, "unexpected end of file, expected ASCII or BINARY")),
     };
     let mut r = Reader { c, binary };
     let mut raw = Raw::default();
@@ -325,10 +282,7 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
         k => {
             return Err(ErrorKind::at(
                 line,
-                format!(
-                    "unsupported dataset {} (supported: UNSTRUCTURED_GRID, POLYDATA)",
-                    short(k)
-                ),
+                format!("unsupported dataset {} (supported: UNSTRUCTURED_GRID, POLYDATA)", short(k)),
             ))
         }
     }
@@ -345,10 +299,7 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                 let t = dtype(line, r.c.expect_token("the points data type")?)?;
                 r.end_line()?;
                 let v = r.floats(n.saturating_mul(3), t, "POINTS")?;
-                raw.points = v
-                    .chunks_exact(3)
-                    .map(|p| DVec3::new(p[0], p[1], p[2]))
-                    .collect();
+                raw.points = v.chunks_exact(3).map(|p| DVec3::new(p[0], p[1], p[2])).collect();
                 crate::assemble::check_finite(&raw.points, "point")?;
                 have_points = true;
             }
@@ -379,12 +330,7 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                             return Err(ErrorKind::at(line, "TRIANGLE_STRIPS are not supported"));
                         }
                     }
-                    _ => {
-                        return Err(ErrorKind::at(
-                            line,
-                            format!("{k} in the wrong kind of dataset"),
-                        ))
-                    }
+                    _ => return Err(ErrorKind::at(line, format!("{k} in the wrong kind of dataset"))),
                 }
             }
             "CELL_TYPES" => {
@@ -409,23 +355,14 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                 break;
             }
             "POINT_DATA" => break,
-            k => {
-                return Err(ErrorKind::at(
-                    line,
-                    format!("unexpected keyword '{}'", short(k)),
-                ))
-            }
+            k => return Err(ErrorKind::at(line, format!("unexpected keyword '{}'", short(k)))),
         }
     }
     if !have_points {
         return Err(ErrorKind::invalid("no POINTS"));
     }
     if !have_cells {
-        return Err(ErrorKind::invalid(if raw.polydata {
-            "no POLYGONS"
-        } else {
-            "no CELLS"
-        }));
+        return Err(ErrorKind::invalid(if raw.polydata { "no POLYGONS" } else { "no CELLS" }));
     }
     if !have_types {
         return Err(ErrorKind::invalid("no CELL_TYPES"));
@@ -472,8 +409,7 @@ fn read_level(r: &mut Reader, n: u64) -> Result<Option<Vec<i64>>, ErrorKind> {
                 let ncomp: u64 = if rest.is_empty() {
                     1
                 } else {
-                    rest.parse()
-                        .map_err(|_| ErrorKind::at(line, "bad number of components"))?
+                    rest.parse().map_err(|_| ErrorKind::at(line, "bad number of components"))?
                 };
                 r.c.skip_ws();
                 if r.c.token()?.map(str::to_ascii_uppercase).as_deref() != Some("LOOKUP_TABLE") {
@@ -533,25 +469,16 @@ pub fn write_vtk_volume<W: Write + ?Sized>(
     cell_data: &[CellData],
 ) -> Result<(), ErrorKind> {
     let arrays = crate::writers::check_volume(mesh, cell_data)?;
-    let cells: Vec<(u8, &[u32])> = mesh
-        .cells
-        .iter()
-        .map(|c: &Cell| (crate::assemble::vtk_type(c), c.nodes()))
-        .collect();
+    let cells: Vec<(u8, &[u32])> =
+        mesh.cells.iter().map(|c: &Cell| (crate::assemble::vtk_type(c), c.nodes())).collect();
     write_grid(w, "hmorph volume mesh", &mesh.points, &cells, &arrays)
 }
 
 /// Writes a surface as ASCII legacy VTK (UNSTRUCTURED_GRID of triangles 5 and quads 9).
-pub fn write_vtk_surface<W: Write + ?Sized>(
-    w: &mut W,
-    mesh: &SurfaceMesh,
-) -> Result<(), ErrorKind> {
+pub fn write_vtk_surface<W: Write + ?Sized>(w: &mut W, mesh: &SurfaceMesh) -> Result<(), ErrorKind> {
     crate::writers::check_surface(mesh)?;
-    let cells: Vec<(u8, &[u32])> = mesh
-        .faces
-        .iter()
-        .map(|f: &Face| (crate::assemble::vtk_face_type(f), f.nodes()))
-        .collect();
+    let cells: Vec<(u8, &[u32])> =
+        mesh.faces.iter().map(|f: &Face| (crate::assemble::vtk_face_type(f), f.nodes())).collect();
     write_grid(w, "hmorph surface", &mesh.points, &cells, &[])
 }
 
@@ -563,11 +490,7 @@ fn write_grid<W: Write + ?Sized>(
     arrays: &[(&str, CellSlice)],
 ) -> Result<(), ErrorKind> {
     let io = |e: std::io::Error| ErrorKind::write(&e);
-    writeln!(
-        w,
-        "# vtk DataFile Version 3.0\n{title}\nASCII\nDATASET UNSTRUCTURED_GRID"
-    )
-    .map_err(io)?;
+    writeln!(w, "# vtk DataFile Version 3.0\n{title}\nASCII\nDATASET UNSTRUCTURED_GRID").map_err(io)?;
     writeln!(w, "POINTS {} double", points.len()).map_err(io)?;
     for p in points {
         writeln!(w, "{:?} {:?} {:?}", p.x, p.y, p.z).map_err(io)?;
@@ -590,16 +513,8 @@ fn write_grid<W: Write + ?Sized>(
     }
     for (name, vals) in arrays {
         // Legacy names cannot hold whitespace; VTK decodes %XX escapes.
-        let name: String = name
-            .chars()
-            .map(|ch| {
-                if ch.is_whitespace() {
-                    "%20".to_string()
-                } else {
-                    ch.to_string()
-                }
-            })
-            .collect();
+        let name: String =
+            name.chars().map(|ch| if ch.is_whitespace() { "%20".to_string() } else { ch.to_string() }).collect();
         match vals {
             CellSlice::Int(v) => {
                 writeln!(w, "SCALARS {name} int 1\nLOOKUP_TABLE default").map_err(io)?;

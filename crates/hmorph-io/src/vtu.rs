@@ -89,13 +89,8 @@ pub fn read_vtu_surface(data: &[u8]) -> Result<SurfaceMesh, ErrorKind> {
     let raw = parse(data)?;
     let mut faces = Vec::new();
     for (i, &t) in raw.types.iter().enumerate() {
-        let nodes = raw
-            .conn
-            .get(raw.offsets[i]..raw.offsets[i + 1])
-            .unwrap_or_default();
-        match classify_vtk(t as i64, nodes.len())
-            .map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?
-        {
+        let nodes = raw.conn.get(raw.offsets[i]..raw.offsets[i + 1]).unwrap_or_default();
+        match classify_vtk(t as i64, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))? {
             VtkUse::Face => faces.extend(crate::assemble::face_from(nodes)),
             VtkUse::Cell => {
                 return Err(ErrorKind::invalid(format!(
@@ -115,12 +110,8 @@ pub fn read_vtu_volume(data: &[u8]) -> Result<VolumeMesh, ErrorKind> {
     let mut cells = Vec::new();
     let mut levels = Vec::new();
     for (i, &t) in raw.types.iter().enumerate() {
-        let nodes = raw
-            .conn
-            .get(raw.offsets[i]..raw.offsets[i + 1])
-            .unwrap_or_default();
-        let u = classify_vtk(t as i64, nodes.len())
-            .map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?;
+        let nodes = raw.conn.get(raw.offsets[i]..raw.offsets[i + 1]).unwrap_or_default();
+        let u = classify_vtk(t as i64, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?;
         if let VtkUse::Cell = u {
             cells.extend(crate::assemble::cell_from_vtk(t, nodes));
             if let Some(l) = &raw.level {
@@ -160,9 +151,7 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
         return Err(ErrorKind::invalid("not a VTK XML file (no <VTKFile>)"));
     }
     if !data.trim_ascii_end().ends_with(b"</VTKFile>") {
-        return Err(ErrorKind::invalid(
-            "truncated file (it does not end with </VTKFile>)",
-        ));
+        return Err(ErrorKind::invalid("truncated file (it does not end with </VTKFile>)"));
     }
     // Only the XML before the appended data is parsed as XML.
     let (xml, appended_tag) = match find(data, b"<AppendedData") {
@@ -188,12 +177,9 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
     loop {
         buf.clear();
         let pos = reader.buffer_position() as usize;
-        let ev = reader.read_event_into(&mut buf).map_err(|e| {
-            ErrorKind::at(
-                line_of(xml, reader.error_position() as usize),
-                format!("XML error: {e}"),
-            )
-        })?;
+        let ev = reader
+            .read_event_into(&mut buf)
+            .map_err(|e| ErrorKind::at(line_of(xml, reader.error_position() as usize), format!("XML error: {e}")))?;
         let line = || line_of(xml, pos);
         match ev {
             Event::Start(_) if in_array => nested += 1,
@@ -207,30 +193,19 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                         if ty != "UnstructuredGrid" {
                             return Err(ErrorKind::at(
                                 line(),
-                                format!(
-                                    "unsupported VTK XML type '{}' (only UnstructuredGrid)",
-                                    short(&ty)
-                                ),
+                                format!("unsupported VTK XML type '{}' (only UnstructuredGrid)", short(&ty)),
                             ));
                         }
                         let little = match attr(e, "byte_order").as_deref() {
                             None | Some("LittleEndian") => true,
                             Some("BigEndian") => false,
-                            Some(o) => {
-                                return Err(ErrorKind::at(
-                                    line(),
-                                    format!("unknown byte_order '{}'", short(o)),
-                                ))
-                            }
+                            Some(o) => return Err(ErrorKind::at(line(), format!("unknown byte_order '{}'", short(o)))),
                         };
                         let hsize = match attr(e, "header_type").as_deref() {
                             None | Some("UInt32") => 4,
                             Some("UInt64") => 8,
                             Some(h) => {
-                                return Err(ErrorKind::at(
-                                    line(),
-                                    format!("unsupported header_type '{}'", short(h)),
-                                ))
+                                return Err(ErrorKind::at(line(), format!("unsupported header_type '{}'", short(h))))
                             }
                         };
                         let zlib = match attr(e, "compressor").as_deref() {
@@ -239,31 +214,19 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                             Some(c) => {
                                 return Err(ErrorKind::at(
                                     line(),
-                                    format!(
-                                        "unsupported compressor '{}' (only vtkZLibDataCompressor)",
-                                        short(c)
-                                    ),
+                                    format!("unsupported compressor '{}' (only vtkZLibDataCompressor)", short(c)),
                                 ))
                             }
                         };
-                        header = Some(Header {
-                            little,
-                            hsize,
-                            zlib,
-                        });
+                        header = Some(Header { little, hsize, zlib });
                     }
                     b"Piece" => {
                         let num = |k: &str| -> Result<usize, ErrorKind> {
                             attr(e, k)
                                 .and_then(|v| v.trim().parse().ok())
-                                .ok_or_else(|| {
-                                    ErrorKind::at(line(), format!("<Piece> without a valid {k}"))
-                                })
+                                .ok_or_else(|| ErrorKind::at(line(), format!("<Piece> without a valid {k}")))
                         };
-                        pieces.push(Piece {
-                            npoints: num("NumberOfPoints")?,
-                            ncells: num("NumberOfCells")?,
-                        });
+                        pieces.push(Piece { npoints: num("NumberOfPoints")?, ncells: num("NumberOfCells")? });
                     }
                     b"Points" if !empty => section = Section::Points,
                     b"Cells" if !empty => section = Section::Cells,
@@ -274,31 +237,20 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                             Some("ascii") => Fmt::Ascii,
                             Some("binary") => Fmt::Binary,
                             Some("appended") => {
-                                let off = attr(e, "offset")
-                                    .and_then(|v| v.trim().parse().ok())
-                                    .ok_or_else(|| {
-                                        ErrorKind::at(
-                                            line(),
-                                            "appended DataArray without a valid offset",
-                                        )
-                                    })?;
+                                let off = attr(e, "offset").and_then(|v| v.trim().parse().ok()).ok_or_else(|| {
+                                    ErrorKind::at(line(), "appended DataArray without a valid offset")
+                                })?;
                                 Fmt::Appended(off)
                             }
                             f => {
                                 return Err(ErrorKind::at(
                                     line(),
-                                    format!(
-                                        "unknown DataArray format '{}'",
-                                        short(f.unwrap_or(""))
-                                    ),
+                                    format!("unknown DataArray format '{}'", short(f.unwrap_or(""))),
                                 ))
                             }
                         };
                         let ncomp = match attr(e, "NumberOfComponents") {
-                            Some(v) => v
-                                .trim()
-                                .parse()
-                                .map_err(|_| ErrorKind::at(line(), "bad NumberOfComponents"))?,
+                            Some(v) => v.trim().parse().map_err(|_| ErrorKind::at(line(), "bad NumberOfComponents"))?,
                             None => 1,
                         };
                         arrays.push(Array {
@@ -320,10 +272,7 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                             o => {
                                 return Err(ErrorKind::at(
                                     line(),
-                                    format!(
-                                        "unknown AppendedData encoding '{}'",
-                                        short(o.unwrap_or(""))
-                                    ),
+                                    format!("unknown AppendedData encoding '{}'", short(o.unwrap_or(""))),
                                 ))
                             }
                         };
@@ -333,9 +282,7 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
             }
             Event::End(ref e) => match e.local_name().as_ref() {
                 b"DataArray" => in_array = false,
-                b"Points" | b"Cells" | b"CellData" | b"PointData" | b"FieldData" => {
-                    section = Section::Other
-                }
+                b"Points" | b"Cells" | b"CellData" | b"PointData" | b"FieldData" => section = Section::Other,
                 _ => {}
             },
             Event::Text(ref t) if in_array && nested == 0 => {
@@ -364,9 +311,8 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                 .position(|&b| b == b'_')
                 .ok_or_else(|| ErrorKind::invalid("<AppendedData> without the '_' marker"))?;
             let body = &rest[us + 1..];
-            let end = rfind(body, b"</AppendedData").ok_or_else(|| {
-                ErrorKind::truncated("no </AppendedData> after the appended data")
-            })?;
+            let end = rfind(body, b"</AppendedData")
+                .ok_or_else(|| ErrorKind::truncated("no </AppendedData> after the appended data"))?;
             let mut offsets: Vec<usize> = arrays
                 .iter()
                 .filter_map(|a| match a.format {
@@ -376,48 +322,29 @@ fn parse(data: &[u8]) -> Result<Raw, ErrorKind> {
                 .collect();
             offsets.sort_unstable();
             offsets.dedup();
-            Some(Appended {
-                base64: appended_b64,
-                data: &body[..end],
-                offsets,
-            })
+            Some(Appended { base64: appended_b64, data: &body[..end], offsets })
         }
         None => None,
     };
-    let dec = Decoder {
-        header: &header,
-        appended: appended.as_ref(),
-    };
+    let dec = Decoder { header: &header, appended: appended.as_ref() };
     assemble(&dec, &pieces, &arrays)
 }
 
 fn assemble(dec: &Decoder, pieces: &[Piece], arrays: &[Array]) -> Result<Raw, ErrorKind> {
-    let mut raw = Raw {
-        points: Vec::new(),
-        types: Vec::new(),
-        offsets: vec![0],
-        conn: Vec::new(),
-        level: None,
-    };
+    let mut raw = Raw { points: Vec::new(), types: Vec::new(), offsets: vec![0], conn: Vec::new(), level: None };
     let mut levels: Vec<i64> = Vec::new();
     let mut any_level = false;
     for (pi, piece) in pieces.iter().enumerate() {
-        let in_piece = |s: Section| {
-            arrays
-                .iter()
-                .filter(move |a| a.piece == pi && a.section == s)
-        };
+        let in_piece = |s: Section| arrays.iter().filter(move |a| a.piece == pi && a.section == s);
         let base = raw.points.len();
         let pts = in_piece(Section::Points).next();
         if piece.npoints > 0 {
-            let pts =
-                pts.ok_or_else(|| ErrorKind::invalid(format!("piece {pi} has no Points array")))?;
+            let pts = pts.ok_or_else(|| ErrorKind::invalid(format!("piece {pi} has no Points array")))?;
             if pts.ncomp != 3 {
                 return Err(ErrorKind::at(pts.line, "Points must have 3 components"));
             }
             let v = dec.floats(pts, piece.npoints.saturating_mul(3))?;
-            raw.points
-                .extend(v.chunks_exact(3).map(|p| DVec3::new(p[0], p[1], p[2])));
+            raw.points.extend(v.chunks_exact(3).map(|p| DVec3::new(p[0], p[1], p[2])));
         }
         let cell = |name: &str| {
             in_piece(Section::Cells)
@@ -431,9 +358,7 @@ fn assemble(dec: &Decoder, pieces: &[Piece], arrays: &[Array]) -> Result<Raw, Er
         let types = dec.ints(cell("types")?, piece.ncells)?;
         let nconn = offs.last().copied().unwrap_or(0);
         if offs.first().is_some_and(|&o| o < 0) || offs.windows(2).any(|w| w[1] < w[0]) {
-            return Err(ErrorKind::invalid(format!(
-                "piece {pi}: offsets are not increasing"
-            )));
+            return Err(ErrorKind::invalid(format!("piece {pi}: offsets are not increasing")));
         }
         let nconn = usize::try_from(nconn).map_err(|_| ErrorKind::invalid("bad offsets"))?;
         let conn = dec.ints(cell("connectivity")?, nconn)?;
@@ -449,8 +374,7 @@ fn assemble(dec: &Decoder, pieces: &[Piece], arrays: &[Array]) -> Result<Raw, Er
         let cbase = *raw.offsets.last().unwrap_or(&0);
         raw.offsets.extend(offs.iter().map(|&o| cbase + o as usize));
         for &t in &types {
-            raw.types
-                .push(u8::try_from(t).map_err(|_| ErrorKind::invalid(format!("cell type {t}")))?);
+            raw.types.push(u8::try_from(t).map_err(|_| ErrorKind::invalid(format!("cell type {t}")))?);
         }
         match in_piece(Section::CellData).find(|a| a.name == "level" && a.ncomp == 1) {
             Some(a) if is_int(&a.dtype) => {
@@ -470,10 +394,7 @@ fn assemble(dec: &Decoder, pieces: &[Piece], arrays: &[Array]) -> Result<Raw, Er
 }
 
 fn is_int(t: &str) -> bool {
-    matches!(
-        t,
-        "Int8" | "UInt8" | "Int16" | "UInt16" | "Int32" | "UInt32" | "Int64" | "UInt64"
-    )
+    matches!(t, "Int8" | "UInt8" | "Int16" | "UInt16" | "Int32" | "UInt32" | "Int64" | "UInt64")
 }
 
 /// (byte size, is float, is signed) of a VTK XML type name.
@@ -501,15 +422,9 @@ struct Decoder<'a> {
 /// Decodes base64 that may be several independently padded encodings one after another (VTK and
 /// meshio encode a compressed array's header and its data separately).
 fn b64_multi(text: &[u8]) -> Result<Vec<u8>, ErrorKind> {
-    let s: Vec<u8> = text
-        .iter()
-        .copied()
-        .filter(|b| !b.is_ascii_whitespace())
-        .collect();
+    let s: Vec<u8> = text.iter().copied().filter(|b| !b.is_ascii_whitespace()).collect();
     if s.len() % 4 != 0 {
-        return Err(ErrorKind::invalid(
-            "base64 data whose length is not a multiple of 4",
-        ));
+        return Err(ErrorKind::invalid("base64 data whose length is not a multiple of 4"));
     }
     let mut out = Vec::with_capacity(s.len() / 4 * 3);
     let mut start = 0;
@@ -553,32 +468,23 @@ impl Decoder<'_> {
         if !self.header.zlib {
             let n = self.hdr(b, 0, what)?;
             if n != want as u64 {
-                return Err(ErrorKind::invalid(format!(
-                    "{what}: {n} bytes of data, expected {want}"
-                )));
+                return Err(ErrorKind::invalid(format!("{what}: {n} bytes of data, expected {want}")));
             }
             return b.get(h..h + want).map(<[u8]>::to_vec).ok_or_else(|| {
-                ErrorKind::truncated(format!(
-                    "{what}: {want} bytes announced, {} present",
-                    b.len().saturating_sub(h)
-                ))
+                ErrorKind::truncated(format!("{what}: {want} bytes announced, {} present", b.len().saturating_sub(h)))
             });
         }
         let nb = self.hdr(b, 0, what)?;
         let bs = self.hdr(b, 1, what)?;
         let last = self.hdr(b, 2, what)?;
         if nb.saturating_mul(h as u64) > b.len() as u64 {
-            return Err(ErrorKind::truncated(format!(
-                "{what}: {nb} compressed blocks announced"
-            )));
+            return Err(ErrorKind::truncated(format!("{what}: {nb} compressed blocks announced")));
         }
         let nb = nb as usize;
         let total = if nb == 0 {
             0
         } else {
-            (nb as u64 - 1)
-                .saturating_mul(bs)
-                .saturating_add(if last == 0 { bs } else { last })
+            (nb as u64 - 1).saturating_mul(bs).saturating_add(if last == 0 { bs } else { last })
         };
         if total != want as u64 {
             return Err(ErrorKind::invalid(format!(
@@ -612,42 +518,31 @@ impl Decoder<'_> {
     /// The raw little/big-endian bytes of `count` values of an array.
     fn bytes(&self, a: &Array, count: usize, size: usize) -> Result<Vec<u8>, ErrorKind> {
         let what = format!("DataArray '{}' (line {})", a.name, a.line);
-        let want = count
-            .checked_mul(size)
-            .ok_or_else(|| ErrorKind::invalid(format!("{what}: too large")))?;
+        let want = count.checked_mul(size).ok_or_else(|| ErrorKind::invalid(format!("{what}: too large")))?;
         match a.format {
             Fmt::Binary => self.block(&b64_multi(&a.text)?, want, &what),
             Fmt::Appended(off) => {
-                let app = self.appended.ok_or_else(|| {
-                    ErrorKind::invalid(format!("{what}: appended, but there is no <AppendedData>"))
-                })?;
-                let rest = app.data.get(off..).ok_or_else(|| {
-                    ErrorKind::truncated(format!("{what}: offset {off} past the appended data"))
-                })?;
+                let app = self
+                    .appended
+                    .ok_or_else(|| ErrorKind::invalid(format!("{what}: appended, but there is no <AppendedData>")))?;
+                let rest = app
+                    .data
+                    .get(off..)
+                    .ok_or_else(|| ErrorKind::truncated(format!("{what}: offset {off} past the appended data")))?;
                 if app.base64 {
-                    let end = app
-                        .offsets
-                        .iter()
-                        .find(|&&o| o > off)
-                        .map_or(rest.len(), |&o| (o - off).min(rest.len()));
+                    let end = app.offsets.iter().find(|&&o| o > off).map_or(rest.len(), |&o| (o - off).min(rest.len()));
                     self.block(&b64_multi(&rest[..end])?, want, &what)
                 } else {
                     self.block(rest, want, &what)
                 }
             }
-            Fmt::Ascii => Err(ErrorKind::invalid(
-                "internal: ascii array decoded as binary",
-            )),
+            Fmt::Ascii => Err(ErrorKind::invalid("internal: ascii array decoded as binary")),
         }
     }
 
     fn floats(&self, a: &Array, count: usize) -> Result<Vec<f64>, ErrorKind> {
-        let (size, float, signed) = type_info(&a.dtype).ok_or_else(|| {
-            ErrorKind::at(
-                a.line,
-                format!("unsupported DataArray type '{}'", short(&a.dtype)),
-            )
-        })?;
+        let (size, float, signed) = type_info(&a.dtype)
+            .ok_or_else(|| ErrorKind::at(a.line, format!("unsupported DataArray type '{}'", short(&a.dtype))))?;
         if a.format == Fmt::Ascii {
             return ascii(a, count, |t| t.parse::<f64>().ok());
         }
@@ -666,17 +561,10 @@ impl Decoder<'_> {
     }
 
     fn ints(&self, a: &Array, count: usize) -> Result<Vec<i64>, ErrorKind> {
-        let (size, float, signed) = type_info(&a.dtype).ok_or_else(|| {
-            ErrorKind::at(
-                a.line,
-                format!("unsupported DataArray type '{}'", short(&a.dtype)),
-            )
-        })?;
+        let (size, float, signed) = type_info(&a.dtype)
+            .ok_or_else(|| ErrorKind::at(a.line, format!("unsupported DataArray type '{}'", short(&a.dtype))))?;
         if float {
-            return Err(ErrorKind::at(
-                a.line,
-                format!("DataArray '{}' must be an integer type", a.name),
-            ));
+            return Err(ErrorKind::at(a.line, format!("DataArray '{}' must be an integer type", a.name)));
         }
         if a.format == Fmt::Ascii {
             return ascii(a, count, |t| t.parse::<i64>().ok());
@@ -704,16 +592,14 @@ fn sign_extend(u: u64, size: usize) -> i64 {
 }
 
 fn ascii<T>(a: &Array, count: usize, p: impl Fn(&str) -> Option<T>) -> Result<Vec<T>, ErrorKind> {
-    let text = std::str::from_utf8(&a.text)
-        .map_err(|_| ErrorKind::at(a.line, "DataArray text is not UTF-8"))?;
+    let text = std::str::from_utf8(&a.text).map_err(|_| ErrorKind::at(a.line, "DataArray text is not UTF-8"))?;
     let mut out = Vec::with_capacity(count.min(a.text.len() / 2 + 1));
     for t in text.split_ascii_whitespace() {
-        out.push(p(t).ok_or_else(|| {
-            ErrorKind::at(
-                a.line,
-                format!("DataArray '{}': '{}' is not a number", a.name, short(t)),
-            )
-        })?);
+        out.push(
+            p(t).ok_or_else(|| {
+                ErrorKind::at(a.line, format!("DataArray '{}': '{}' is not a number", a.name, short(t)))
+            })?,
+        );
         if out.len() > count {
             break;
         }
@@ -721,11 +607,7 @@ fn ascii<T>(a: &Array, count: usize, p: impl Fn(&str) -> Option<T>) -> Result<Ve
     if out.len() != count {
         return Err(ErrorKind::at(
             a.line,
-            format!(
-                "DataArray '{}' has {} values, expected {count}",
-                a.name,
-                out.len()
-            ),
+            format!("DataArray '{}' has {} values, expected {count}", a.name, out.len()),
         ));
     }
     Ok(out)
@@ -740,26 +622,14 @@ pub fn write_vtu_volume<W: Write + ?Sized>(
     enc: VtuEncoding,
 ) -> Result<(), ErrorKind> {
     let arrays = crate::writers::check_volume(mesh, cell_data)?;
-    let cells: Vec<(u8, &[u32])> = mesh
-        .cells
-        .iter()
-        .map(|c| (crate::assemble::vtk_type(c), c.nodes()))
-        .collect();
+    let cells: Vec<(u8, &[u32])> = mesh.cells.iter().map(|c| (crate::assemble::vtk_type(c), c.nodes())).collect();
     write_grid(w, &mesh.points, &cells, &arrays, enc)
 }
 
 /// Writes a surface as VTU: triangles (type 5) and quads (type 9).
-pub fn write_vtu_surface<W: Write + ?Sized>(
-    w: &mut W,
-    mesh: &SurfaceMesh,
-    enc: VtuEncoding,
-) -> Result<(), ErrorKind> {
+pub fn write_vtu_surface<W: Write + ?Sized>(w: &mut W, mesh: &SurfaceMesh, enc: VtuEncoding) -> Result<(), ErrorKind> {
     crate::writers::check_surface(mesh)?;
-    let cells: Vec<(u8, &[u32])> = mesh
-        .faces
-        .iter()
-        .map(|f| (crate::assemble::vtk_face_type(f), f.nodes()))
-        .collect();
+    let cells: Vec<(u8, &[u32])> = mesh.faces.iter().map(|f| (crate::assemble::vtk_face_type(f), f.nodes())).collect();
     write_grid(w, &mesh.points, &cells, &[], enc)
 }
 
@@ -780,17 +650,9 @@ fn write_grid<W: Write + ?Sized>(
         };
         arrays.push((Section::CellData, ty, name.to_string(), 1, bytes));
     }
-    let pts: Vec<u8> = points
-        .iter()
-        .flat_map(|p| [p.x, p.y, p.z])
-        .flat_map(f64::to_le_bytes)
-        .collect();
+    let pts: Vec<u8> = points.iter().flat_map(|p| [p.x, p.y, p.z]).flat_map(f64::to_le_bytes).collect();
     arrays.push((Section::Points, "Float64", "Points".into(), 3, pts));
-    let conn: Vec<u8> = cells
-        .iter()
-        .flat_map(|(_, n)| n.iter())
-        .flat_map(|&v| (v as i64).to_le_bytes())
-        .collect();
+    let conn: Vec<u8> = cells.iter().flat_map(|(_, n)| n.iter()).flat_map(|&v| (v as i64).to_le_bytes()).collect();
     let mut end = 0i64;
     let offs: Vec<u8> = cells
         .iter()
@@ -811,13 +673,7 @@ fn write_grid<W: Write + ?Sized>(
     )
     .map_err(io)?;
     writeln!(w, "  <UnstructuredGrid>").map_err(io)?;
-    writeln!(
-        w,
-        "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
-        points.len(),
-        cells.len()
-    )
-    .map_err(io)?;
+    writeln!(w, "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", points.len(), cells.len()).map_err(io)?;
     let mut offset = 0usize;
     for sec in [Section::CellData, Section::Points, Section::Cells] {
         let tag = match sec {
@@ -834,11 +690,8 @@ fn write_grid<W: Write + ?Sized>(
                 continue;
             }
             let name = quick_xml::escape::escape(name.as_str());
-            write!(
-                w,
-                "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{ncomp}\" "
-            )
-            .map_err(io)?;
+            write!(w, "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{ncomp}\" ")
+                .map_err(io)?;
             match enc {
                 VtuEncoding::AppendedRaw => {
                     writeln!(w, "format=\"appended\" offset=\"{offset}\"/>").map_err(io)?;
@@ -848,11 +701,7 @@ fn write_grid<W: Write + ?Sized>(
                     let mut block = (bytes.len() as u64).to_le_bytes().to_vec();
                     block.extend_from_slice(bytes);
                     let text = base64::engine::general_purpose::STANDARD.encode(&block);
-                    writeln!(
-                        w,
-                        "format=\"binary\">\n          {text}\n        </DataArray>"
-                    )
-                    .map_err(io)?;
+                    writeln!(w, "format=\"binary\">\n          {text}\n        </DataArray>").map_err(io)?;
                 }
             }
         }
@@ -864,8 +713,7 @@ fn write_grid<W: Write + ?Sized>(
         for sec in [Section::CellData, Section::Points, Section::Cells] {
             for (s, _, _, _, bytes) in &arrays {
                 if *s == sec {
-                    w.write_all(&(bytes.len() as u64).to_le_bytes())
-                        .map_err(io)?;
+                    w.write_all(&(bytes.len() as u64).to_le_bytes()).map_err(io)?;
                     w.write_all(bytes).map_err(io)?;
                 }
             }

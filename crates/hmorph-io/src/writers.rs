@@ -11,16 +11,10 @@ fn check_points(points: &[DVec3]) -> Result<(), ErrorKind> {
     crate::assemble::check_finite(points, "point")
 }
 
-fn check_nodes<'a>(
-    elems: impl Iterator<Item = &'a [u32]>,
-    n: usize,
-    what: &str,
-) -> Result<(), ErrorKind> {
+fn check_nodes<'a>(elems: impl Iterator<Item = &'a [u32]>, n: usize, what: &str) -> Result<(), ErrorKind> {
     for (i, nodes) in elems.enumerate() {
         if let Some(v) = nodes.iter().find(|&&v| v as usize >= n) {
-            return Err(ErrorKind::invalid(format!(
-                "{what} {i} uses point {v}, but the mesh has {n} points"
-            )));
+            return Err(ErrorKind::invalid(format!("{what} {i} uses point {v}, but the mesh has {n} points")));
         }
     }
     Ok(())
@@ -29,11 +23,7 @@ fn check_nodes<'a>(
 /// Checks a surface before writing it.
 pub(crate) fn check_surface(mesh: &SurfaceMesh) -> Result<(), ErrorKind> {
     check_points(&mesh.points)?;
-    check_nodes(
-        mesh.faces.iter().map(|f| f.nodes()),
-        mesh.points.len(),
-        "face",
-    )
+    check_nodes(mesh.faces.iter().map(|f| f.nodes()), mesh.points.len(), "face")
 }
 
 /// Checks a volume mesh and its cell data before writing them; returns the cell-data arrays to
@@ -43,11 +33,7 @@ pub(crate) fn check_volume<'a>(
     cell_data: &'a [CellData],
 ) -> Result<Vec<(&'a str, CellSlice<'a>)>, ErrorKind> {
     check_points(&mesh.points)?;
-    check_nodes(
-        mesh.cells.iter().map(|c| c.nodes()),
-        mesh.points.len(),
-        "cell",
-    )?;
+    check_nodes(mesh.cells.iter().map(|c| c.nodes()), mesh.points.len(), "cell")?;
     let n = mesh.cells.len();
     let mut out: Vec<(&str, CellSlice)> = Vec::new();
     if let Some(l) = &mesh.levels {
@@ -64,24 +50,17 @@ pub(crate) fn check_volume<'a>(
     }
     for (i, (name, vals)) in out.iter().enumerate() {
         if vals.len() != n {
-            return Err(ErrorKind::invalid(format!(
-                "cell data '{name}' has {} values for {n} cells",
-                vals.len()
-            )));
+            return Err(ErrorKind::invalid(format!("cell data '{name}' has {} values for {n} cells", vals.len())));
         }
         if name.is_empty() {
             return Err(ErrorKind::invalid("cell data with an empty name"));
         }
         if out[..i].iter().any(|(m, _)| m == name) {
-            return Err(ErrorKind::invalid(format!(
-                "cell data name '{name}' used twice"
-            )));
+            return Err(ErrorKind::invalid(format!("cell data name '{name}' used twice")));
         }
         if let CellSlice::Float(v) = vals {
             if let Some(j) = v.iter().position(|x| !x.is_finite()) {
-                return Err(ErrorKind::invalid(format!(
-                    "cell data '{name}' has a non-finite value at cell {j}"
-                )));
+                return Err(ErrorKind::invalid(format!("cell data '{name}' has a non-finite value at cell {j}")));
             }
         }
     }

@@ -6,9 +6,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 fn data(name: &str) -> Vec<u8> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name);
     std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
@@ -52,9 +50,7 @@ impl Rng {
 fn written_files() -> Vec<(String, Vec<u8>)> {
     use hmorph_topo::{Cell, DVec3, VolumeMesh};
     let m = VolumeMesh {
-        points: (0..8)
-            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64))
-            .collect(),
+        points: (0..8).map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64)).collect(),
         cells: vec![Cell::Hex([0, 1, 3, 2, 4, 5, 7, 6])],
         levels: Some(vec![0]),
     };
@@ -111,11 +107,7 @@ fn truncated_files_are_errors_not_panics() {
 
 #[test]
 fn legacy_vtk_prefixes_before_the_cell_types_end_fail() {
-    for name in [
-        "vol_vtk51_bin.vtk",
-        "vol_vtk42_bin.vtk",
-        "vol_vtk51_ascii.vtk",
-    ] {
+    for name in ["vol_vtk51_bin.vtk", "vol_vtk42_bin.vtk", "vol_vtk51_ascii.vtk"] {
         let bytes = data(name);
         let end = bytes.windows(9).position(|w| w == b"CELL_DATA").unwrap();
         // Up to the last CELL_TYPES value (the final byte of the block may be a whitespace).
@@ -145,19 +137,11 @@ fn random_garbage_is_rejected() {
         let text = round % 3 == 0;
         for _ in 0..len {
             let r = rng.next();
-            bytes.push(if text {
-                b" 0123456789.-e\nvf/$<>\"="[(r % 23) as usize]
-            } else {
-                r as u8
-            });
+            bytes.push(if text { b" 0123456789.-e\nvf/$<>\"="[(r % 23) as usize] } else { r as u8 });
         }
         if round % 5 == 0 {
             bytes.extend_from_slice(b"\n</VTKFile>");
         }
-        assert_eq!(
-            all_readers(&bytes, &format!("garbage round {round}")),
-            0,
-            "round {round}"
-        );
+        assert_eq!(all_readers(&bytes, &format!("garbage round {round}")), 0, "round {round}");
     }
 }

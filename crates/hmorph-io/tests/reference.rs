@@ -5,9 +5,7 @@ use hmorph_topo::{Cell, DVec3, Face, SurfaceMesh, VolumeMesh};
 use std::path::PathBuf;
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
 }
 
 /// The volume of make_data.py (VOL_POINTS, HEX, PYR, TET).
@@ -80,10 +78,7 @@ fn assert_points(got: &[DVec3], want: &[DVec3], tol: f64, file: &str) {
         if tol == 0.0 {
             assert_eq!(g, w, "{file}: point {i}");
         } else {
-            assert!(
-                (*g - *w).abs().max_element() <= tol,
-                "{file}: point {i}: {g} vs {w}"
-            );
+            assert!((*g - *w).abs().max_element() <= tol, "{file}: point {i}: {g} vs {w}");
         }
     }
 }
@@ -135,12 +130,7 @@ fn vtk_legacy_written_by_vtk() {
 
 #[test]
 fn msh_written_by_meshio() {
-    for f in [
-        "vol_meshio22_ascii.msh",
-        "vol_meshio22_bin.msh",
-        "vol_meshio41_ascii.msh",
-        "vol_meshio41_bin.msh",
-    ] {
+    for f in ["vol_meshio22_ascii.msh", "vol_meshio22_bin.msh", "vol_meshio41_ascii.msh", "vol_meshio41_bin.msh"] {
         check_volume(f, 0.0, false);
     }
 }
@@ -185,13 +175,9 @@ fn msh_sparse_tags_parametric_nodes_and_skipped_elements() {
 
 #[test]
 fn surface_read_from_a_volume_file_is_rejected_with_a_reason() {
-    let e = read_surface(&data("vol_vtk51_bin.vtk"))
-        .unwrap_err()
-        .to_string();
+    let e = read_surface(&data("vol_vtk51_bin.vtk")).unwrap_err().to_string();
     assert!(e.contains("volume cell"), "{e}");
     // A volume MSH has no triangles or quads of its own.
-    let e = read_surface(&data("vol_meshio41_ascii.msh"))
-        .unwrap_err()
-        .to_string();
+    let e = read_surface(&data("vol_meshio41_ascii.msh")).unwrap_err().to_string();
     assert!(e.contains("no triangles or quads"), "{e}");
 }

@@ -63,14 +63,8 @@ fn surface() -> SurfaceMesh {
 
 fn cell_data() -> Vec<CellData> {
     vec![
-        CellData {
-            name: "quality".into(),
-            values: CellValues::Float(vec![0.5, 1.0 / 3.0, 1.0, -0.25]),
-        },
-        CellData {
-            name: "id".into(),
-            values: CellValues::Int(vec![7, 8, 9, 10]),
-        },
+        CellData { name: "quality".into(), values: CellValues::Float(vec![0.5, 1.0 / 3.0, 1.0, -0.25]) },
+        CellData { name: "id".into(), values: CellValues::Int(vec![7, 8, 9, 10]) },
     ]
 }
 
@@ -126,10 +120,7 @@ fn obj_output_is_one_based_v_and_f_lines() {
     let mut buf = Vec::new();
     write_obj(&mut buf, &surface()).unwrap();
     let text = String::from_utf8(buf).unwrap();
-    assert!(
-        text.contains("\nv 0.3333333333333333 0.2857142857142857 0.0\n"),
-        "{text}"
-    );
+    assert!(text.contains("\nv 0.3333333333333333 0.2857142857142857 0.0\n"), "{text}");
     assert!(text.contains("\nf 1 2 3 4\n"), "{text}");
     assert!(text.contains("\nf 1 5 2\n"), "{text}");
 }
@@ -138,11 +129,7 @@ fn obj_output_is_one_based_v_and_f_lines() {
 fn obj_fixture_reads_as_closed_quads() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/cube_cyls.obj");
     let s = read_surface(&path).unwrap();
-    let n_f = std::fs::read_to_string(&path)
-        .unwrap()
-        .lines()
-        .filter(|l| l.starts_with("f "))
-        .count();
+    let n_f = std::fs::read_to_string(&path).unwrap().lines().filter(|l| l.starts_with("f ")).count();
     assert_eq!(s.faces.len(), n_f);
     // Every edge of a closed surface is used exactly twice.
     let mut edges = std::collections::BTreeMap::new();
@@ -168,12 +155,7 @@ fn msh_boundary_is_the_outward_faces_of_single_cells() {
     assert_eq!((quads, tris), (9, 8));
     // Outward: the cell centroid lies on the inner side of each of its boundary faces.
     for c in &m.cells {
-        let centre = c
-            .nodes()
-            .iter()
-            .map(|&v| m.points[v as usize])
-            .sum::<DVec3>()
-            / c.nodes().len() as f64;
+        let centre = c.nodes().iter().map(|&v| m.points[v as usize]).sum::<DVec3>() / c.nodes().len() as f64;
         for f in hmorph_io::faces::cell_faces(c) {
             let p: Vec<DVec3> = f.nodes().iter().map(|&v| m.points[v as usize]).collect();
             assert!(orient3d(p[0], p[1], p[2], centre) < 0.0, "{f:?} of {c:?}");
@@ -183,9 +165,7 @@ fn msh_boundary_is_the_outward_faces_of_single_cells() {
     let mut buf = Vec::new();
     write_msh_volume(&mut buf, &m).unwrap();
     let s = read_msh_surface(&buf).unwrap();
-    let coords = |pts: &[DVec3], f: &Face| -> Vec<DVec3> {
-        f.nodes().iter().map(|&v| pts[v as usize]).collect()
-    };
+    let coords = |pts: &[DVec3], f: &Face| -> Vec<DVec3> { f.nodes().iter().map(|&v| pts[v as usize]).collect() };
     assert_eq!(s.faces.len(), b.len());
     for (fs, fb) in s.faces.iter().zip(&b) {
         assert_eq!(coords(&s.points, fs), coords(&m.points, fb));
@@ -203,14 +183,8 @@ fn msh_writer_follows_the_41_layout() {
     assert!(t.contains("$Entities\n0 0 1 1\n1 "));
     // 17 boundary faces (tri and quad blocks) + 4 cells (hex, pyramid, tet blocks): 5 blocks,
     // tags 1..21 in input order.
-    assert!(
-        t.contains("$Elements\n5 21 1 21\n2 1 2 8\n5 5 6 13\n"),
-        "{t}"
-    );
-    assert!(
-        t.contains("\n3 1 5 2\n18 1 2 3 4 5 6 7 8\n20 2 9 10 3 6 12 11 7\n"),
-        "{t}"
-    );
+    assert!(t.contains("$Elements\n5 21 1 21\n2 1 2 8\n5 5 6 13\n"), "{t}");
+    assert!(t.contains("\n3 1 5 2\n18 1 2 3 4 5 6 7 8\n20 2 9 10 3 6 12 11 7\n"), "{t}");
     // Deterministic output.
     let mut again = Vec::new();
     write_msh_volume(&mut again, &volume()).unwrap();
@@ -226,29 +200,18 @@ fn failing_write_leaves_no_file_and_keeps_an_old_one() {
         let path = dir.path().join(format!("bad.{ext}"));
         let e = write_volume(&path, &bad, &[]).unwrap_err().to_string();
         assert!(e.contains("uses point 99"), "{e}");
-        assert_eq!(
-            std::fs::read_dir(dir.path()).unwrap().count(),
-            0,
-            "{ext}: nothing left"
-        );
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "{ext}: nothing left");
     }
     // Wrong cell-data length: an existing file stays as it was.
     let path = dir.path().join("keep.vtu");
     std::fs::write(&path, b"old").unwrap();
-    let short = [CellData {
-        name: "x".into(),
-        values: CellValues::Int(vec![1]),
-    }];
-    let e = write_volume(&path, &volume(), &short)
-        .unwrap_err()
-        .to_string();
+    let short = [CellData { name: "x".into(), values: CellValues::Int(vec![1]) }];
+    let e = write_volume(&path, &volume(), &short).unwrap_err().to_string();
     assert!(e.contains("has 1 values for 4 cells"), "{e}");
     assert_eq!(std::fs::read(&path).unwrap(), b"old");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     // A missing directory.
-    let e = write_volume(&dir.path().join("no/such/v.vtu"), &volume(), &[])
-        .unwrap_err()
-        .to_string();
+    let e = write_volume(&dir.path().join("no/such/v.vtu"), &volume(), &[]).unwrap_err().to_string();
     assert!(e.contains("cannot write"), "{e}");
 }
 
@@ -257,38 +220,17 @@ fn error_messages_name_the_file_and_the_problem() {
     let dir = tempfile::tempdir().unwrap();
     let p = |n: &str| dir.path().join(n);
     let e = read_surface(&p("y.foo")).unwrap_err().to_string();
-    assert!(
-        e.ends_with(
-            "y.foo: unknown file extension '.foo' (expected .obj, .msh, .vtk, .vtu, .gltf, .glb)"
-        ),
-        "{e}"
-    );
+    assert!(e.ends_with("y.foo: unknown file extension '.foo' (expected .obj, .msh, .vtk, .vtu, .gltf, .glb)"), "{e}");
     let e = read_surface(&p("z.obj")).unwrap_err().to_string();
-    assert!(
-        e.ends_with("z.obj: cannot read: No such file or directory"),
-        "{e}"
-    );
+    assert!(e.ends_with("z.obj: cannot read: No such file or directory"), "{e}");
     std::fs::write(p("e.vtu"), b"").unwrap();
-    assert!(read_volume(&p("e.vtu"))
-        .unwrap_err()
-        .to_string()
-        .ends_with("e.vtu: empty file"));
+    assert!(read_volume(&p("e.vtu")).unwrap_err().to_string().ends_with("e.vtu: empty file"));
     std::fs::write(p("x.msh"), b"$MeshFormat\n3.0 0 8\n$EndMeshFormat\n").unwrap();
     let e = read_volume(&p("x.msh")).unwrap_err().to_string();
-    assert!(
-        e.ends_with("x.msh: line 2: unsupported MSH version 3.0 (supported: 2.2, 4.1)"),
-        "{e}"
-    );
-    std::fs::write(
-        p("cube.obj"),
-        b"v 0 0 0\nv 1 0 0\nv 0 1 0\n\n# c\nf 1 2 3\nf 1 2\n",
-    )
-    .unwrap();
+    assert!(e.ends_with("x.msh: line 2: unsupported MSH version 3.0 (supported: 2.2, 4.1)"), "{e}");
+    std::fs::write(p("cube.obj"), b"v 0 0 0\nv 1 0 0\nv 0 1 0\n\n# c\nf 1 2 3\nf 1 2\n").unwrap();
     let e = read_surface(&p("cube.obj")).unwrap_err().to_string();
-    assert!(
-        e.ends_with("cube.obj: line 7: face has 2 vertices (at least 3 needed)"),
-        "{e}"
-    );
+    assert!(e.ends_with("cube.obj: line 7: face has 2 vertices (at least 3 needed)"), "{e}");
     assert_eq!(e.lines().count(), 1);
 }
 
@@ -303,53 +245,25 @@ fn obj_errors_carry_line_numbers() {
         obj_err(&format!("{v}f 1 2 3 4 5\n")),
         "line 6: face 1 has 5 vertices (only triangles and quads are supported)"
     );
-    assert_eq!(
-        obj_err(&format!("{v}f 1 2 9\n")),
-        "line 6: vertex index 9 out of range (the file has 5 vertices)"
-    );
+    assert_eq!(obj_err(&format!("{v}f 1 2 9\n")), "line 6: vertex index 9 out of range (the file has 5 vertices)");
     assert_eq!(
         obj_err(&format!("{v}f 1 2 -9\n")),
         "line 6: relative vertex index -9 reaches before the first of 5 defined so far"
     );
-    assert_eq!(
-        obj_err(&format!("{v}f 0 1 2\n")),
-        "line 6: face index 0 (OBJ indices start at 1)"
-    );
-    assert_eq!(
-        obj_err("v 0 0\nf 1 1 1\n"),
-        "line 1: vertex has 2 numbers (expected x y z, optionally w or r g b)"
-    );
-    assert_eq!(
-        obj_err("v 0 nan 0\nf 1 1 1\n"),
-        "line 1: vertex has a non-finite coordinate"
-    );
-    assert_eq!(
-        obj_err("v 0 inf 0\nf 1 1 1\n"),
-        "line 1: vertex has a non-finite coordinate"
-    );
-    assert_eq!(
-        obj_err("v 0 x 0\nf 1 1 1\n"),
-        "line 1: vertex coordinate 'x' is not a number"
-    );
+    assert_eq!(obj_err(&format!("{v}f 0 1 2\n")), "line 6: face index 0 (OBJ indices start at 1)");
+    assert_eq!(obj_err("v 0 0\nf 1 1 1\n"), "line 1: vertex has 2 numbers (expected x y z, optionally w or r g b)");
+    assert_eq!(obj_err("v 0 nan 0\nf 1 1 1\n"), "line 1: vertex has a non-finite coordinate");
+    assert_eq!(obj_err("v 0 inf 0\nf 1 1 1\n"), "line 1: vertex has a non-finite coordinate");
+    assert_eq!(obj_err("v 0 x 0\nf 1 1 1\n"), "line 1: vertex coordinate 'x' is not a number");
     assert_eq!(obj_err(v), "no faces (no 'f' lines)");
-    assert_eq!(
-        obj_err("v 0 0 0\n\u{0}\u{1}\nf 1 1 \u{ff}"),
-        "line 3: face index '\u{ff}' is not an integer"
-    );
+    assert_eq!(obj_err("v 0 0 0\n\u{0}\u{1}\nf 1 1 \u{ff}"), "line 3: face index '\u{ff}' is not an integer");
     let e = read_obj(b"v 0 0 0\n\x80\n").unwrap_err().to_string();
     assert!(e.starts_with("line 2: not text"), "{e}");
     assert_eq!(obj_err("  \n"), "empty file");
     // Relative indices and v/vt/vn forms are accepted.
     let s = read_obj(format!("{v}vt 0 0\nvn 0 0 1\nf -3/1/1 -2/1/1 -1//1\n").as_bytes()).unwrap();
     assert_eq!(s.faces.len(), 1);
-    assert_eq!(
-        s.points,
-        vec![
-            DVec3::new(0.0, 1.0, 0.0),
-            DVec3::new(1.0, 1.0, 0.0),
-            DVec3::new(2.0, 2.0, 0.0)
-        ]
-    );
+    assert_eq!(s.points, vec![DVec3::new(0.0, 1.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(2.0, 2.0, 0.0)]);
 }
 
 #[test]
@@ -358,46 +272,31 @@ fn msh_errors() {
     let nodes = "$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n0 1 0\n$EndNodes\n";
     let e = |s: &str| read_msh_surface(s.as_bytes()).unwrap_err().to_string();
     assert_eq!(
-        e(&format!(
-            "{head}{nodes}$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 7\n$EndElements\n"
-        )),
+        e(&format!("{head}{nodes}$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 7\n$EndElements\n")),
         "element 1 uses undefined node 7"
     );
     assert_eq!(
-        e(&format!(
-            "{head}{nodes}$Elements\n1 1 1 1\n2 1 2 1\n1 1 2\n$EndElements\n"
-        )),
+        e(&format!("{head}{nodes}$Elements\n1 1 1 1\n2 1 2 1\n1 1 2\n$EndElements\n")),
         "line 17: element line ends before a node"
     );
     assert_eq!(e(&format!("{head}{nodes}")), "no $Elements section");
     assert_eq!(
-        e(&format!(
-            "{head}{nodes}$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3\n"
-        )),
+        e(&format!("{head}{nodes}$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3\n")),
         "line 18: unexpected end of file, expected $EndElements"
     );
     assert_eq!(
         e("$MeshFormat\n4.1 1 8\n\0\0\0\x01\n$EndMeshFormat\n"),
         "big-endian binary MSH is not supported (only little-endian)"
     );
-    assert_eq!(
-        e("hello\n"),
-        "line 1: expected a section like $Nodes, found 'hello'"
-    );
+    assert_eq!(e("hello\n"), "line 1: expected a section like $Nodes, found 'hello'");
     let bad = nodes.replace("0 1 0\n$End", "0 nan 0\n$End");
-    assert_eq!(
-        e(&format!("{head}{bad}")),
-        "line 12: non-finite y coordinate (NaN)"
-    );
+    assert_eq!(e(&format!("{head}{bad}")), "line 12: non-finite y coordinate (NaN)");
 }
 
 #[test]
 fn glb_and_gltf_read_with_node_transforms() {
     // One triangle, translated by (10, 0, 0) and mirrored in x (det < 0): winding is reversed.
-    let pos: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
-        .iter()
-        .flat_map(|v| v.to_le_bytes())
-        .collect();
+    let pos: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0].iter().flat_map(|v| v.to_le_bytes()).collect();
     let json = |uri: &str| {
         format!(
             r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
@@ -410,18 +309,9 @@ fn glb_and_gltf_read_with_node_transforms() {
     };
     use base64::Engine;
     let b64 = base64::engine::general_purpose::STANDARD.encode(&pos);
-    let gltf_text = json(&format!(
-        r#","uri":"data:application/octet-stream;base64,{b64}""#
-    ));
+    let gltf_text = json(&format!(r#","uri":"data:application/octet-stream;base64,{b64}""#));
     let s = read_gltf(gltf_text.as_bytes(), None).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(
-        s.points,
-        vec![
-            DVec3::new(10.0, 0.0, 0.0),
-            DVec3::new(9.0, 0.0, 0.0),
-            DVec3::new(10.0, 1.0, 0.0)
-        ]
-    );
+    assert_eq!(s.points, vec![DVec3::new(10.0, 0.0, 0.0), DVec3::new(9.0, 0.0, 0.0), DVec3::new(10.0, 1.0, 0.0)]);
     assert_eq!(s.faces, vec![Face::Tri([0, 2, 1])]);
 
     // The same as GLB, with the buffer in the binary chunk.

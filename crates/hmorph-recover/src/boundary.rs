@@ -32,20 +32,11 @@ pub fn mesh_of_surface(surface: &SurfaceMesh, enclosed_volume: f64) -> Mesh {
             }
             Face::Tri(_) => hmorph_topo::geom::Diagonal::D02,
         };
-        mesh.add_constraint(ConstrainedFace {
-            face,
-            diagonal,
-            kind: ConstraintKind::Boundary,
-        });
+        mesh.add_constraint(ConstrainedFace { face, diagonal, kind: ConstraintKind::Boundary });
     }
     mesh.set_boundary(BoundaryRecord {
         faces: surface.faces.clone(),
-        nodes: surface
-            .points
-            .iter()
-            .enumerate()
-            .map(|(i, &p)| (i as u32, p))
-            .collect(),
+        nodes: surface.points.iter().enumerate().map(|(i, &p)| (i as u32, p)).collect(),
         enclosed_volume,
     });
     mesh
@@ -65,8 +56,6 @@ pub fn is_planar(q: [hmorph_topo::DVec3; 4]) -> bool {
     if o == 0.0 {
         return true;
     }
-    let l = (0..4)
-        .map(|i| q[i].distance(q[(i + 1) % 4]))
-        .fold(0.0, f64::max);
+    let l = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).fold(0.0, f64::max);
     o.abs() <= PLANAR_WARP * l * l * l
 }

@@ -34,10 +34,7 @@ pub fn remove_exterior(mesh: &mut Mesh, box_nodes: &[NodeId]) -> usize {
     for &t in &doomed {
         let _ = mesh.remove_tet(t);
     }
-    let unused: Vec<NodeId> = mesh
-        .node_ids()
-        .filter(|&n| mesh.star(n).is_empty())
-        .collect();
+    let unused: Vec<NodeId> = mesh.node_ids().filter(|&n| mesh.star(n).is_empty()).collect();
     for n in unused {
         let _ = mesh.remove_node(n);
     }

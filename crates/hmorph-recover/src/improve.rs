@@ -19,17 +19,12 @@ pub struct ImproveOptions {
 
 impl Default for ImproveOptions {
     fn default() -> Self {
-        ImproveOptions {
-            threshold: 0.2,
-            max_sweeps: 6,
-        }
+        ImproveOptions { threshold: 0.2, max_sweeps: 6 }
     }
 }
 
 fn worst(mesh: &Mesh, tets: &[TetId]) -> f64 {
-    tets.iter()
-        .map(|&t| tet_scaled_jacobian(&mesh.tet_points(t)))
-        .fold(f64::INFINITY, f64::min)
+    tets.iter().map(|&t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min)
 }
 
 /// Whether applying `plan` raises the worst quality of the tets it removes.
@@ -93,4 +88,65 @@ fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
         Some((_, p)) => ops.apply(mesh, &p).is_ok(),
         None => false,
     }
+}
+
+/// The worst Verdict scaled Jacobian of the tets at node `n` with `n` at `p` (`-inf` if one
+/// would not be positive by the exact predicate).
+fn star_worst_at(mesh: &Mesh, n: NodeId, p: hmorph_topo::DVec3) -> f64 {
+    let mut w = f64::INFINITY;
+    for t in mesh.tets_around(n) {
+        let v = mesh.tet(t).v;
+        let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
+        if !hmorph_topo::geom::is_positive(q[0], q[1], q[2], q[3]) {
+            return f64::NEG_INFINITY;
+        }
+        w = w.min(tet_scaled_jacobian(&q));
+    }
+    w
+}
+
+/// Smooths the interior nodes: each moves towards the centroid of its neighbours (the whole way,
+/// half, or a quarter), and only where that raises the worst quality of its tets. Nodes next to
+/// a hex or pyramid are left to the front's smoothing. Returns the number of moves.
+pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usize {
+    let mut moved = 0;
+    for _ in 0..sweeps {
+        let nodes: Vec<NodeId> = mesh
+            .node_ids()
+            .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
+            .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
+            .collect();
+        let mut this_sweep = 0;
+        for n in nodes {
+            let mut nb: Vec<NodeId> = mesh.tets_around(n).flat_map(|t| mesh.tet(t).v).filter(|&m| m != n).collect();
+            nb.sort_unstable();
+            nb.dedup();
+            if nb.is_empty() {
+                continue;
+            }
+            let target = nb.iter().map(|&m| mesh.pos(m)).sum::<hmorph_topo::DVec3>() / nb.len() as f64;
+            let old = mesh.pos(n);
+            let now = star_worst_at(mesh, n, old);
+            let mut best = (now, old);
+            for f in [1.0, 0.5, 0.25] {
+                let p = old.lerp(target, f);
+                let q = star_worst_at(mesh, n, p);
+                if q > best.0 + 1e-12 {
+                    best = (q, p);
+                }
+            }
+            if best.1 != old {
+                if let Ok((plan, _)) = hmorph_tetops::plan_relocate(mesh, n, best.1) {
+                    if ops.apply(mesh, &plan).is_ok() {
+                        this_sweep += 1;
+                    }
+                }
+            }
+        }
+        moved += this_sweep;
+        if this_sweep == 0 {
+            break;
+        }
+    }
+    moved
 }

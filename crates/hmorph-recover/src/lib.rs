@@ -6,6 +6,7 @@ pub mod boundary;
 pub mod exterior;
 pub mod improve;
 pub mod recovery;
+pub mod refine;
 pub mod segment;
 pub mod split;
 pub mod tetmesh;

@@ -13,8 +13,8 @@
 
 use crate::segment::{piercing_edges, walk, Walk};
 use hmorph_tetops::{
-    plan_edge_suppress, plan_edge_suppress_requiring, plan_relocate, plan_shell_chord, plan_swap23,
-    Inserter, Refusal, TetOps,
+    plan_edge_suppress, plan_edge_suppress_requiring, plan_relocate, plan_shell_chord, plan_swap23, Inserter, Refusal,
+    TetOps,
 };
 use hmorph_topo::mesh::*;
 use hmorph_topo::{DVec3, Mesh, NodeTag};
@@ -66,11 +66,7 @@ pub struct RecoveryOptions {
 
 impl Default for RecoveryOptions {
     fn default() -> Self {
-        RecoveryOptions {
-            max_steps: 200,
-            allow_perturbation: true,
-            max_steiner: 4,
-        }
+        RecoveryOptions { max_steps: 200, allow_perturbation: true, max_steiner: 4 }
     }
 }
 
@@ -101,9 +97,7 @@ pub fn recover_edge(
             Walk::Faces(faces) => edge_step(mesh, ops, a, b, &faces),
             Walk::ThroughEdge([u, v]) => suppress_for(mesh, ops, u, v, &[(a, b)])
                 .or_else(|_| perturb_one(mesh, ops, &[u, v], a, b, opts).map(|_| Step::Perturbed)),
-            Walk::ThroughNode(n) => {
-                perturb_one(mesh, ops, &[n], a, b, opts).map(|_| Step::Perturbed)
-            }
+            Walk::ThroughNode(n) => perturb_one(mesh, ops, &[n], a, b, opts).map(|_| Step::Perturbed),
             Walk::Lost => Err(Refusal::Outside),
         };
         match step {
@@ -150,13 +144,7 @@ fn crossings(mesh: &Mesh, a: NodeId, b: NodeId) -> usize {
     }
 }
 
-fn edge_step(
-    mesh: &mut Mesh,
-    ops: &mut TetOps,
-    a: NodeId,
-    b: NodeId,
-    faces: &[[NodeId; 3]],
-) -> Result<Step, Refusal> {
+fn edge_step(mesh: &mut Mesh, ops: &mut TetOps, a: NodeId, b: NodeId, faces: &[[NodeId; 3]]) -> Result<Step, Refusal> {
     let before = faces.len();
     let mut edges: Vec<[NodeId; 2]> = Vec::new();
     for f in faces {
@@ -296,9 +284,7 @@ pub fn recover_triangle(
         let edges = piercing_edges(mesh, tri);
         let mut done = false;
         for &[u, v] in &edges {
-            let ring_has_all = mesh
-                .shell(u, v)
-                .is_some_and(|s| tri.iter().all(|n| s.ring.contains(n)));
+            let ring_has_all = mesh.shell(u, v).is_some_and(|s| tri.iter().all(|n| s.ring.contains(n)));
             let req: &[(NodeId, NodeId)] = if ring_has_all { &whole } else { &[] };
             if suppress_for(mesh, ops, u, v, req).is_ok() {
                 stats.flips += 1;
@@ -311,12 +297,8 @@ pub fn recover_triangle(
         }
         if !edges.is_empty() && stats.steiner_points < opts.max_steiner && inward != DVec3::ZERO {
             let centroid = (mesh.pos(a) + mesh.pos(b) + mesh.pos(c)) / 3.0;
-            let size = mesh
-                .pos(a)
-                .distance(mesh.pos(b))
-                .max(mesh.pos(b).distance(mesh.pos(c)));
-            let p =
-                centroid + inward.normalize() * (0.2 * size * (1.0 + stats.steiner_points as f64));
+            let size = mesh.pos(a).distance(mesh.pos(b)).max(mesh.pos(b).distance(mesh.pos(c)));
+            let p = centroid + inward.normalize() * (0.2 * size * (1.0 + stats.steiner_points as f64));
             if steiner(mesh, ops, p).is_ok() {
                 stats.steiner_points += 1;
                 continue;
@@ -441,10 +423,7 @@ pub fn recover_quad_diagonal(
         }
         // Other nodes near the quad (earlier Steiner points, say) may stand in the way: the
         // general edge recovery, by flips only, with the node just added to work with.
-        let flips_only = RecoveryOptions {
-            max_steiner: 0,
-            ..RecoveryOptions::default()
-        };
+        let flips_only = RecoveryOptions { max_steiner: 0, ..RecoveryOptions::default() };
         if let Ok(s) = recover_edge(mesh, ops, a, b, DVec3::ZERO, &flips_only) {
             stats += s;
             ok = true;
@@ -473,17 +452,12 @@ fn plan_sliver_fan(
     v: NodeId,
     w: f64,
 ) -> Result<hmorph_tetops::Plan, Refusal> {
-    let s = mesh
-        .shell(e0, e1)
-        .ok_or(Refusal::NotApplicable("not a tet edge"))?;
+    let s = mesh.shell(e0, e1).ok_or(Refusal::NotApplicable("not a tet edge"))?;
     if !s.closed {
         return Err(Refusal::NotApplicable("open shell"));
     }
     let n = s.ring.len();
-    let (Some(i), Some(j)) = (
-        s.ring.iter().position(|&x| x == u),
-        s.ring.iter().position(|&x| x == v),
-    ) else {
+    let (Some(i), Some(j)) = (s.ring.iter().position(|&x| x == u), s.ring.iter().position(|&x| x == v)) else {
         return Err(Refusal::NotApplicable("chord not on the ring"));
     };
     let len = (j + n - i) % n;
@@ -500,10 +474,7 @@ fn plan_sliver_fan(
     plan.create.push(sliver);
     for &t in &arc {
         for f in 0..4u8 {
-            if mesh.tet(t).adj[f as usize]
-                .tet()
-                .is_some_and(|x| arc.contains(&x))
-            {
+            if mesh.tet(t).adj[f as usize].tet().is_some_and(|x| arc.contains(&x)) {
                 continue;
             }
             let face = mesh.tet_face(t, f);
@@ -511,8 +482,7 @@ fn plan_sliver_fan(
             if face.contains(&e0) && face.contains(&e1) {
                 continue;
             }
-            plan.create
-                .push([face[0], face[2], face[1], hmorph_tetops::NEW_NODE]);
+            plan.create.push([face[0], face[2], face[1], hmorph_tetops::NEW_NODE]);
         }
     }
     // The sliver's two other faces, seen from the fan's side.
@@ -521,8 +491,7 @@ fn plan_sliver_fan(
         if face.contains(&e0) && face.contains(&e1) {
             continue;
         }
-        plan.create
-            .push([face[0], face[1], face[2], hmorph_tetops::NEW_NODE]);
+        plan.create.push([face[0], face[1], face[2], hmorph_tetops::NEW_NODE]);
     }
     plan.checked(mesh)
 }

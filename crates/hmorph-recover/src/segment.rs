@@ -47,11 +47,7 @@ fn hit(mesh: &Mesh, a: DVec3, b: DVec3, t: [NodeId; 3]) -> Option<Hit> {
     if sa == 0 || sb == 0 || sa == sb {
         return None;
     }
-    let s = [
-        sign(orient3d(a, b, x, y)),
-        sign(orient3d(a, b, y, z)),
-        sign(orient3d(a, b, z, x)),
-    ];
+    let s = [sign(orient3d(a, b, x, y)), sign(orient3d(a, b, y, z)), sign(orient3d(a, b, z, x))];
     let pos = s.iter().filter(|&&v| v > 0).count();
     let neg = s.iter().filter(|&&v| v < 0).count();
     if pos > 0 && neg > 0 {
@@ -65,9 +61,7 @@ fn hit(mesh: &Mesh, a: DVec3, b: DVec3, t: [NodeId; 3]) -> Option<Hit> {
         }
         _ => {
             // Two zero orientations: the segment passes through their common node.
-            let i = (0..3)
-                .find(|&i| s[i] == 0 && s[(i + 2) % 3] == 0)
-                .unwrap_or(0);
+            let i = (0..3).find(|&i| s[i] == 0 && s[(i + 2) % 3] == 0).unwrap_or(0);
             Some(Hit::Node(t[i]))
         }
     }
@@ -109,11 +103,7 @@ pub fn walk(mesh: &Mesh, a: NodeId, b: NodeId) -> Walk {
                 // The segment lies in the plane of (a, x, y) and crosses x-y.
                 let (px, py) = (mesh.pos(x), mesh.pos(y));
                 if orient3d(pa, pb, px, py) == 0.0 {
-                    let w = v
-                        .iter()
-                        .copied()
-                        .find(|&w| w != a && w != x && w != y)
-                        .unwrap_or(a);
+                    let w = v.iter().copied().find(|&w| w != a && w != x && w != y).unwrap_or(a);
                     let pw = mesh.pos(w);
                     let s1 = sign(orient3d(pa, pw, px, pb));
                     let s2 = sign(orient3d(pa, pw, py, pb));
@@ -129,11 +119,7 @@ pub fn walk(mesh: &Mesh, a: NodeId, b: NodeId) -> Walk {
     for _ in 0..mesh.tet_count() + 1 {
         let key = tri_key(face);
         let (same, opp) = mesh.tets_on_face(face);
-        let next = [same, opp]
-            .into_iter()
-            .flatten()
-            .filter_map(|r| r.tet())
-            .find(|&u| u != t);
+        let next = [same, opp].into_iter().flatten().filter_map(|r| r.tet()).find(|&u| u != t);
         let Some(u) = next else { return Walk::Lost };
         let v = mesh.tet(u).v;
         if v.contains(&b) {

@@ -30,9 +30,7 @@ fn bench_insertion(c: &mut Criterion) {
     for n in [100_000usize, 1_000_000] {
         let pts = random_points(n, 7);
         g.throughput(Throughput::Elements(n as u64));
-        g.bench_with_input(BenchmarkId::new("random_points", n), &pts, |b, pts| {
-            b.iter(|| delaunay(pts))
-        });
+        g.bench_with_input(BenchmarkId::new("random_points", n), &pts, |b, pts| b.iter(|| delaunay(pts)));
     }
     g.finish();
 }
@@ -62,27 +60,24 @@ fn bench_swaps(c: &mut Criterion) {
     let mesh = delaunay(&pts);
     let faces = swappable(&mesh, 1000);
     g.throughput(Throughput::Elements(faces.len() as u64));
-    g.bench_function(
-        BenchmarkId::new("swap23_swap32_pairs", mesh.tet_count()),
-        |b| {
-            let mut m = mesh.clone();
-            let mut ops = TetOps::default();
-            b.iter(|| {
-                // Each pair leaves the mesh as it was, so the same faces stay swappable.
-                let mut done = 0;
-                for &(tri, d, e) in &faces {
-                    let Some(r) = m.tets_on_face(tri).0 else {
-                        continue;
-                    };
-                    let t = r.tet().unwrap_or(0);
-                    if ops.swap23(&mut m, t, r.face()).is_ok() && ops.swap32(&mut m, d, e).is_ok() {
-                        done += 1;
-                    }
+    g.bench_function(BenchmarkId::new("swap23_swap32_pairs", mesh.tet_count()), |b| {
+        let mut m = mesh.clone();
+        let mut ops = TetOps::default();
+        b.iter(|| {
+            // Each pair leaves the mesh as it was, so the same faces stay swappable.
+            let mut done = 0;
+            for &(tri, d, e) in &faces {
+                let Some(r) = m.tets_on_face(tri).0 else {
+                    continue;
+                };
+                let t = r.tet().unwrap_or(0);
+                if ops.swap23(&mut m, t, r.face()).is_ok() && ops.swap32(&mut m, d, e).is_ok() {
+                    done += 1;
                 }
-                assert_eq!(done, faces.len(), "every pair applies and undoes itself");
-            })
-        },
-    );
+            }
+            assert_eq!(done, faces.len(), "every pair applies and undoes itself");
+        })
+    });
     g.finish();
 }
 

@@ -16,10 +16,7 @@ use hmorph_topo::{Mesh, NodeTag};
 use rustc_hash::FxHashSet;
 
 fn neighbours(mesh: &Mesh, n: NodeId) -> FxHashSet<NodeId> {
-    mesh.tets_around(n)
-        .flat_map(|t| mesh.tet(t).v)
-        .filter(|&x| x != n)
-        .collect()
+    mesh.tets_around(n).flat_map(|t| mesh.tet(t).v).filter(|&x| x != n).collect()
 }
 
 /// Plans the collapse of edge `a-b`.
@@ -30,26 +27,17 @@ pub fn plan_edge_collapse(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Ref
         (false, true) => (b, a),
         _ => (a, b),
     };
-    let shell = mesh
-        .shell(a, b)
-        .ok_or(Refusal::NotApplicable("not a tet edge"))?;
+    let shell = mesh.shell(a, b).ok_or(Refusal::NotApplicable("not a tet edge"))?;
     if !shell.closed {
-        return Err(Refusal::NotApplicable(
-            "the edge is on the boundary of the tets",
-        ));
+        return Err(Refusal::NotApplicable("the edge is on the boundary of the tets"));
     }
     if mesh.star(gone).iter().any(|e| e.kind() != ElemKind::Tet) {
-        return Err(Refusal::NotApplicable(
-            "a hex or pyramid uses the node that would go",
-        ));
+        return Err(Refusal::NotApplicable("a hex or pyramid uses the node that would go"));
     }
     // Link condition, vertices: the nodes next to both ends are exactly the ring.
     let na = neighbours(mesh, keep);
     let nb = neighbours(mesh, gone);
-    let common = na
-        .intersection(&nb)
-        .filter(|&&x| x != keep && x != gone)
-        .count();
+    let common = na.intersection(&nb).filter(|&&x| x != keep && x != gone).count();
     if common != shell.ring.len() {
         return Err(Refusal::LinkCondition(edge_key(a, b)));
     }
@@ -66,10 +54,7 @@ pub fn plan_edge_collapse(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Ref
                 continue;
             }
             let twin = tri.map(|x| if x == gone { keep } else { x });
-            let spanned = shell
-                .tets
-                .iter()
-                .any(|&s| tri.iter().all(|x| mesh.tet(s).v.contains(x)));
+            let spanned = shell.tets.iter().any(|&s| tri.iter().all(|x| mesh.tet(s).v.contains(x)));
             if !spanned && mesh.triangle_exists(twin) {
                 return Err(Refusal::LinkCondition(edge_key(a, b)));
             }
@@ -84,11 +69,7 @@ pub fn plan_edge_collapse(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Ref
     let candidates: Vec<DVec3> = if fixed(keep) {
         vec![mesh.pos(keep)]
     } else {
-        vec![
-            mesh.pos(keep).lerp(mesh.pos(gone), 0.5),
-            mesh.pos(keep),
-            mesh.pos(gone),
-        ]
+        vec![mesh.pos(keep).lerp(mesh.pos(gone), 0.5), mesh.pos(keep), mesh.pos(gone)]
     };
     let mut best: Option<(f64, Plan)> = None;
     for c in candidates {

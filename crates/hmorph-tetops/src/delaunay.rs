@@ -28,11 +28,7 @@ pub enum Location {
 /// degenerate configurations; if the walk leaves the tets (a non-convex region), every tet is
 /// searched.
 pub fn locate(mesh: &Mesh, p: DVec3, start: TetId) -> Result<Location, Refusal> {
-    let mut t = if mesh.tet_exists(start) {
-        start
-    } else {
-        mesh.tet_ids().next().ok_or(Refusal::Outside)?
-    };
+    let mut t = if mesh.tet_exists(start) { start } else { mesh.tet_ids().next().ok_or(Refusal::Outside)? };
     let limit = 4 * mesh.tet_count() + 16;
     let mut rot = 0usize;
     'walk: for _ in 0..limit {
@@ -70,10 +66,7 @@ fn contains(mesh: &Mesh, t: TetId, p: DVec3) -> bool {
 }
 
 fn scan(mesh: &Mesh, p: DVec3) -> Result<Location, Refusal> {
-    mesh.tet_ids()
-        .find(|&t| contains(mesh, t, p))
-        .map(|t| at_node(mesh, t, p))
-        .ok_or(Refusal::Outside)
+    mesh.tet_ids().find(|&t| contains(mesh, t, p)).map(|t| at_node(mesh, t, p)).ok_or(Refusal::Outside)
 }
 
 /// Plans the Bowyer-Watson insertion of a new node at `p`, starting the walk at `hint`.
@@ -109,8 +102,7 @@ fn plan_insert_with(
             let Some(u) = mesh.tet(t).adj[f as usize].tet() else {
                 continue;
             };
-            if in_cavity.contains(&u) || mesh.constraint_of_triangle(mesh.tet_face(t, f)).is_some()
-            {
+            if in_cavity.contains(&u) || mesh.constraint_of_triangle(mesh.tet_face(t, f)).is_some() {
                 continue;
             }
             let q = mesh.tet_points(u);
@@ -126,9 +118,7 @@ fn plan_insert_with(
         let mut drop = None;
         'find: for &t in cavity.iter() {
             for f in 0..4u8 {
-                let outside = mesh.tet(t).adj[f as usize]
-                    .tet()
-                    .is_none_or(|u| !in_cavity.contains(&u));
+                let outside = mesh.tet(t).adj[f as usize].tet().is_none_or(|u| !in_cavity.contains(&u));
                 if !outside {
                     continue;
                 }
@@ -142,9 +132,7 @@ fn plan_insert_with(
         match drop {
             None => break,
             Some(t) if t == t0 => {
-                return Err(Refusal::NotApplicable(
-                    "point lies on a constrained face or the boundary of the tets",
-                ));
+                return Err(Refusal::NotApplicable("point lies on a constrained face or the boundary of the tets"));
             }
             Some(t) => {
                 in_cavity.remove(&t);
@@ -156,9 +144,7 @@ fn plan_insert_with(
     plan.new_node = Some(p);
     for &t in cavity.iter() {
         for f in 0..4u8 {
-            let outside = mesh.tet(t).adj[f as usize]
-                .tet()
-                .is_none_or(|u| !in_cavity.contains(&u));
+            let outside = mesh.tet(t).adj[f as usize].tet().is_none_or(|u| !in_cavity.contains(&u));
             if outside {
                 let [x, y, z] = mesh.tet_face(t, f);
                 plan.create.push([x, z, y, NEW_NODE]);
@@ -177,12 +163,7 @@ pub fn enclosing_box(points: &[DVec3], margin: f64) -> (Mesh, [NodeId; 8]) {
     let (lo, hi) = bounds(points);
     let d = (hi - lo).length().max(1.0e-300) * margin.max(0.01);
     let mut mesh = Mesh::new();
-    let c = add_box_nodes(
-        &mut mesh,
-        lo - DVec3::splat(d),
-        hi + DVec3::splat(d),
-        NodeTag::Boundary,
-    );
+    let c = add_box_nodes(&mut mesh, lo - DVec3::splat(d), hi + DVec3::splat(d), NodeTag::Boundary);
     for t in kuhn_tets(&mesh, c) {
         // The six Kuhn tets of a box always fit together; add_tet cannot refuse them.
         let _ = mesh.add_tet(t);
@@ -217,28 +198,17 @@ impl Inserter {
 
     /// Inserts a node at `p` (walk from `hint`); returns it and one of the new tets. Refusals are
     /// those of [`plan_insert`]; the mesh is then unchanged.
-    pub fn insert(
-        &mut self,
-        mesh: &mut Mesh,
-        p: DVec3,
-        hint: TetId,
-    ) -> Result<(NodeId, TetId), Refusal> {
+    pub fn insert(&mut self, mesh: &mut Mesh, p: DVec3, hint: TetId) -> Result<(NodeId, TetId), Refusal> {
         self.insert_at(mesh, p, None, hint)
     }
 
     /// Inserts the existing node `n`, which no element uses yet (a surface node added before the
     /// tets, say); returns one of the new tets.
-    pub fn insert_node(
-        &mut self,
-        mesh: &mut Mesh,
-        n: NodeId,
-        hint: TetId,
-    ) -> Result<TetId, Refusal> {
+    pub fn insert_node(&mut self, mesh: &mut Mesh, n: NodeId, hint: TetId) -> Result<TetId, Refusal> {
         if !mesh.node_exists(n) || !mesh.star(n).is_empty() {
             return Err(Refusal::NotApplicable("the node must exist and be unused"));
         }
-        self.insert_at(mesh, mesh.pos(n), Some(n), hint)
-            .map(|(_, t)| t)
+        self.insert_at(mesh, mesh.pos(n), Some(n), hint).map(|(_, t)| t)
     }
 
     fn insert_at(
@@ -304,9 +274,7 @@ impl Inserter {
             match drop {
                 None => break,
                 Some(t) if t == t0 => {
-                    return Err(Refusal::NotApplicable(
-                        "point lies on a constrained face or the boundary of the tets",
-                    ));
+                    return Err(Refusal::NotApplicable("point lies on a constrained face or the boundary of the tets"));
                 }
                 Some(t) => {
                     self.mark(t, false);
@@ -352,26 +320,16 @@ impl Inserter {
 /// inside an enclosing box of eight new fixed nodes added after them (`margin` as in
 /// [`enclosing_box`]). Returns the box's corner nodes and how many of `nodes` were inserted
 /// (exact duplicates are skipped). The mesh must have no tets yet.
-pub fn delaunay_of_nodes(
-    mesh: &mut Mesh,
-    nodes: &[NodeId],
-    margin: f64,
-) -> Result<([NodeId; 8], usize), Refusal> {
+pub fn delaunay_of_nodes(mesh: &mut Mesh, nodes: &[NodeId], margin: f64) -> Result<([NodeId; 8], usize), Refusal> {
     if mesh.tet_count() > 0 {
         return Err(Refusal::NotApplicable("the mesh already has tets"));
     }
     let points: Vec<DVec3> = nodes.iter().map(|&n| mesh.pos(n)).collect();
     let (lo, hi) = bounds(&points);
     let d = (hi - lo).length().max(1.0e-300) * margin.max(0.01);
-    let c = add_box_nodes(
-        mesh,
-        lo - DVec3::splat(d),
-        hi + DVec3::splat(d),
-        NodeTag::Boundary,
-    );
+    let c = add_box_nodes(mesh, lo - DVec3::splat(d), hi + DVec3::splat(d), NodeTag::Boundary);
     for t in kuhn_tets(mesh, c) {
-        mesh.add_tet(t)
-            .map_err(|_| Refusal::NotApplicable("enclosing box"))?;
+        mesh.add_tet(t).map_err(|_| Refusal::NotApplicable("enclosing box"))?;
     }
     let mut hint = mesh.tet_ids().next().unwrap_or(0);
     let mut kernel = Inserter::default();
@@ -402,11 +360,7 @@ fn bounds(points: &[DVec3]) -> (DVec3, DVec3) {
 /// Amenta, Choi & Rote 2003), which keeps walks short and the cavities small. Returns the node of
 /// each point in input order (`None` where the insertion was refused: a duplicate, a point outside
 /// the tets, or on a constrained face) and what was applied.
-pub fn insert_points(
-    mesh: &mut Mesh,
-    points: &[DVec3],
-    counters: &mut crate::Counters,
-) -> Vec<Option<NodeId>> {
+pub fn insert_points(mesh: &mut Mesh, points: &[DVec3], counters: &mut crate::Counters) -> Vec<Option<NodeId>> {
     let order = brio_order(points);
     let mut nodes = vec![None; points.len()];
     let mut hint = mesh.tet_ids().next().unwrap_or(0);

@@ -50,11 +50,7 @@ pub fn plan_swap32(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
 /// so that neither swap32 nor swap23 applies.
 pub fn plan_swap44(mesh: &Mesh, a: NodeId, b: NodeId, diagonal: usize) -> Result<Plan, Refusal> {
     let s = closed_shell(mesh, a, b, 4)?;
-    let tris: [[usize; 3]; 2] = if diagonal == 0 {
-        [[0, 1, 2], [0, 2, 3]]
-    } else {
-        [[1, 2, 3], [1, 3, 0]]
-    };
+    let tris: [[usize; 3]; 2] = if diagonal == 0 { [[0, 1, 2], [0, 2, 3]] } else { [[1, 2, 3], [1, 3, 0]] };
     shell_plan(mesh, &s, OpKind::Swap44, &tris)
 }
 
@@ -63,13 +59,9 @@ pub fn plan_swap44(mesh: &Mesh, a: NodeId, b: NodeId, diagonal: usize) -> Result
 /// flips to `r0-r2` in the plane of the outer faces. When those faces are the two triangles of a
 /// constrained quad, its diagonal flips and the quad stays constrained.
 pub fn plan_swap22(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
-    let s = mesh
-        .shell(a, b)
-        .ok_or(Refusal::NotApplicable("not a tet edge"))?;
+    let s = mesh.shell(a, b).ok_or(Refusal::NotApplicable("not a tet edge"))?;
     if s.closed || s.len() != 2 {
-        return Err(Refusal::NotApplicable(
-            "swap22 needs an open shell of two tets",
-        ));
+        return Err(Refusal::NotApplicable("swap22 needs an open shell of two tets"));
     }
     let (r0, r2) = (s.ring[0], s.ring[2]);
     if orient3d(mesh.pos(a), mesh.pos(b), mesh.pos(r0), mesh.pos(r2)) != 0.0 {
@@ -94,13 +86,9 @@ pub fn plan_swap22(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
 
 /// The shell of `a-b`, which must be closed.
 pub(crate) fn closed_shell_any(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Shell, Refusal> {
-    let s = mesh
-        .shell(a, b)
-        .ok_or(Refusal::NotApplicable("not a tet edge"))?;
+    let s = mesh.shell(a, b).ok_or(Refusal::NotApplicable("not a tet edge"))?;
     if !s.closed {
-        return Err(Refusal::NotApplicable(
-            "the edge is on the boundary of the tets",
-        ));
+        return Err(Refusal::NotApplicable("the edge is on the boundary of the tets"));
     }
     Ok(s)
 }
@@ -109,20 +97,13 @@ pub(crate) fn closed_shell_any(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Shel
 pub(crate) fn closed_shell(mesh: &Mesh, a: NodeId, b: NodeId, n: usize) -> Result<Shell, Refusal> {
     let s = closed_shell_any(mesh, a, b)?;
     if s.len() != n {
-        return Err(Refusal::NotApplicable(
-            "wrong number of tets around the edge",
-        ));
+        return Err(Refusal::NotApplicable("wrong number of tets around the edge"));
     }
     Ok(s)
 }
 
 /// The plan that replaces the shell `s` by the tets of the ring triangles `tris`.
-pub(crate) fn shell_plan(
-    mesh: &Mesh,
-    s: &Shell,
-    kind: OpKind,
-    tris: &[[usize; 3]],
-) -> Result<Plan, Refusal> {
+pub(crate) fn shell_plan(mesh: &Mesh, s: &Shell, kind: OpKind, tris: &[[usize; 3]]) -> Result<Plan, Refusal> {
     let mut p = Plan::new(kind);
     p.remove = s.tets.clone();
     for &t in tris {

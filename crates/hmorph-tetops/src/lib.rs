@@ -36,8 +36,7 @@ mod suppress;
 
 pub use collapse::plan_edge_collapse;
 pub use delaunay::{
-    brio_order, delaunay_of_nodes, enclosing_box, hilbert_index, insert_points, locate,
-    plan_insert, Inserter, Location,
+    brio_order, delaunay_of_nodes, enclosing_box, hilbert_index, insert_points, locate, plan_insert, Inserter, Location,
 };
 pub use flips::{plan_swap22, plan_swap23, plan_swap32, plan_swap44, ring_triangle_tets};
 pub use outcome::{Change, Counters, OpKind, Refusal};
@@ -45,8 +44,8 @@ pub use plan::{Plan, NEW_NODE};
 pub use relocate::{plan_relocate, star_positive_at, BISECTION_STEPS};
 pub use split::{plan_edge_split, plan_face_split, plan_tet_split};
 pub use suppress::{
-    best_ring_triangulation, best_ring_triangulation_with, plan_edge_suppress,
-    plan_edge_suppress_requiring, plan_shell_chord, ring_triangle_quality, MAX_RING,
+    best_ring_triangulation, best_ring_triangulation_with, plan_edge_suppress, plan_edge_suppress_requiring,
+    plan_shell_chord, ring_triangle_quality, MAX_RING,
 };
 
 use glam::DVec3;
@@ -82,13 +81,7 @@ impl TetOps {
     }
 
     /// swap44 on edge `a-b` towards ring diagonal `diagonal` (0 or 1).
-    pub fn swap44(
-        &mut self,
-        mesh: &mut Mesh,
-        a: NodeId,
-        b: NodeId,
-        diagonal: usize,
-    ) -> Result<Change, Refusal> {
+    pub fn swap44(&mut self, mesh: &mut Mesh, a: NodeId, b: NodeId, diagonal: usize) -> Result<Change, Refusal> {
         let p = plan_swap44(mesh, a, b, diagonal)?;
         self.apply(mesh, &p)
     }
@@ -100,25 +93,13 @@ impl TetOps {
     }
 
     /// face_split of face `f` of tet `t` at `p`.
-    pub fn face_split(
-        &mut self,
-        mesh: &mut Mesh,
-        t: TetId,
-        f: u8,
-        p: DVec3,
-    ) -> Result<Change, Refusal> {
+    pub fn face_split(&mut self, mesh: &mut Mesh, t: TetId, f: u8, p: DVec3) -> Result<Change, Refusal> {
         let plan = plan_face_split(mesh, t, f, p)?;
         self.apply(mesh, &plan)
     }
 
     /// edge_split of `a-b` at parameter `s`.
-    pub fn edge_split(
-        &mut self,
-        mesh: &mut Mesh,
-        a: NodeId,
-        b: NodeId,
-        s: f64,
-    ) -> Result<Change, Refusal> {
+    pub fn edge_split(&mut self, mesh: &mut Mesh, a: NodeId, b: NodeId, s: f64) -> Result<Change, Refusal> {
         let plan = plan_edge_split(mesh, a, b, s)?;
         self.apply(mesh, &plan)
     }
@@ -130,23 +111,13 @@ impl TetOps {
     }
 
     /// edge_collapse of `a-b`.
-    pub fn edge_collapse(
-        &mut self,
-        mesh: &mut Mesh,
-        a: NodeId,
-        b: NodeId,
-    ) -> Result<Change, Refusal> {
+    pub fn edge_collapse(&mut self, mesh: &mut Mesh, a: NodeId, b: NodeId) -> Result<Change, Refusal> {
         let plan = plan_edge_collapse(mesh, a, b)?;
         self.apply(mesh, &plan)
     }
 
     /// edge_suppress of `a-b` with the best ring triangulation.
-    pub fn edge_suppress(
-        &mut self,
-        mesh: &mut Mesh,
-        a: NodeId,
-        b: NodeId,
-    ) -> Result<Change, Refusal> {
+    pub fn edge_suppress(&mut self, mesh: &mut Mesh, a: NodeId, b: NodeId) -> Result<Change, Refusal> {
         let plan = plan_edge_suppress(mesh, a, b)?;
         self.apply(mesh, &plan)
     }

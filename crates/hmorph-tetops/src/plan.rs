@@ -65,10 +65,7 @@ impl Plan {
 
     /// The worst Verdict scaled Jacobian of the tets the plan creates (1 if it creates none).
     pub fn worst_quality(&self, mesh: &Mesh) -> f64 {
-        self.create
-            .iter()
-            .map(|t| tet_scaled_jacobian(&self.points(mesh, *t)))
-            .fold(1.0, f64::min)
+        self.create.iter().map(|t| tet_scaled_jacobian(&self.points(mesh, *t))).fold(1.0, f64::min)
     }
 
     /// Positions of a planned tet's nodes, with moves and the new node applied.
@@ -81,10 +78,7 @@ impl Plan {
         if n == NEW_NODE {
             return self.new_node.unwrap_or(DVec3::NAN);
         }
-        self.moves
-            .iter()
-            .find(|m| m.0 == n)
-            .map_or_else(|| mesh.pos(n), |m| m.1)
+        self.moves.iter().find(|m| m.0 == n).map_or_else(|| mesh.pos(n), |m| m.1)
     }
 
     /// Checks what every plan must satisfy: created tets positive (exact), no constrained face or
@@ -118,11 +112,7 @@ impl Plan {
                     continue;
                 }
                 let key = tri_key(face);
-                if !self
-                    .create
-                    .iter()
-                    .any(|c| TET_FACES.iter().any(|fi| tri_key(fi.map(|i| c[i])) == key))
-                {
+                if !self.create.iter().any(|c| TET_FACES.iter().any(|fi| tri_key(fi.map(|i| c[i])) == key)) {
                     return Err(Refusal::ConstrainedFace(face));
                 }
             }
@@ -155,9 +145,7 @@ impl Plan {
         if self.remove.iter().any(|&t| !mesh.tet_exists(t))
             || (1..self.remove.len()).any(|i| self.remove[..i].contains(&self.remove[i]))
         {
-            return Err(Refusal::NotApplicable(
-                "stale plan: a tet to remove is gone",
-            ));
+            return Err(Refusal::NotApplicable("stale plan: a tet to remove is gone"));
         }
         // The outside of the removed tets: each face (sorted) with the face beyond it (or none).
         let mut removed_sorted = self.remove.clone();
@@ -167,9 +155,7 @@ impl Plan {
         for &t in &self.remove {
             for f in 0..4u8 {
                 let r = mesh.tet(t).adj[f as usize];
-                if r.tet()
-                    .is_some_and(|u| removed_sorted.binary_search(&u).is_ok())
-                {
+                if r.tet().is_some_and(|u| removed_sorted.binary_search(&u).is_ok()) {
                     continue;
                 }
                 faces.push((tri_key(mesh.tet_face(t, f)), r, false));
@@ -185,8 +171,7 @@ impl Plan {
         }
         let new_node = self.new_node.map(|p| mesh.add_node(p, NodeTag::Interior));
         change.new_node = new_node;
-        let old_pos: Vec<(NodeId, DVec3)> =
-            self.moves.iter().map(|&(n, _)| (n, mesh.pos(n))).collect();
+        let old_pos: Vec<(NodeId, DVec3)> = self.moves.iter().map(|&(n, _)| (n, mesh.pos(n))).collect();
         for &(n, p) in &self.moves {
             mesh.set_pos(n, p);
         }
@@ -198,13 +183,7 @@ impl Plan {
             Err(Refusal::NotApplicable(msg))
         };
         for c in &self.create {
-            let v = c.map(|n| {
-                if n == NEW_NODE {
-                    new_node.unwrap_or(NONE)
-                } else {
-                    n
-                }
-            });
+            let v = c.map(|n| if n == NEW_NODE { new_node.unwrap_or(NONE) } else { n });
             match mesh.add_tet_unlinked(v) {
                 Ok(t) => change.created.push(t),
                 Err(_) => return fail(mesh, &change, "stale plan: a created tet does not fit"),
@@ -228,13 +207,7 @@ impl Plan {
                 // Two outside faces cannot share a key: only a new tet may pair with one.
                 2 if faces[i].2 || faces[i + 1].2 => mesh.link_faces(faces[i].1, faces[i + 1].1),
                 1 if self.reshapes_open_faces && (faces[i].2 || faces[i].1.is_none()) => {}
-                _ => {
-                    return fail(
-                        mesh,
-                        &change,
-                        "the new tets do not fill the space of the removed ones",
-                    )
-                }
+                _ => return fail(mesh, &change, "the new tets do not fill the space of the removed ones"),
             }
             i = j;
         }

@@ -32,9 +32,7 @@ pub fn star_positive_at(mesh: &Mesh, n: NodeId, p: DVec3, skip: &[TetId]) -> boo
             ElemKind::Hex => &HEX_CORNERS,
             ElemKind::Pyramid => &PYRAMID_CORNERS,
         };
-        corners
-            .iter()
-            .all(|c| orient3d(at(v[c[0]]), at(v[c[1]]), at(v[c[2]]), at(v[c[3]])) > 0.0)
+        corners.iter().all(|c| orient3d(at(v[c[0]]), at(v[c[1]]), at(v[c[2]]), at(v[c[3]])) > 0.0)
     })
 }
 

@@ -19,9 +19,7 @@ pub fn plan_face_split(mesh: &Mesh, t: TetId, f: u8, p: DVec3) -> Result<Plan, R
     }
     let r = mesh.tet(t).adj[f as usize];
     let Some(u) = r.tet() else {
-        return Err(Refusal::NotApplicable(
-            "the face is on the boundary of the tets",
-        ));
+        return Err(Refusal::NotApplicable("the face is on the boundary of the tets"));
     };
     let face = mesh.tet_face(t, f);
     let mut plan = Plan::new(OpKind::FaceSplit);
@@ -30,8 +28,7 @@ pub fn plan_face_split(mesh: &Mesh, t: TetId, f: u8, p: DVec3) -> Result<Plan, R
     for tet in [t, u] {
         let v = mesh.tet(tet).v;
         for n in face {
-            plan.create
-                .push(v.map(|x| if x == n { NEW_NODE } else { x }));
+            plan.create.push(v.map(|x| if x == n { NEW_NODE } else { x }));
         }
     }
     plan.check(mesh)
@@ -40,17 +37,11 @@ pub fn plan_face_split(mesh: &Mesh, t: TetId, f: u8, p: DVec3) -> Result<Plan, R
 /// edge_split: a new node at `a + s (b - a)`, `0 < s < 1`, on edge `a-b`; its N tets become 2N.
 pub fn plan_edge_split(mesh: &Mesh, a: NodeId, b: NodeId, s: f64) -> Result<Plan, Refusal> {
     if !(s > 0.0 && s < 1.0) {
-        return Err(Refusal::NotApplicable(
-            "the split parameter must be strictly between 0 and 1",
-        ));
+        return Err(Refusal::NotApplicable("the split parameter must be strictly between 0 and 1"));
     }
-    let shell = mesh
-        .shell(a, b)
-        .ok_or(Refusal::NotApplicable("not a tet edge"))?;
+    let shell = mesh.shell(a, b).ok_or(Refusal::NotApplicable("not a tet edge"))?;
     if !shell.closed {
-        return Err(Refusal::NotApplicable(
-            "the edge is on the boundary of the tets",
-        ));
+        return Err(Refusal::NotApplicable("the edge is on the boundary of the tets"));
     }
     let mut plan = Plan::new(OpKind::EdgeSplit);
     plan.new_node = Some(mesh.pos(a).lerp(mesh.pos(b), s));
@@ -58,8 +49,7 @@ pub fn plan_edge_split(mesh: &Mesh, a: NodeId, b: NodeId, s: f64) -> Result<Plan
     for &t in &shell.tets {
         let v = mesh.tet(t).v;
         for n in [a, b] {
-            plan.create
-                .push(v.map(|x| if x == n { NEW_NODE } else { x }));
+            plan.create.push(v.map(|x| if x == n { NEW_NODE } else { x }));
         }
     }
     plan.check(mesh)
@@ -75,8 +65,7 @@ pub fn plan_tet_split(mesh: &Mesh, t: TetId, p: DVec3) -> Result<Plan, Refusal> 
     plan.remove = vec![t];
     plan.new_node = Some(p);
     for n in v {
-        plan.create
-            .push(v.map(|x| if x == n { NEW_NODE } else { x }));
+        plan.create.push(v.map(|x| if x == n { NEW_NODE } else { x }));
     }
     plan.check(mesh)
 }

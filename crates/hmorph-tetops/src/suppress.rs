@@ -46,11 +46,7 @@ fn chords_cross(i: usize, j: usize, r: usize, s: usize) -> bool {
 /// As [`best_ring_triangulation`], among the triangulations that contain every ring chord in
 /// `required` (ring indices): no triangle may cross one. This is how recovery asks edge suppress
 /// for an edge or face that must appear.
-pub fn best_ring_triangulation_with(
-    mesh: &Mesh,
-    shell: &Shell,
-    required: &[(usize, usize)],
-) -> (Vec<[usize; 3]>, f64) {
+pub fn best_ring_triangulation_with(mesh: &Mesh, shell: &Shell, required: &[(usize, usize)]) -> (Vec<[usize; 3]>, f64) {
     let n = shell.ring.len();
     if n < 3 {
         return (Vec::new(), f64::NEG_INFINITY);
@@ -64,15 +60,13 @@ pub fn best_ring_triangulation_with(
             let mut b = f64::NEG_INFINITY;
             let mut arg = i + 1;
             for k in i + 1..j {
-                let crosses = required.iter().any(|&(r, t)| {
-                    chords_cross(i, k, r, t) || chords_cross(k, j, r, t) || chords_cross(i, j, r, t)
-                });
+                let crosses = required
+                    .iter()
+                    .any(|&(r, t)| chords_cross(i, k, r, t) || chords_cross(k, j, r, t) || chords_cross(i, j, r, t));
                 if crosses {
                     continue;
                 }
-                let q = best[i * n + k]
-                    .min(best[k * n + j])
-                    .min(ring_triangle_quality(mesh, shell, [i, k, j]));
+                let q = best[i * n + k].min(best[k * n + j]).min(ring_triangle_quality(mesh, shell, [i, k, j]));
                 if q > b {
                     b = q;
                     arg = k;
@@ -118,13 +112,8 @@ pub fn plan_edge_suppress_requiring(
     }
     let mut chords = Vec::with_capacity(required.len());
     for &(u, v) in required {
-        let (Some(i), Some(j)) = (
-            s.ring.iter().position(|&x| x == u),
-            s.ring.iter().position(|&x| x == v),
-        ) else {
-            return Err(Refusal::NotApplicable(
-                "a required edge's node is not on the ring",
-            ));
+        let (Some(i), Some(j)) = (s.ring.iter().position(|&x| x == u), s.ring.iter().position(|&x| x == v)) else {
+            return Err(Refusal::NotApplicable("a required edge's node is not on the ring"));
         };
         chords.push((i, j));
     }
@@ -142,19 +131,10 @@ pub fn plan_edge_suppress_requiring(
 /// (the arc whose tets keep every new tet positive; the one of the better worst quality if both
 /// do). This is the flip that swaps a nearly planar quad's diagonal on one side of it, where the
 /// full suppress of `a-b` cannot, because the other side of the shell is in the way.
-pub fn plan_shell_chord(
-    mesh: &Mesh,
-    a: NodeId,
-    b: NodeId,
-    u: NodeId,
-    v: NodeId,
-) -> Result<Plan, Refusal> {
+pub fn plan_shell_chord(mesh: &Mesh, a: NodeId, b: NodeId, u: NodeId, v: NodeId) -> Result<Plan, Refusal> {
     let s = closed_shell_any(mesh, a, b)?;
     let n = s.ring.len();
-    let (Some(i), Some(j)) = (
-        s.ring.iter().position(|&x| x == u),
-        s.ring.iter().position(|&x| x == v),
-    ) else {
+    let (Some(i), Some(j)) = (s.ring.iter().position(|&x| x == u), s.ring.iter().position(|&x| x == v)) else {
         return Err(Refusal::NotApplicable("a chord node is not on the ring"));
     };
     let mut best: Option<(f64, Plan)> = None;
@@ -167,13 +147,7 @@ pub fn plan_shell_chord(
         }
         let ring: Vec<NodeId> = (0..=len).map(|k| s.ring[(from + k) % n]).collect();
         let tets: Vec<TetId> = (0..len).map(|k| s.tets[(from + k) % n]).collect();
-        let arc = Shell {
-            a,
-            b,
-            tets: tets.clone(),
-            ring: ring.clone(),
-            closed: true,
-        };
+        let arc = Shell { a, b, tets: tets.clone(), ring: ring.clone(), closed: true };
         let (tris, worst) = best_ring_triangulation(mesh, &arc);
         if worst == f64::NEG_INFINITY {
             continue;

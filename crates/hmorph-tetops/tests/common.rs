@@ -34,10 +34,7 @@ pub fn ring_shell(ring: &[DVec3], h: f64) -> (Mesh, NodeId, NodeId) {
     let mut m = Mesh::new();
     let a = m.add_node(DVec3::new(0.0, 0.0, -h), NodeTag::Interior);
     let b = m.add_node(DVec3::new(0.0, 0.0, h), NodeTag::Interior);
-    let r: Vec<NodeId> = ring
-        .iter()
-        .map(|&p| m.add_node(p, NodeTag::Interior))
-        .collect();
+    let r: Vec<NodeId> = ring.iter().map(|&p| m.add_node(p, NodeTag::Interior)).collect();
     let n = r.len();
     let tets: Vec<[NodeId; 4]> = (0..n).map(|i| [a, b, r[i], r[(i + 1) % n]]).collect();
     add_positive(&mut m, &tets);

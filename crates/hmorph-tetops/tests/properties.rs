@@ -41,10 +41,7 @@ fn assert_delaunay(m: &Mesh) {
             if v.contains(&n) {
                 continue;
             }
-            assert!(
-                insphere(p[0], p[1], p[2], p[3], m.pos(n)) <= 0.0,
-                "node {n} inside the circumsphere of tet {t}"
-            );
+            assert!(insphere(p[0], p[1], p[2], p[3], m.pos(n)) <= 0.0, "node {n} inside the circumsphere of tet {t}");
         }
     }
 }
@@ -150,9 +147,7 @@ fn brute_force_best(m: &Mesh, s: &Shell, i: usize, j: usize) -> f64 {
         }
         out
     }
-    all(m, s, i, j)
-        .into_iter()
-        .fold(f64::NEG_INFINITY, f64::max)
+    all(m, s, i, j).into_iter().fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// One random transformation attempt; true if it was applied.
@@ -172,30 +167,19 @@ fn random_op(m: &mut Mesh, ops: &mut TetOps, rng: &mut Rng, max_tets: usize) -> 
         6 => ops.edge_suppress(m, a, b).map(|_| ()),
         7 => ops.edge_collapse(m, a, b).map(|_| ()),
         8 => {
-            let target =
-                m.pos(a) + DVec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5) * 0.3;
+            let target = m.pos(a) + DVec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5) * 0.3;
             ops.relocate(m, a, target).map(|_| ())
         }
         9 if grow => {
             let [x, y, z] = m.tet_face(t, f).map(|n| m.pos(n));
             let (u, w) = (rng.unit() * 0.8 + 0.1, rng.unit() * 0.8 + 0.1);
-            let (u, w) = if u + w > 0.95 {
-                (1.0 - u, 1.0 - w)
-            } else {
-                (u, w)
-            };
-            ops.face_split(m, t, f, x + (y - x) * u + (z - x) * w)
-                .map(|_| ())
+            let (u, w) = if u + w > 0.95 { (1.0 - u, 1.0 - w) } else { (u, w) };
+            ops.face_split(m, t, f, x + (y - x) * u + (z - x) * w).map(|_| ())
         }
         10 if grow => ops.edge_split(m, a, b, 0.2 + 0.6 * rng.unit()).map(|_| ()),
         11 if grow => {
             let p = m.tet_points(t);
-            let w = [
-                rng.unit() + 0.1,
-                rng.unit() + 0.1,
-                rng.unit() + 0.1,
-                rng.unit() + 0.1,
-            ];
+            let w = [rng.unit() + 0.1, rng.unit() + 0.1, rng.unit() + 0.1, rng.unit() + 0.1];
             let s: f64 = w.iter().sum();
             let c = (p[0] * w[0] + p[1] * w[1] + p[2] * w[2] + p[3] * w[3]) / s;
             if rng.below(2) == 0 {

@@ -43,10 +43,7 @@ fn swap23_refuses_when_the_apexes_miss_the_face() {
     assert!(matches!(plan_swap23(&m, t, f), Err(Refusal::Inverted(_))));
     // A face with one tet has nothing to swap with.
     let g = (0..4).find(|&f| m.tet(t).adj[f].tet().is_none()).unwrap() as u8;
-    assert!(matches!(
-        plan_swap23(&m, t, g),
-        Err(Refusal::NotApplicable(_))
-    ));
+    assert!(matches!(plan_swap23(&m, t, g), Err(Refusal::NotApplicable(_))));
 }
 
 #[test]
@@ -59,19 +56,13 @@ fn swap23_refuses_to_destroy_a_constrained_face() {
     });
     let t = m.tet_ids().next().unwrap();
     let f = (0..4).find(|&f| m.tet(t).adj[f].tet().is_some()).unwrap() as u8;
-    assert!(matches!(
-        plan_swap23(&m, t, f),
-        Err(Refusal::ConstrainedFace(_))
-    ));
+    assert!(matches!(plan_swap23(&m, t, f), Err(Refusal::ConstrainedFace(_))));
 }
 
 #[test]
 fn swap32_refuses_shells_of_other_sizes() {
     let (m, a, b) = ring_shell(&ngon(4), 1.0);
-    assert!(matches!(
-        plan_swap32(&m, a, b),
-        Err(Refusal::NotApplicable(_))
-    ));
+    assert!(matches!(plan_swap32(&m, a, b), Err(Refusal::NotApplicable(_))));
 }
 
 #[test]
@@ -87,8 +78,7 @@ fn swap44_on_an_octahedron() {
     assert_valid(&m);
     assert!((total_volume(&m) - vol).abs() < 1e-14);
     // And back around the new edge: its ring holds a and b.
-    ops.swap44(&mut m, ring[0], ring[2], 1)
-        .unwrap_or_else(|_| ops.swap44(&mut m, ring[0], ring[2], 0).unwrap());
+    ops.swap44(&mut m, ring[0], ring[2], 1).unwrap_or_else(|_| ops.swap44(&mut m, ring[0], ring[2], 0).unwrap());
     assert_valid(&m);
 }
 
@@ -117,19 +107,12 @@ fn swap22_flips_a_constrained_quad_diagonal() {
     ops.swap22(&mut m, q[0], q[2]).unwrap();
     assert!(m.tet_edge_exists(q[1], q[3]));
     assert!(!m.tet_edge_exists(q[0], q[2]));
-    assert_eq!(
-        m.constraint(id).diagonal,
-        Diagonal::D13,
-        "the quad stays, its diagonal flips"
-    );
+    assert_eq!(m.constraint(id).diagonal, Diagonal::D13, "the quad stays, its diagonal flips");
     assert_valid(&m);
     // Lift p1 off the plane: the outer faces are no longer coplanar.
     let mut m2 = m.clone();
     m2.set_pos(q[0], DVec3::new(0.0, 0.0, 0.1));
-    assert!(matches!(
-        plan_swap22(&m2, q[1], q[3]),
-        Err(Refusal::NotApplicable(_))
-    ));
+    assert!(matches!(plan_swap22(&m2, q[1], q[3]), Err(Refusal::NotApplicable(_))));
 }
 
 #[test]
@@ -139,10 +122,7 @@ fn face_split_makes_six_tets() {
     let f = (0..4).find(|&f| m.tet(t).adj[f].tet().is_some()).unwrap() as u8;
     let centroid = (m.pos(a) + m.pos(b) + m.pos(c)) / 3.0;
     // A point off the face's interior inverts tets.
-    assert!(matches!(
-        plan_face_split(&m, t, f, DVec3::new(2.0, 2.0, 0.0)),
-        Err(Refusal::Inverted(_))
-    ));
+    assert!(matches!(plan_face_split(&m, t, f, DVec3::new(2.0, 2.0, 0.0)), Err(Refusal::Inverted(_))));
     let mut ops = TetOps::default();
     let ch = ops.face_split(&mut m, t, f, centroid).unwrap();
     assert_eq!(m.tet_count(), 6);
@@ -151,10 +131,7 @@ fn face_split_makes_six_tets() {
     // Boundary faces take no node.
     let t = m.tet_ids().next().unwrap();
     let g = (0..4).find(|&f| m.tet(t).adj[f].tet().is_none()).unwrap() as u8;
-    assert!(matches!(
-        plan_face_split(&m, t, g, centroid),
-        Err(Refusal::NotApplicable(_))
-    ));
+    assert!(matches!(plan_face_split(&m, t, g, centroid), Err(Refusal::NotApplicable(_))));
 }
 
 #[test]
@@ -162,14 +139,8 @@ fn edge_split_and_its_refusals() {
     let mut m = kuhn_cube();
     let mut ops = TetOps::default();
     // 0-1 is a cube edge: its shell is open, it is on the boundary.
-    assert!(matches!(
-        plan_edge_split(&m, 0, 1, 0.5),
-        Err(Refusal::NotApplicable(_))
-    ));
-    assert!(matches!(
-        plan_edge_split(&m, 0, 7, 1.0),
-        Err(Refusal::NotApplicable(_))
-    ));
+    assert!(matches!(plan_edge_split(&m, 0, 1, 0.5), Err(Refusal::NotApplicable(_))));
+    assert!(matches!(plan_edge_split(&m, 0, 7, 1.0), Err(Refusal::NotApplicable(_))));
     ops.edge_split(&mut m, 0, 7, 0.25).unwrap();
     assert_eq!(m.tet_count(), 12);
     assert_valid(&m);
@@ -181,39 +152,25 @@ fn edge_split_and_its_refusals() {
         diagonal: Diagonal::D02,
         kind: ConstraintKind::Front,
     });
-    assert!(matches!(
-        plan_edge_split(&m, 0, 7, 0.5),
-        Err(Refusal::ConstrainedEdge(_) | Refusal::ConstrainedFace(_))
-    ));
+    assert!(matches!(plan_edge_split(&m, 0, 7, 0.5), Err(Refusal::ConstrainedEdge(_) | Refusal::ConstrainedFace(_))));
 }
 
 #[test]
 fn tet_split_and_edge_collapse_undo_each_other() {
     let mut m = Mesh::new();
-    let v: Vec<NodeId> = [
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, 0.0, 1.0],
-    ]
-    .iter()
-    .map(|&[x, y, z]| m.add_node(DVec3::new(x, y, z), NodeTag::Boundary))
-    .collect();
+    let v: Vec<NodeId> = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        .iter()
+        .map(|&[x, y, z]| m.add_node(DVec3::new(x, y, z), NodeTag::Boundary))
+        .collect();
     add_positive(&mut m, &[[v[0], v[1], v[2], v[3]]]);
     let mut ops = TetOps::default();
-    assert!(matches!(
-        plan_tet_split(&m, 0, DVec3::splat(1.0)),
-        Err(Refusal::Inverted(_))
-    ));
+    assert!(matches!(plan_tet_split(&m, 0, DVec3::splat(1.0)), Err(Refusal::Inverted(_))));
     let ch = ops.tet_split(&mut m, 0, DVec3::splat(0.2)).unwrap();
     assert_eq!(m.tet_count(), 4);
     assert_valid(&m);
     let n = ch.new_node.unwrap();
     // Two fixed nodes never collapse.
-    assert!(matches!(
-        plan_edge_collapse(&m, v[0], v[1]),
-        Err(Refusal::FixedNode(_))
-    ));
+    assert!(matches!(plan_edge_collapse(&m, v[0], v[1]), Err(Refusal::FixedNode(_))));
     // The new interior node merges into the fixed corner, which does not move.
     let before = m.pos(v[0]);
     let ch = ops.edge_collapse(&mut m, n, v[0]).unwrap();
@@ -234,10 +191,7 @@ fn edge_collapse_between_interior_nodes_keeps_the_mesh_valid() {
     let ch = ops.insert(&mut m, DVec3::new(2.13, 2.07, 2.11), 0).unwrap();
     let new = ch.new_node.unwrap();
     assert_valid(&m);
-    assert!(
-        m.tet_edge_exists(new, node),
-        "the nearest node is joined to the new one"
-    );
+    assert!(m.tet_edge_exists(new, node), "the nearest node is joined to the new one");
     let shell = m.shell(new, node).unwrap().len();
     let before = m.tet_count();
     ops.edge_collapse(&mut m, new, node).unwrap();
@@ -250,26 +204,14 @@ fn edge_collapse_between_interior_nodes_keeps_the_mesh_valid() {
 fn relocation_moves_or_backs_off() {
     let (mut m, centre) = centred_cube();
     let mut ops = TetOps::default();
-    assert_eq!(
-        ops.relocate(&mut m, centre, DVec3::new(0.5, 0.5, 0.6))
-            .unwrap(),
-        1.0
-    );
+    assert_eq!(ops.relocate(&mut m, centre, DVec3::new(0.5, 0.5, 0.6)).unwrap(), 1.0);
     assert_valid(&m);
     // Through the bottom face: it stops short of it.
-    let f = ops
-        .relocate(&mut m, centre, DVec3::new(0.5, 0.5, -0.6))
-        .unwrap();
-    assert!(
-        f > 0.49 && f < 0.5,
-        "the centre can go down to z = 0 but not reach it: {f}"
-    );
+    let f = ops.relocate(&mut m, centre, DVec3::new(0.5, 0.5, -0.6)).unwrap();
+    assert!(f > 0.49 && f < 0.5, "the centre can go down to z = 0 but not reach it: {f}");
     assert!(m.pos(centre).z > 0.0);
     assert_valid(&m);
-    assert!(matches!(
-        plan_relocate(&m, 0, DVec3::ZERO),
-        Err(Refusal::FixedNode(0))
-    ));
+    assert!(matches!(plan_relocate(&m, 0, DVec3::ZERO), Err(Refusal::FixedNode(0))));
 }
 
 #[test]
@@ -293,11 +235,7 @@ fn edge_suppress_refuses_when_every_triangulation_inverts() {
         .map(|i| {
             let t = std::f64::consts::TAU * i as f64 / 6.0;
             let r = if i % 2 == 0 { 1.0 } else { 0.05 };
-            DVec3::new(
-                r * t.cos(),
-                r * t.sin(),
-                if i % 2 == 0 { 0.9 } else { -0.9 },
-            )
+            DVec3::new(r * t.cos(), r * t.sin(), if i % 2 == 0 { 0.9 } else { -0.9 })
         })
         .collect();
     let (m, a, b) = ring_shell(&ring, 1.0);
@@ -307,10 +245,7 @@ fn edge_suppress_refuses_when_every_triangulation_inverts() {
         p.apply(&mut m2).unwrap();
         assert_valid(&m2);
     } else {
-        assert!(matches!(
-            plan_edge_suppress(&m, a, b),
-            Err(Refusal::Inverted(_))
-        ));
+        assert!(matches!(plan_edge_suppress(&m, a, b), Err(Refusal::Inverted(_))));
     }
 }
 
@@ -319,29 +254,19 @@ fn delaunay_insertion_into_a_box() {
     let pts: Vec<DVec3> = (0..50)
         .map(|i| {
             let f = i as f64;
-            DVec3::new(
-                (f * 0.618034).fract(),
-                (f * 0.414214).fract(),
-                (f * 0.732051).fract(),
-            )
+            DVec3::new((f * 0.618034).fract(), (f * 0.414214).fract(), (f * 0.732051).fract())
         })
         .collect();
     let (mut m, _) = enclosing_box(&pts, 0.5);
     let mut c = Counters::default();
     let nodes = insert_points(&mut m, &pts, &mut c);
     assert!(nodes[1..].iter().all(|n| n.is_some()));
-    assert_eq!(
-        c.insert as usize,
-        nodes.iter().filter(|n| n.is_some()).count()
-    );
+    assert_eq!(c.insert as usize, nodes.iter().filter(|n| n.is_some()).count());
     assert_valid(&m);
     // Inserting an existing point is refused.
     let p = m.pos(nodes[3].unwrap());
     assert!(matches!(plan_insert(&m, p, 0), Err(Refusal::Duplicate(_))));
-    assert!(matches!(
-        plan_insert(&m, DVec3::splat(100.0), 0),
-        Err(Refusal::Outside)
-    ));
+    assert!(matches!(plan_insert(&m, DVec3::splat(100.0), 0), Err(Refusal::Outside)));
 }
 
 #[test]
@@ -375,11 +300,7 @@ fn delaunay_of_existing_nodes_keeps_their_ids() {
         .map(|i| {
             let f = i as f64;
             m.add_node(
-                DVec3::new(
-                    (f * 0.618034).fract(),
-                    (f * 0.414214).fract(),
-                    (f * 0.732051).fract(),
-                ),
+                DVec3::new((f * 0.618034).fract(), (f * 0.414214).fract(), (f * 0.732051).fract()),
                 NodeTag::Boundary,
             )
         })
@@ -407,8 +328,5 @@ fn edge_suppress_can_be_asked_for_an_edge() {
     assert!(m2.tet_edge_exists(ring[0], ring[3]));
     assert_valid(&m2);
     // A node off the ring cannot be required.
-    assert!(matches!(
-        plan_edge_suppress_requiring(&m, a, b, &[(a, ring[2])]),
-        Err(Refusal::NotApplicable(_))
-    ));
+    assert!(matches!(plan_edge_suppress_requiring(&m, a, b, &[(a, ring[2])]), Err(Refusal::NotApplicable(_))));
 }

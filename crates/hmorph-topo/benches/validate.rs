@@ -11,17 +11,13 @@ fn bench_validate(c: &mut Criterion) {
     for n in [10usize, 25] {
         let m = kuhn_grid(n);
         g.throughput(Throughput::Elements(m.tet_count() as u64));
-        g.bench_with_input(
-            BenchmarkId::new("kuhn_grid_tets", m.tet_count()),
-            &m,
-            |b, m| {
-                b.iter(|| {
-                    let v = validate(m);
-                    assert!(v.is_empty());
-                    v
-                })
-            },
-        );
+        g.bench_with_input(BenchmarkId::new("kuhn_grid_tets", m.tet_count()), &m, |b, m| {
+            b.iter(|| {
+                let v = validate(m);
+                assert!(v.is_empty());
+                v
+            })
+        });
     }
     g.finish();
 }

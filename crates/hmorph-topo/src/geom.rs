@@ -16,11 +16,7 @@ use robust::Coord3D;
 
 #[inline]
 fn c(p: DVec3) -> Coord3D<f64> {
-    Coord3D {
-        x: p.x,
-        y: p.y,
-        z: p.z,
-    }
+    Coord3D { x: p.x, y: p.y, z: p.z }
 }
 
 /// Exact orientation of the tet `(a, b, c, d)`: positive when `d` lies on the side that the
@@ -101,8 +97,7 @@ impl Diagonal {
 /// triangles on diagonal `d`, normalised. Right-hand with respect to the quad's node order.
 pub fn quad_normal(q: [DVec3; 4], d: Diagonal) -> DVec3 {
     let [t0, t1] = d.triangles(q);
-    (triangle_normal(t0[0], t0[1], t0[2]) + triangle_normal(t1[0], t1[1], t1[2]))
-        .normalize_or_zero()
+    (triangle_normal(t0[0], t0[1], t0[2]) + triangle_normal(t1[0], t1[1], t1[2])).normalize_or_zero()
 }
 
 /// Area of a quad as the sum of its two triangles on diagonal `d`.
@@ -149,14 +144,7 @@ mod tests {
     fn orientation_is_exact_near_degeneracy() {
         // d is off the plane z = 0 by one ulp of 1.0: a float determinant may round it away.
         let d = DVec3::new(0.5, 0.5, f64::EPSILON * 1e-3);
-        assert!(
-            orient3d(
-                DVec3::new(0.1, 0.1, 0.0),
-                DVec3::new(1e8, 0.3, 0.0),
-                DVec3::new(0.2, 1e8, 0.0),
-                d
-            ) > 0.0
-        );
+        assert!(orient3d(DVec3::new(0.1, 0.1, 0.0), DVec3::new(1e8, 0.3, 0.0), DVec3::new(0.2, 1e8, 0.0), d) > 0.0);
     }
 
     #[test]
@@ -181,14 +169,8 @@ mod tests {
         // Bottom front z = 0 with the volume above; e along -y is counterclockwise about +z at x = 0.
         let n = Z;
         let e = -Y;
-        assert!(
-            (front_alpha(n, X, e) - PI / 2.0).abs() < 1e-12,
-            "convex corner"
-        );
+        assert!((front_alpha(n, X, e) - PI / 2.0).abs() < 1e-12, "convex corner");
         assert!((front_alpha(n, Z, e) - PI).abs() < 1e-12, "flat");
-        assert!(
-            (front_alpha(n, -X, e) - 3.0 * PI / 2.0).abs() < 1e-12,
-            "concave corner"
-        );
+        assert!((front_alpha(n, -X, e) - 3.0 * PI / 2.0).abs() < 1e-12, "concave corner");
     }
 }

@@ -71,11 +71,7 @@ pub fn is_verdict_undefined(v: f64) -> bool {
 // is Verdict's, not whatever a library version happens to use.
 #[inline]
 fn cross(a: DVec3, b: DVec3) -> DVec3 {
-    DVec3::new(
-        a.y * b.z - a.z * b.y,
-        a.z * b.x - a.x * b.z,
-        a.x * b.y - a.y * b.x,
-    )
+    DVec3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
 }
 
 #[inline]
@@ -140,14 +136,8 @@ pub fn tet_scaled_jacobian(p: &[DVec3; 4]) -> f64 {
     let side4 = (p[3] - p[1]) / s;
     let side5 = (p[3] - p[2]) / s;
     let jacobi = dot(side3, cross(side2, side0));
-    let (l0, l1, l2, l3, l4, l5) = (
-        len_sq(side0),
-        len_sq(side1),
-        len_sq(side2),
-        len_sq(side3),
-        len_sq(side4),
-        len_sq(side5),
-    );
+    let (l0, l1, l2, l3, l4, l5) =
+        (len_sq(side0), len_sq(side1), len_sq(side2), len_sq(side3), len_sq(side4), len_sq(side5));
     let products = [l0 * l2 * l3, l0 * l1 * l4, l1 * l2 * l5, l3 * l4 * l5];
     let mut largest = products[0];
     for &v in &products[1..] {
@@ -178,14 +168,8 @@ pub fn tet_scaled_jacobian(p: &[DVec3; 4]) -> f64 {
 /// This is *not* what `vtkMeshQuality`'s tet `MinAngle` computes; see
 /// [`tet_verdict_min_angle`] for that.
 pub fn tet_dihedral_angles(p: &[DVec3; 4]) -> (f64, f64) {
-    const EDGES: [(usize, usize, usize, usize); 6] = [
-        (0, 1, 2, 3),
-        (0, 2, 1, 3),
-        (0, 3, 1, 2),
-        (1, 2, 0, 3),
-        (1, 3, 0, 2),
-        (2, 3, 0, 1),
-    ];
+    const EDGES: [(usize, usize, usize, usize); 6] =
+        [(0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2), (2, 3, 0, 1)];
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for &(i, j, k, l) in &EDGES {
@@ -225,12 +209,7 @@ pub fn tet_verdict_min_angle(p: &[DVec3; 4]) -> f64 {
     let abd = cross(ab, ad);
     let acd = cross(ad, cd);
     let bcd = cross(bc, cd);
-    let (nabc, nabd, nacd, nbcd) = (
-        len_sq(abc).sqrt(),
-        len_sq(abd).sqrt(),
-        len_sq(acd).sqrt(),
-        len_sq(bcd).sqrt(),
-    );
+    let (nabc, nabd, nacd, nbcd) = (len_sq(abc).sqrt(), len_sq(abd).sqrt(), len_sq(acd).sqrt(), len_sq(bcd).sqrt());
     let angles = [
         (dot(abc, abd) / (nabc * nabd)).acos(),
         (dot(abc, acd) / (nabc * nacd)).acos(),
@@ -288,9 +267,8 @@ pub fn tet_radius_ratio(p: &[DVec3; 4]) -> f64 {
     let side2 = (p[0] - p[2]) / s;
     let side3 = (p[3] - p[0]) / s;
     let side4 = (p[3] - p[1]) / s;
-    let numerator = cross(side2, side0) * len_sq(side3)
-        + cross(side3, side0) * len_sq(side2)
-        + cross(side3, side2) * len_sq(side0);
+    let numerator =
+        cross(side2, side0) * len_sq(side3) + cross(side3, side0) * len_sq(side2) + cross(side3, side2) * len_sq(side0);
     let area_sum = (len_sq(cross(side2, side0)).sqrt()
         + len_sq(cross(side3, side0)).sqrt()
         + len_sq(cross(side4, side1)).sqrt()
@@ -305,16 +283,8 @@ pub fn tet_radius_ratio(p: &[DVec3; 4]) -> f64 {
 
 /// The 8 corners of a hex in VTK order with, for each, its three edge neighbours in the order
 /// Verdict forms the corner Jacobian (right-handed for a positive hex).
-const HEX_CORNERS: [[usize; 4]; 8] = [
-    [0, 1, 3, 4],
-    [1, 2, 0, 5],
-    [2, 3, 1, 6],
-    [3, 0, 2, 7],
-    [4, 7, 5, 0],
-    [5, 4, 6, 1],
-    [6, 5, 7, 2],
-    [7, 6, 4, 3],
-];
+const HEX_CORNERS: [[usize; 4]; 8] =
+    [[0, 1, 3, 4], [1, 2, 0, 5], [2, 3, 1, 6], [3, 0, 2, 7], [4, 7, 5, 0], [5, 4, 6, 1], [6, 5, 7, 2], [7, 6, 4, 3]];
 
 /// The hex's principal axes at its centre (Verdict's `calc_hex_efg` 1, 2, 3): each is the sum of
 /// the four edges in one parametric direction, summed in Verdict's order.
@@ -330,11 +300,7 @@ fn hex_principal_axes(n: &[DVec3; 8]) -> [DVec3; 3] {
         v -= n[minus[3]];
         v
     };
-    [
-        efg([1, 2, 5, 6], [0, 3, 4, 7]),
-        efg([2, 3, 6, 7], [0, 1, 4, 5]),
-        efg([4, 5, 6, 7], [0, 1, 2, 3]),
-    ]
+    [efg([1, 2, 5, 6], [0, 3, 4, 7]), efg([2, 3, 6, 7], [0, 1, 4, 5]), efg([4, 5, 6, 7], [0, 1, 2, 3])]
 }
 
 /// Verdict's hex scaled Jacobian (`vtkMeshQuality` hex `ScaledJacobian`): the minimum over the
@@ -441,23 +407,14 @@ pub fn pyramid_volume(p: &[DVec3; 5]) -> f64 {
 }
 
 /// The five tets whose volumes sum to [`hex_volume`].
-pub const HEX_VOLUME_TETS: [[usize; 4]; 5] = [
-    [0, 1, 3, 4],
-    [1, 2, 3, 6],
-    [1, 4, 5, 6],
-    [3, 4, 6, 7],
-    [1, 3, 4, 6],
-];
+pub const HEX_VOLUME_TETS: [[usize; 4]; 5] = [[0, 1, 3, 4], [1, 2, 3, 6], [1, 4, 5, 6], [3, 4, 6, 7], [1, 3, 4, 6]];
 
 /// Signed volume of a hex as the sum of the five tets [`HEX_VOLUME_TETS`]
 /// `(0,1,3,4)`, `(1,2,3,6)`, `(1,4,5,6)`, `(3,4,6,7)`, `(1,3,4,6)` — the decomposition the project's
 /// independent checker uses. Exact for hexes with planar faces; for warped faces it differs from
 /// VTK's `Volume` (24 tets through the face and cell centres).
 pub fn hex_volume(p: &[DVec3; 8]) -> f64 {
-    HEX_VOLUME_TETS
-        .iter()
-        .map(|t| geom::tet_volume(p[t[0]], p[t[1]], p[t[2]], p[t[3]]))
-        .sum()
+    HEX_VOLUME_TETS.iter().map(|t| geom::tet_volume(p[t[0]], p[t[1]], p[t[2]], p[t[3]])).sum()
 }
 
 /// Gathers the coordinates of `N` nodes, or `None` when an index is out of range.
@@ -518,13 +475,7 @@ mod tests {
     }
 
     fn square_pyramid(h: f64) -> [DVec3; 5] {
-        [
-            DVec3::ZERO,
-            DVec3::X,
-            DVec3::new(1.0, 1.0, 0.0),
-            DVec3::Y,
-            DVec3::new(0.5, 0.5, h),
-        ]
+        [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y, DVec3::new(0.5, 0.5, h)]
     }
 
     fn mirrored<const N: usize>(p: &[DVec3; N]) -> [DVec3; N] {
@@ -591,11 +542,7 @@ mod tests {
         // NaN coordinates do not panic.
         let mut nan = UNIT_HEX;
         nan[3].x = f64::NAN;
-        let _ = (
-            hex_scaled_jacobian(&nan),
-            hex_jacobian(&nan),
-            hex_volume(&nan),
-        );
+        let _ = (hex_scaled_jacobian(&nan), hex_jacobian(&nan), hex_volume(&nan));
     }
 
     #[test]
@@ -623,10 +570,7 @@ mod tests {
         // Circumcentre (1/2,1/2,1/2): R = sqrt(3)/2, shortest edge 1.
         assert!(near(tet_radius_edge_ratio(&RIGHT_TET), 3f64.sqrt() / 2.0));
         // Inradius 3V/A = (1/2) / (3/2 + sqrt(3)/2); CR/(3 IR) = (3 + sqrt 3) sqrt 3 / 6.
-        assert!(near(
-            tet_radius_ratio(&RIGHT_TET),
-            (3.0 + 3f64.sqrt()) * 3f64.sqrt() / 6.0
-        ));
+        assert!(near(tet_radius_ratio(&RIGHT_TET), (3.0 + 3f64.sqrt()) * 3f64.sqrt() / 6.0));
         assert!(near(tet_volume(&RIGHT_TET), 1.0 / 6.0));
     }
 
@@ -673,17 +617,11 @@ mod tests {
     #[test]
     fn square_pyramids() {
         // Ideal (equilateral sides): height 1/sqrt2 gives 1.
-        assert!(near(
-            pyramid_scaled_jacobian(&square_pyramid(0.5f64.sqrt())),
-            1.0
-        ));
+        assert!(near(pyramid_scaled_jacobian(&square_pyramid(0.5f64.sqrt())), 1.0));
         // Height 1/2: each corner tet (e.g. 0,1,2,apex) has Jacobian 1/2 and largest edge-length
         // product sqrt(1 * 2 * 3/4) at node 0, so SJ = sqrt2 (1/2) / sqrt(3/2) = 1/sqrt3; the
         // pyramid value is sqrt2 / sqrt3.
-        assert!(near(
-            pyramid_scaled_jacobian(&square_pyramid(0.5)),
-            (2.0f64 / 3.0).sqrt()
-        ));
+        assert!(near(pyramid_scaled_jacobian(&square_pyramid(0.5)), (2.0f64 / 3.0).sqrt()));
         // Too tall: folded back below 1.
         let tall = pyramid_scaled_jacobian(&square_pyramid(3.0));
         assert!(tall > 0.0 && tall < 1.0);
@@ -719,10 +657,7 @@ mod tests {
         use glam::{DQuat, EulerRot};
         use proptest::prelude::*;
 
-        fn perturbed<const N: usize>(
-            base: [DVec3; N],
-            d: f64,
-        ) -> impl Strategy<Value = [DVec3; N]> {
+        fn perturbed<const N: usize>(base: [DVec3; N], d: f64) -> impl Strategy<Value = [DVec3; N]> {
             proptest::collection::vec(-d..d, 3 * N).prop_map(move |v| {
                 let mut p = base;
                 for (i, q) in p.iter_mut().enumerate() {
@@ -740,11 +675,7 @@ mod tests {
                 (-100.0..100.0f64, -100.0..100.0f64, -100.0..100.0f64),
             )
                 .prop_map(|((a, b, c), s, (x, y, z))| {
-                    (
-                        DQuat::from_euler(EulerRot::XYZ, a, b, c),
-                        10f64.powf(s),
-                        DVec3::new(x, y, z),
-                    )
+                    (DQuat::from_euler(EulerRot::XYZ, a, b, c), 10f64.powf(s), DVec3::new(x, y, z))
                 })
         }
 
@@ -810,20 +741,10 @@ mod tests {
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let mid = DVec3::new(0.5, 0.5, 0.0);
         let up = DVec3::new(-h, h, 0.0) * h; // half-diagonal, perpendicular to 0-2, in the plane
-        let folded = [
-            DVec3::ZERO,
-            mid - up,
-            DVec3::new(1.0, 1.0, 0.0),
-            mid + DVec3::new(0.0, 0.0, up.length()),
-        ];
+        let folded = [DVec3::ZERO, mid - up, DVec3::new(1.0, 1.0, 0.0), mid + DVec3::new(0.0, 0.0, up.length())];
         assert!(quad_beta(&folded).abs() < 1e-12);
         // A reflex (arrow-head) quad is negative.
-        let arrow = [
-            DVec3::ZERO,
-            DVec3::new(1.0, 0.2, 0.0),
-            DVec3::new(0.3, 0.3, 0.0),
-            DVec3::new(0.2, 1.0, 0.0),
-        ];
+        let arrow = [DVec3::ZERO, DVec3::new(1.0, 0.2, 0.0), DVec3::new(0.3, 0.3, 0.0), DVec3::new(0.2, 1.0, 0.0)];
         assert!(quad_beta(&arrow) < 0.0);
         let equi = triangle_quality(DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.75f64.sqrt(), 0.0));
         assert!((equi - 1.0).abs() < 1e-14);

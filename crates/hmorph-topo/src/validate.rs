@@ -125,9 +125,7 @@ pub struct ValidateOptions {
 
 impl Default for ValidateOptions {
     fn default() -> Self {
-        ValidateOptions {
-            volume_rel_tol: 1e-9,
-        }
+        ValidateOptions { volume_rel_tol: 1e-9 }
     }
 }
 
@@ -162,8 +160,7 @@ impl FaceUse {
 /// Checks every invariant. An empty list means the mesh is valid.
 pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
     let mut out = Vec::new();
-    let mut elems: Vec<ElemRef> =
-        Vec::with_capacity(mesh.tet_count() + mesh.hex_count() + mesh.pyramid_count());
+    let mut elems: Vec<ElemRef> = Vec::with_capacity(mesh.tet_count() + mesh.hex_count() + mesh.pyramid_count());
     elems.extend(mesh.hex_ids().map(ElemRef::hex));
     elems.extend(mesh.pyramid_ids().map(ElemRef::pyramid));
     elems.extend(mesh.tet_ids().map(ElemRef::tet));
@@ -195,10 +192,7 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
         };
         for (i, c) in corners.iter().enumerate() {
             if orient3d(p[c[0]], p[c[1]], p[c[2]], p[c[3]]) <= 0.0 {
-                out.push(Violation::NotPositive {
-                    elem: e,
-                    corner: i as u8,
-                });
+                out.push(Violation::NotPositive { elem: e, corner: i as u8 });
                 break;
             }
         }
@@ -289,17 +283,13 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
         for f in 0..4u8 {
             let face = mesh.tet_face(t, f);
             let r = mesh.tet(t).adj[f as usize];
-            let other_tet = tris.get(&tri_key(face)).and_then(|u| {
-                u.used()
-                    .iter()
-                    .find_map(|(e, _)| e.as_tet().filter(|&o| o != t))
-            });
+            let other_tet = tris
+                .get(&tri_key(face))
+                .and_then(|u| u.used().iter().find_map(|(e, _)| e.as_tet().filter(|&o| o != t)));
             match r.tet() {
                 Some(o) => {
-                    let back = mesh.tet_exists(o)
-                        && mesh.tet(o).adj[r.face() as usize] == FaceRef::new(t, f);
-                    let shares =
-                        mesh.tet_exists(o) && tri_key(mesh.tet_face(o, r.face())) == tri_key(face);
+                    let back = mesh.tet_exists(o) && mesh.tet(o).adj[r.face() as usize] == FaceRef::new(t, f);
+                    let shares = mesh.tet_exists(o) && tri_key(mesh.tet_face(o, r.face())) == tri_key(face);
                     if !back || !shares {
                         out.push(Violation::AsymmetricAdjacency { tet: t, face: f });
                     }
@@ -340,13 +330,8 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
 
     let check_pair = |u: &FaceUse, key: &[NodeId], out: &mut Vec<Violation>| {
         if u.count > 2 {
-            out.push(Violation::FaceOverused {
-                face: key.to_vec(),
-                count: u.count,
-            });
-        } else if u.count == 2
-            && !opposite_cycles(&u.users[0].1[..key.len()], &u.users[1].1[..key.len()])
-        {
+            out.push(Violation::FaceOverused { face: key.to_vec(), count: u.count });
+        } else if u.count == 2 && !opposite_cycles(&u.users[0].1[..key.len()], &u.users[1].1[..key.len()]) {
             out.push(Violation::SameSide { face: key.to_vec() });
         }
     };
@@ -372,9 +357,7 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
             let [t0, t1] = d.triangles(q);
             let faces_tet = |t: [NodeId; 3]| {
                 tris.get(&tri_key(t)).is_some_and(|u| {
-                    u.count == 1
-                        && u.users[0].0.kind() == ElemKind::Tet
-                        && opposite_cycles(&u.users[0].1[..3], &t)
+                    u.count == 1 && u.users[0].0.kind() == ElemKind::Tet && opposite_cycles(&u.users[0].1[..3], &t)
                 })
             };
             if faces_tet(t0) && faces_tet(t1) {
@@ -415,9 +398,7 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
             Some(&i) => *boundary_halves.entry(i).or_insert(0) += 1,
             // Without a recorded boundary, the faces used once are the mesh's boundary.
             None if record.is_none() => {}
-            None => out.push(Violation::OpenFace {
-                face: u.users[0].1[..3].to_vec(),
-            }),
+            None => out.push(Violation::OpenFace { face: u.users[0].1[..3].to_vec() }),
         }
     }
     let mut halves: Vec<(usize, u8)> = boundary_halves.into_iter().collect();
@@ -454,10 +435,7 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
         }
         let scale = r.enclosed_volume.abs().max(f64::MIN_POSITIVE);
         if (volume - r.enclosed_volume).abs() > opts.volume_rel_tol * scale {
-            out.push(Violation::VolumeMismatch {
-                expected: r.enclosed_volume,
-                actual: volume,
-            });
+            out.push(Violation::VolumeMismatch { expected: r.enclosed_volume, actual: volume });
         }
     }
 
@@ -468,8 +446,7 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
             Face::Quad(q) => {
                 quads.contains_key(&quad_key(q)) || {
                     let (a, b) = c.triangles();
-                    tris.contains_key(&tri_key(a))
-                        && b.is_some_and(|b| tris.contains_key(&tri_key(b)))
+                    tris.contains_key(&tri_key(a)) && b.is_some_and(|b| tris.contains_key(&tri_key(b)))
                 }
             }
             Face::Tri(t) => tris.contains_key(&tri_key(t)),

@@ -23,9 +23,7 @@ fn read_obj(text: &str) -> SurfaceMesh {
                 m.points.push(DVec3::new(c[0], c[1], c[2]));
             }
             Some("f") => {
-                let n: Vec<u32> = it
-                    .map(|s| s.split('/').next().unwrap().parse::<u32>().unwrap() - 1)
-                    .collect();
+                let n: Vec<u32> = it.map(|s| s.split('/').next().unwrap().parse::<u32>().unwrap() - 1).collect();
                 m.faces.push(match n.len() {
                     3 => Face::Tri([n[0], n[1], n[2]]),
                     4 => Face::Quad([n[0], n[1], n[2], n[3]]),
@@ -80,10 +78,7 @@ fn every_fixture_passes_with_an_independent_volume() {
         assert_eq!(r.components, 1, "{}", f.display());
         assert!(!r.flipped, "{}", f.display());
         assert_eq!(r.even_quads, r.quads % 2 == 0);
-        assert_eq!(
-            r.euler_characteristic,
-            r.nodes as i64 - r.edges as i64 + faces as i64
-        );
+        assert_eq!(r.euler_characteristic, r.nodes as i64 - r.edges as i64 + faces as i64);
         assert_eq!(r.genus * 2, 2 - r.euler_characteristic);
         let same = volume_other_way(&p.mesh, false);
         assert!(
@@ -117,10 +112,7 @@ fn every_fixture_passes_with_an_independent_volume() {
     }
 }
 
-fn assert_generated_ok(
-    m: SurfaceMesh,
-    volume: Option<f64>,
-) -> hmorph_topo::surface::PreparedSurface {
+fn assert_generated_ok(m: SurfaceMesh, volume: Option<f64>) -> hmorph_topo::surface::PreparedSurface {
     let before = m.clone();
     let p = prepare_surface(m, &opts()).unwrap();
     let r = &p.report;
@@ -160,16 +152,8 @@ fn penta_counts_match_table_2() {
     // Two caps of 31 nodes and 3 inner rings of 20.
     assert_eq!(p.report.nodes, 31 * 2 + 20 * 3);
     // The swept hex mesh: 20 cap quads x 4 layers, 31 cap nodes x 5 levels.
-    let cap_quads = p
-        .mesh
-        .faces
-        .iter()
-        .filter(|f| {
-            f.nodes()
-                .iter()
-                .all(|&n| p.mesh.points[n as usize].z == 0.0)
-        })
-        .count();
+    let cap_quads =
+        p.mesh.faces.iter().filter(|f| f.nodes().iter().all(|&n| p.mesh.points[n as usize].z == 0.0)).count();
     let cap_nodes = p.mesh.points.iter().filter(|q| q.z == 0.0).count();
     let levels = {
         let mut z: Vec<f64> = p.mesh.points.iter().map(|q| q.z).collect();
@@ -266,10 +250,7 @@ fn degenerate_quads() {
     let Face::Quad(q) = m.faces[0] else { panic!() };
     m.faces[0] = Face::Quad([q[0], q[1], q[1], q[3]]);
     let e = err(m);
-    assert!(
-        matches!(e, SurfaceError::RepeatedNode { face: 0, node } if node == q[1] as usize),
-        "{e}"
-    );
+    assert!(matches!(e, SurfaceError::RepeatedNode { face: 0, node } if node == q[1] as usize), "{e}");
 
     // Move a node onto the line of its two neighbours in one face: three nodes collinear.
     let mut m = cube(2, 1.0);
@@ -290,18 +271,8 @@ fn nan_and_index_and_empty() {
     let mut m = cube(1, 1.0);
     m.faces[2] = Face::Quad([0, 1, 99, 2]);
     let e = err(m);
-    assert_eq!(
-        e,
-        SurfaceError::IndexOutOfRange {
-            face: 2,
-            node: 99,
-            count: 8
-        }
-    );
-    assert_eq!(
-        e.to_string(),
-        "face 2 refers to node 99 but there are 8 nodes"
-    );
+    assert_eq!(e, SurfaceError::IndexOutOfRange { face: 2, node: 99, count: 8 });
+    assert_eq!(e.to_string(), "face 2 refers to node 99 but there are 8 nodes");
 
     assert_eq!(err(SurfaceMesh::default()), SurfaceError::NoFaces);
 }
@@ -310,11 +281,7 @@ fn nan_and_index_and_empty() {
 fn node_pushed_through_the_cube_self_intersects() {
     let mut m = cube(2, 1.0);
     // The centre node of the face x = 0, pushed through to x = 1.5.
-    let i = m
-        .points
-        .iter()
-        .position(|p| *p == DVec3::new(0.0, 0.5, 0.5))
-        .unwrap();
+    let i = m.points.iter().position(|p| *p == DVec3::new(0.0, 0.5, 0.5)).unwrap();
     m.points[i].x = 1.5;
     let e = err(m);
     assert!(matches!(e, SurfaceError::SelfIntersection { .. }), "{e}");
@@ -325,12 +292,7 @@ fn overlapping_cubes_self_intersect() {
     let mut m = cube(2, 1.0);
     let other = cube(2, 1.0);
     let off = m.points.len() as u32;
-    m.points.extend(
-        other
-            .points
-            .iter()
-            .map(|p| *p + DVec3::new(0.5, 0.25, 0.125)),
-    );
+    m.points.extend(other.points.iter().map(|p| *p + DVec3::new(0.5, 0.25, 0.125)));
     m.faces.extend(other.faces.iter().map(|f| match *f {
         Face::Quad(q) => Face::Quad(q.map(|n| n + off)),
         Face::Tri(t) => Face::Tri(t.map(|n| n + off)),
@@ -348,8 +310,7 @@ fn nested_cubes(inner_reversed: bool, outer_reversed: bool) -> SurfaceMesh {
     }
     let inner = cube(2, 2.0);
     let off = m.points.len() as u32;
-    m.points
-        .extend(inner.points.iter().map(|p| *p + DVec3::ONE));
+    m.points.extend(inner.points.iter().map(|p| *p + DVec3::ONE));
     m.faces.extend(inner.faces.iter().map(|f| {
         let f = if inner_reversed { f.reversed() } else { *f };
         match f {
@@ -386,8 +347,7 @@ fn nested_cubes_make_a_cavity() {
 fn separate_cubes_are_two_outer_components() {
     let mut m = cube(1, 1.0);
     let off = m.points.len() as u32;
-    m.points
-        .extend(cube(1, 1.0).points.iter().map(|p| *p + DVec3::X * 3.0));
+    m.points.extend(cube(1, 1.0).points.iter().map(|p| *p + DVec3::X * 3.0));
     let faces: Vec<Face> = m.faces.iter().map(|f| f.reversed()).collect();
     m.faces.extend(faces.iter().map(|f| match *f {
         Face::Quad(q) => Face::Quad(q.map(|n| n + off)),
@@ -408,8 +368,7 @@ fn duplicates_merged_and_unused_dropped() {
         let Face::Quad(q) = *f else { panic!() };
         let base = m.points.len() as u32;
         m.points.extend(q.iter().map(|&n| c.points[n as usize]));
-        m.faces
-            .push(Face::Quad([base, base + 1, base + 2, base + 3]));
+        m.faces.push(Face::Quad([base, base + 1, base + 2, base + 3]));
     }
     m.points.push(DVec3::splat(9.0));
     // A -0.0 must merge with 0.0.
@@ -432,19 +391,10 @@ fn tolerance_merge_closes_a_gap() {
     m.points.push(m.points[q[0] as usize] + DVec3::splat(1e-9));
     m.faces[0] = Face::Quad([n as u32, q[1], q[2], q[3]]);
     assert!(matches!(err(m.clone()), SurfaceError::OpenEdge { .. }));
-    let p = prepare_surface(
-        m,
-        &CheckOptions {
-            merge_tolerance: Some(1e-6),
-        },
-    )
-    .unwrap();
+    let p = prepare_surface(m, &CheckOptions { merge_tolerance: Some(1e-6) }).unwrap();
     assert_eq!(p.report.merged_nodes, 1);
     assert_eq!(p.report.nodes, n);
-    assert_eq!(
-        err_with(cube(1, 1.0), Some(-1.0)),
-        SurfaceError::InvalidTolerance { tolerance: -1.0 }
-    );
+    assert_eq!(err_with(cube(1, 1.0), Some(-1.0)), SurfaceError::InvalidTolerance { tolerance: -1.0 });
 }
 
 fn err_with(m: SurfaceMesh, t: Option<f64>) -> SurfaceError {
@@ -456,29 +406,17 @@ fn coplanar_fold_between_neighbours_is_caught() {
     // Pull a node of face z = 1 of a 4x4 cube sideways past its neighbour at x = 0.75, staying
     // in the plane and inside the face: the quads around it fold onto their neighbours.
     let mut m = cube(4, 1.0);
-    let i = m
-        .points
-        .iter()
-        .position(|p| *p == DVec3::new(0.5, 0.5, 1.0))
-        .unwrap();
+    let i = m.points.iter().position(|p| *p == DVec3::new(0.5, 0.5, 1.0)).unwrap();
     m.points[i] = DVec3::new(0.875, 0.5, 1.0);
     let e = err(m);
-    assert!(
-        matches!(
-            e,
-            SurfaceError::SelfIntersection { .. } | SurfaceError::FoldedQuad { .. }
-        ),
-        "{e}"
-    );
+    assert!(matches!(e, SurfaceError::SelfIntersection { .. } | SurfaceError::FoldedQuad { .. }), "{e}");
 }
 
 #[test]
 fn torus_has_genus_one() {
     // A 3x3x1 ring of voxels around a hole.
-    let cells: Vec<[i64; 3]> = (0..3)
-        .flat_map(|i| (0..3).map(move |j| [i, j, 0]))
-        .filter(|c| *c != [1, 1, 0])
-        .collect();
+    let cells: Vec<[i64; 3]> =
+        (0..3).flat_map(|i| (0..3).map(move |j| [i, j, 0])).filter(|c| *c != [1, 1, 0]).collect();
     let p = prepare_surface(voxel_surface(&cells), &opts()).unwrap();
     assert_eq!(p.report.genus, 1);
     assert_eq!(p.report.euler_characteristic, 0);

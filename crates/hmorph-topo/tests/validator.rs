@@ -8,16 +8,8 @@ use hmorph_topo::surface::Face;
 use hmorph_topo::{validate, DVec3, Violation};
 
 fn kinds(v: &[Violation]) -> Vec<String> {
-    let mut k: Vec<String> = v
-        .iter()
-        .map(|x| {
-            format!("{x:?}")
-                .split([' ', '{', '('])
-                .next()
-                .unwrap_or("")
-                .to_string()
-        })
-        .collect();
+    let mut k: Vec<String> =
+        v.iter().map(|x| format!("{x:?}").split([' ', '{', '(']).next().unwrap_or("").to_string()).collect();
     k.sort();
     k.dedup();
     k
@@ -39,8 +31,7 @@ fn hex_beside_tets() -> (Mesh, [NodeId; 4]) {
         };
     }
     let l = left;
-    m.add_hex([l[0], l[1], l[3], l[2], l[4], l[5], l[7], l[6]], 0)
-        .unwrap();
+    m.add_hex([l[0], l[1], l[3], l[2], l[4], l[5], l[7], l[6]], 0).unwrap();
     for t in kuhn_tets(&m, right) {
         m.add_tet(t).unwrap();
     }
@@ -63,11 +54,7 @@ fn hex_beside_tets() -> (Mesh, [NodeId; 4]) {
     let f = [interface[0], interface[3], interface[2], interface[1]];
     // Reversing (a, b, c, d) to (a, d, c, b) keeps both diagonals at the same positions.
     let d = kuhn_diagonal(right, interface);
-    m.add_constraint(ConstrainedFace {
-        face: Face::Quad(f),
-        diagonal: d,
-        kind: ConstraintKind::Front,
-    });
+    m.add_constraint(ConstrainedFace { face: Face::Quad(f), diagonal: d, kind: ConstraintKind::Front });
     (m, f)
 }
 
@@ -98,17 +85,11 @@ fn asymmetric_adjacency() {
     let mut m = kuhn_cube();
     let t = m.tet_ids().next().unwrap();
     let f = (0..4).find(|&f| m.tet(t).adj[f].tet().is_some()).unwrap();
-    let wrong = m
-        .tet_ids()
-        .find(|&o| o != t && Some(o) != m.tet(t).adj[f].tet())
-        .unwrap();
+    let wrong = m.tet_ids().find(|&o| o != t && Some(o) != m.tet(t).adj[f].tet()).unwrap();
     m.tet_mut_unchecked(t).adj[f] = FaceRef::new(wrong, 0);
     let v = validate(&m);
     assert_eq!(kinds(&v), ["AsymmetricAdjacency"]);
-    assert!(v.contains(&Violation::AsymmetricAdjacency {
-        tet: t,
-        face: f as u8
-    }));
+    assert!(v.contains(&Violation::AsymmetricAdjacency { tet: t, face: f as u8 }));
 }
 
 #[test]
@@ -141,9 +122,7 @@ fn overused_and_same_side_faces() {
     let v = validate(&m);
     let k = kinds(&v);
     assert!(k.contains(&"FaceOverused".to_string()), "{v:?}");
-    assert!(v
-        .iter()
-        .any(|x| matches!(x, Violation::FaceOverused { count: 3, .. })));
+    assert!(v.iter().any(|x| matches!(x, Violation::FaceOverused { count: 3, .. })));
     // The pyramid sees the bottom quad from the same side as the two tets there.
     assert!(!k.contains(&"NotPositive".to_string()));
 }
@@ -154,11 +133,7 @@ fn duplicate_element() {
     let h = m.hex(m.hex_ids().next().unwrap()).v;
     m.add_hex(h, 0).unwrap();
     let v = validate(&m);
-    assert!(
-        v.iter()
-            .any(|x| matches!(x, Violation::DuplicateElement { .. })),
-        "{v:?}"
-    );
+    assert!(v.iter().any(|x| matches!(x, Violation::DuplicateElement { .. })), "{v:?}");
     assert!(!kinds(&v).contains(&"NotPositive".to_string()));
 }
 
@@ -168,10 +143,7 @@ fn open_face_when_a_tet_is_removed() {
     let t = m.tet_ids().next().unwrap();
     m.remove_tet(t).unwrap();
     let v = validate(&m);
-    assert_eq!(
-        kinds(&v),
-        ["MissingBoundaryFace", "OpenFace", "VolumeMismatch"]
-    );
+    assert_eq!(kinds(&v), ["MissingBoundaryFace", "OpenFace", "VolumeMismatch"]);
 }
 
 #[test]
@@ -184,11 +156,7 @@ fn unmatched_quad_when_the_tets_do_not_split_it() {
     });
     m.remove_tet(t.unwrap()).unwrap();
     let v = validate(&m);
-    assert!(
-        v.iter()
-            .any(|x| matches!(x, Violation::UnmatchedQuad { .. })),
-        "{v:?}"
-    );
+    assert!(v.iter().any(|x| matches!(x, Violation::UnmatchedQuad { .. })), "{v:?}");
 }
 
 #[test]
@@ -197,10 +165,7 @@ fn missing_boundary_face() {
     let mut r = m.boundary().unwrap().clone();
     r.faces.push(Face::Tri([0, 3, 5]));
     m.set_boundary(r.clone());
-    assert_eq!(
-        validate(&m),
-        vec![Violation::MissingBoundaryFace { index: 6 }]
-    );
+    assert_eq!(validate(&m), vec![Violation::MissingBoundaryFace { index: 6 }]);
 }
 
 #[test]
@@ -240,13 +205,9 @@ fn dead_and_repeated_nodes() {
     let t = m.tet_ids().next().unwrap();
     let v0 = m.tet(t).v;
     m.tet_mut_unchecked(t).v[1] = v0[0];
-    assert!(validate(&m)
-        .iter()
-        .any(|x| matches!(x, Violation::RepeatedNode { .. })));
+    assert!(validate(&m).iter().any(|x| matches!(x, Violation::RepeatedNode { .. })));
     m.tet_mut_unchecked(t).v[1] = 999;
-    assert!(validate(&m)
-        .iter()
-        .any(|x| matches!(x, Violation::DeadNode { node: 999, .. })));
+    assert!(validate(&m).iter().any(|x| matches!(x, Violation::DeadNode { node: 999, .. })));
 }
 
 #[test]

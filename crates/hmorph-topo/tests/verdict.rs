@@ -3,8 +3,8 @@
 //! the JSON it wrote and needs no Python.
 
 use hmorph_topo::quality::{
-    hex_jacobian, hex_scaled_jacobian, hex_volume, pyramid_scaled_jacobian, pyramid_volume,
-    tet_dihedral_angles, tet_radius_ratio, tet_scaled_jacobian, tet_verdict_min_angle, tet_volume,
+    hex_jacobian, hex_scaled_jacobian, hex_volume, pyramid_scaled_jacobian, pyramid_volume, tet_dihedral_angles,
+    tet_radius_ratio, tet_scaled_jacobian, tet_verdict_min_angle, tet_volume,
 };
 use hmorph_topo::DVec3;
 use serde::Deserialize;
@@ -66,10 +66,7 @@ impl Checker {
         let vtk = e.vtk[measure];
         self.checked += 1;
         if !close(ours, vtk) {
-            self.failures.push(format!(
-                "{} '{}' {measure}: hmorph {ours:e}, VTK {vtk:e}",
-                e.kind, e.label
-            ));
+            self.failures.push(format!("{} '{}' {measure}: hmorph {ours:e}, VTK {vtk:e}", e.kind, e.label));
         }
     }
 }
@@ -77,15 +74,8 @@ impl Checker {
 #[test]
 fn every_measure_matches_vtk() {
     let r = load();
-    assert!(
-        r.vtk_version.starts_with("9."),
-        "made with VTK {}",
-        r.vtk_version
-    );
-    let mut c = Checker {
-        failures: Vec::new(),
-        checked: 0,
-    };
+    assert!(r.vtk_version.starts_with("9."), "made with VTK {}", r.vtk_version);
+    let mut c = Checker { failures: Vec::new(), checked: 0 };
     let mut seen = BTreeMap::<&str, usize>::new();
     for e in &r.elements {
         *seen.entry(e.kind.as_str()).or_default() += 1;
@@ -115,8 +105,7 @@ fn every_measure_matches_vtk() {
                 }
                 // VTK's pyramid volume splits the base through its centroid, which is the mean of
                 // the two diagonal splits; this holds for warped bases too.
-                let other =
-                    tet_volume(&[p[0], p[1], p[3], p[4]]) + tet_volume(&[p[1], p[2], p[3], p[4]]);
+                let other = tet_volume(&[p[0], p[1], p[3], p[4]]) + tet_volume(&[p[1], p[2], p[3], p[4]]);
                 c.check(e, "Volume", 0.5 * (pyramid_volume(&p) + other));
             }
             k => panic!("unknown kind {k}"),
@@ -124,13 +113,7 @@ fn every_measure_matches_vtk() {
     }
     assert!(seen.values().all(|&n| n >= 30), "element counts {seen:?}");
     assert!(c.checked > 500);
-    assert!(
-        c.failures.is_empty(),
-        "{} of {} differ:\n{}",
-        c.failures.len(),
-        c.checked,
-        c.failures.join("\n")
-    );
+    assert!(c.failures.is_empty(), "{} of {} differ:\n{}", c.failures.len(), c.checked, c.failures.join("\n"));
 }
 
 #[test]
@@ -138,23 +121,14 @@ fn reference_covers_degenerate_and_inverted_elements() {
     // The comparison above is only meaningful if the set exercises Verdict's special values.
     let r = load();
     let count = |kind: &str, f: &dyn Fn(f64) -> bool| {
-        r.elements
-            .iter()
-            .filter(|e| e.kind == kind && f(e.vtk["ScaledJacobian"]))
-            .count()
+        r.elements.iter().filter(|e| e.kind == kind && f(e.vtk["ScaledJacobian"])).count()
     };
     for kind in ["tet", "hex"] {
         assert!(count(kind, &|v| v < 0.0) >= 5, "{kind}: inverted");
         assert!(count(kind, &|v| v >= 1e30) >= 3, "{kind}: undefined (1e30)");
-        assert!(
-            count(kind, &|v| (v - 1.0).abs() < 1e-12) >= 2,
-            "{kind}: perfect"
-        );
+        assert!(count(kind, &|v| (v - 1.0).abs() < 1e-12) >= 2, "{kind}: perfect");
     }
-    assert!(
-        count("pyramid", &|v| v == 0.0) >= 3,
-        "pyramid: inverted or flat"
-    );
+    assert!(count("pyramid", &|v| v == 0.0) >= 3, "pyramid: inverted or flat");
     assert!(count("pyramid", &|v| v < -1e29) >= 1, "pyramid: collapsed");
 }
 
@@ -197,11 +171,7 @@ fn mixed_vtu_summary_matches_the_elements() {
         let mean = vals.iter().sum::<f64>() / vals.len() as f64;
         assert!(close(min, s.min_scaled_jacobian), "{kind} min");
         assert!(close(mean, s.mean_scaled_jacobian), "{kind} mean");
-        assert_eq!(
-            vals.iter().filter(|&&v| v < 0.0).count(),
-            s.inverted,
-            "{kind}"
-        );
+        assert_eq!(vals.iter().filter(|&&v| v < 0.0).count(), s.inverted, "{kind}");
     }
     assert_eq!(r.mixed_vtu.per_kind.len(), 3);
 }

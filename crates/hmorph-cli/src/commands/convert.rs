@@ -22,52 +22,26 @@ pub fn standard_cell_data(mesh: &VolumeMesh) -> Vec<CellData> {
             hmorph_topo::CellKind::Hex => 12,
         })
         .collect();
-    let sj = mesh
-        .cells
-        .iter()
-        .map(|c| cell_scaled_jacobian(c, &mesh.points))
-        .collect();
+    let sj = mesh.cells.iter().map(|c| cell_scaled_jacobian(c, &mesh.points)).collect();
     vec![
-        CellData {
-            name: "kind".into(),
-            values: CellValues::Int(kind),
-        },
-        CellData {
-            name: "scaled_jacobian".into(),
-            values: CellValues::Float(sj),
-        },
+        CellData { name: "kind".into(), values: CellValues::Int(kind) },
+        CellData { name: "scaled_jacobian".into(), values: CellValues::Float(sj) },
     ]
 }
 
 /// Converts `input` to `output`: a volume mesh when the input has cells, else a surface.
 pub fn run(input: &Path, output: &Path) -> Result<ExitCode, CliError> {
-    let ext = input
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .unwrap_or_default();
+    let ext = input.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
     if !SURFACE_ONLY.contains(&ext.as_str()) {
         let vol = hmorph_io::read_volume(input)?;
         if !vol.cells.is_empty() {
             hmorph_io::write_volume(output, &vol, &standard_cell_data(&vol))?;
-            out!(
-                "{} -> {}: {} nodes, {} cells",
-                input.display(),
-                output.display(),
-                vol.points.len(),
-                vol.cells.len()
-            );
+            out!("{} -> {}: {} nodes, {} cells", input.display(), output.display(), vol.points.len(), vol.cells.len());
             return Ok(ExitCode::SUCCESS);
         }
     }
     let surf = hmorph_io::read_surface(input)?;
     hmorph_io::write_surface(output, &surf)?;
-    out!(
-        "{} -> {}: {} nodes, {} faces",
-        input.display(),
-        output.display(),
-        surf.points.len(),
-        surf.faces.len()
-    );
+    out!("{} -> {}: {} nodes, {} faces", input.display(), output.display(), surf.points.len(), surf.faces.len());
     Ok(ExitCode::SUCCESS)
 }

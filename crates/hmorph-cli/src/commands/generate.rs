@@ -88,57 +88,33 @@ pub fn run(shape: &Shape, output: &Path) -> Result<ExitCode, CliError> {
     let surface = match *shape {
         Shape::Cube { n, size } => {
             if n == 0 || n > 2000 {
-                return Err(CliError::input(
-                    output,
-                    format!("--n must be between 1 and 2000, not {n}"),
-                ));
+                return Err(CliError::input(output, format!("--n must be between 1 and 2000, not {n}")));
             }
             if !(size.is_finite() && size > 0.0) {
-                return Err(CliError::input(
-                    output,
-                    format!("--size must be a positive length, not {size}"),
-                ));
+                return Err(CliError::input(output, format!("--size must be a positive length, not {size}")));
             }
             generate::cube(n, size)
         }
         Shape::Penta => generate::penta(),
         Shape::Blocky => generate::blocky(),
         Shape::Sphere { n } => generated(output, generate::sphere(n))?,
-        Shape::Torus {
-            nu,
-            nv,
-            r_major,
-            r_minor,
-        } => generated(output, generate::torus(nu, nv, r_major, r_minor))?,
+        Shape::Torus { nu, nv, r_major, r_minor } => generated(output, generate::torus(nu, nv, r_major, r_minor))?,
         Shape::Plate { holes, n, layers } => generated(
             output,
-            generate::plate_with_holes(&generate::Plate {
-                holes,
-                per_side: n,
-                layers,
-                ..generate::Plate::default()
-            }),
+            generate::plate_with_holes(&generate::Plate { holes, per_side: n, layers, ..generate::Plate::default() }),
         )?,
         Shape::Twisted { twist } => generated(output, generate::twisted_prism(twist))?,
         Shape::Boxes { seed, count } => generated(output, generate::random_boxes(seed, count))?,
         Shape::Star { seed, n } => generated(output, generate::star_shaped(seed, n))?,
     };
     hmorph_io::write_surface(output, &surface)?;
-    out!(
-        "{}: {} nodes, {} faces",
-        output.display(),
-        surface.points.len(),
-        surface.faces.len()
-    );
+    out!("{}: {} nodes, {} faces", output.display(), surface.points.len(), surface.faces.len());
     Ok(ExitCode::SUCCESS)
 }
 
 /// A generator's result, its parameter error reported against the output file (nothing is
 /// written then).
-fn generated(
-    output: &Path,
-    r: Result<SurfaceMesh, GenerateError>,
-) -> Result<SurfaceMesh, CliError> {
+fn generated(output: &Path, r: Result<SurfaceMesh, GenerateError>) -> Result<SurfaceMesh, CliError> {
     r.map_err(|e| {
         // The library's parameter names, as this command's flags spell them.
         let flag = match e.name {
@@ -147,9 +123,6 @@ fn generated(
             "r_minor" => "r-minor",
             other => other,
         };
-        CliError::input(
-            output,
-            format!("--{flag} must be {}, not {}", e.expected, e.value),
-        )
+        CliError::input(output, format!("--{flag} must be {}, not {}", e.expected, e.value))
     })
 }

@@ -28,8 +28,5 @@ pub fn print_json<T: Serialize>(value: &T) -> Result<(), CliError> {
 pub fn write_line(args: std::fmt::Arguments<'_>) -> Result<(), CliError> {
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
-    stdout
-        .write_fmt(args)
-        .and_then(|()| stdout.write_all(b"\n"))
-        .map_err(|e| CliError::Output(e.to_string()))
+    stdout.write_fmt(args).and_then(|()| stdout.write_all(b"\n")).map_err(|e| CliError::Output(e.to_string()))
 }

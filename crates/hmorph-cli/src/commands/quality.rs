@@ -46,11 +46,7 @@ pub struct QualityReport {
 
 /// Computes the report of a volume mesh.
 pub fn report(mesh: &VolumeMesh) -> QualityReport {
-    let mut r = QualityReport {
-        nodes: mesh.points.len(),
-        elements: mesh.cells.len(),
-        ..Default::default()
-    };
+    let mut r = QualityReport { nodes: mesh.points.len(), elements: mesh.cells.len(), ..Default::default() };
     let mut sums: BTreeMap<CellKind, f64> = BTreeMap::new();
     for c in &mesh.cells {
         let k = r.kinds.entry(c.kind().name()).or_insert_with(|| KindStats {
@@ -64,10 +60,7 @@ pub fn report(mesh: &VolumeMesh) -> QualityReport {
         k.volume += vol;
         k.min_sj = k.min_sj.min(sj);
         *sums.entry(c.kind()).or_insert(0.0) += sj;
-        let bin = BIN_EDGES
-            .iter()
-            .position(|&e| sj <= e)
-            .unwrap_or(BIN_EDGES.len() - 1);
+        let bin = BIN_EDGES.iter().position(|&e| sj <= e).unwrap_or(BIN_EDGES.len() - 1);
         k.histogram[bin] += 1;
         r.volume += vol;
     }
@@ -75,11 +68,7 @@ pub fn report(mesh: &VolumeMesh) -> QualityReport {
         if let Some(k) = r.kinds.get_mut(kind.name()) {
             k.mean_sj = sum / k.count as f64;
             k.share_count_pct = 100.0 * k.count as f64 / r.elements as f64;
-            k.share_volume_pct = if r.volume != 0.0 {
-                100.0 * k.volume / r.volume
-            } else {
-                0.0
-            };
+            k.share_volume_pct = if r.volume != 0.0 { 100.0 * k.volume / r.volume } else { 0.0 };
         }
     }
     r
@@ -96,22 +85,8 @@ pub fn run(path: &Path, json: bool) -> Result<ExitCode, CliError> {
         super::print_json(&r)?;
         return Ok(ExitCode::SUCCESS);
     }
-    out!(
-        "{}: {} nodes, {} elements, volume {}",
-        path.display(),
-        r.nodes,
-        r.elements,
-        r.volume
-    );
-    out!(
-        "{:<8} {:>9} {:>8} {:>8} {:>10} {:>10}",
-        "kind",
-        "count",
-        "% count",
-        "% vol",
-        "min SJ",
-        "mean SJ"
-    );
+    out!("{}: {} nodes, {} elements, volume {}", path.display(), r.nodes, r.elements, r.volume);
+    out!("{:<8} {:>9} {:>8} {:>8} {:>10} {:>10}", "kind", "count", "% count", "% vol", "min SJ", "mean SJ");
     for (name, k) in &r.kinds {
         out!(
             "{:<8} {:>9} {:>8.2} {:>8.2} {:>10.4} {:>10.4}",
@@ -125,10 +100,7 @@ pub fn run(path: &Path, json: bool) -> Result<ExitCode, CliError> {
     }
     for (name, k) in &r.kinds {
         let bins: Vec<String> = k.histogram.iter().map(|n| n.to_string()).collect();
-        out!(
-            "{name} scaled Jacobian histogram (<=0, then tenths up to 1): {}",
-            bins.join(" ")
-        );
+        out!("{name} scaled Jacobian histogram (<=0, then tenths up to 1): {}", bins.join(" "));
     }
     Ok(ExitCode::SUCCESS)
 }

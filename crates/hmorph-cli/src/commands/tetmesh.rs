@@ -45,11 +45,8 @@ pub struct TetMeshSummary {
 pub fn run(surface: &Path, output: &Path, json: bool) -> Result<ExitCode, CliError> {
     let t0 = Instant::now();
     let s = hmorph_io::read_surface(surface)?;
-    let prepared =
-        prepare_surface(s, &CheckOptions::default()).map_err(|source| CliError::Surface {
-            path: surface.to_path_buf(),
-            source,
-        })?;
+    let prepared = prepare_surface(s, &CheckOptions::default())
+        .map_err(|source| CliError::Surface { path: surface.to_path_buf(), source })?;
     let seconds_check = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let mut ops = TetOps::default();
@@ -60,10 +57,7 @@ pub fn run(surface: &Path, output: &Path, json: bool) -> Result<ExitCode, CliErr
     if let Some(v) = violations.first() {
         return Err(CliError::input(
             surface,
-            format!(
-                "internal error: the tet mesh is invalid ({} violations, first {v:?})",
-                violations.len()
-            ),
+            format!("internal error: the tet mesh is invalid ({} violations, first {v:?})", violations.len()),
         ));
     }
     let (mut min_dihedral, mut min_sj, mut sum_sj) = (180.0f64, f64::INFINITY, 0.0);
@@ -102,12 +96,7 @@ pub fn run(surface: &Path, output: &Path, json: bool) -> Result<ExitCode, CliErr
             s.nodes,
             s.steiner_points
         );
-        out!(
-            "  min dihedral {:.2} deg, scaled Jacobian min {:.4} mean {:.4}",
-            s.min_dihedral_deg,
-            s.min_sj,
-            s.mean_sj
-        );
+        out!("  min dihedral {:.2} deg, scaled Jacobian min {:.4} mean {:.4}", s.min_dihedral_deg, s.min_sj, s.mean_sj);
         let r = &s.stage;
         out!(
             "  recovery: {} edges and {} faces missing, {} flips, {} slivers, {} diagonals flipped",

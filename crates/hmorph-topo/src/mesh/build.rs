@@ -22,14 +22,7 @@ pub fn box_quads(c: [NodeId; 8]) -> [[NodeId; 4]; 6] {
 /// has the main diagonal `c[0]-c[7]`; each is put in positive order.
 pub fn kuhn_tets(mesh: &Mesh, c: [NodeId; 8]) -> [[NodeId; 4]; 6] {
     let axes = [1usize, 2, 4];
-    let perms = [
-        [0, 1, 2],
-        [0, 2, 1],
-        [1, 0, 2],
-        [1, 2, 0],
-        [2, 0, 1],
-        [2, 1, 0],
-    ];
+    let perms = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
     perms.map(|p| {
         let a = axes[p[0]];
         let b = a + axes[p[1]];
@@ -71,11 +64,7 @@ pub fn kuhn_cube() -> Mesh {
     for t in kuhn_tets(&m, c) {
         m.add_tet(t).expect("the Kuhn tets of a box fit together");
     }
-    record_boundary(
-        &mut m,
-        box_quads(c).iter().map(|&q| Face::Quad(q)).collect(),
-        1.0,
-    );
+    record_boundary(&mut m, box_quads(c).iter().map(|&q| Face::Quad(q)).collect(), 1.0);
     m
 }
 
@@ -89,8 +78,7 @@ pub fn centred_cube() -> (Mesh, NodeId) {
     for q in quads {
         for [a, b, cc] in Diagonal::D02.triangles(q) {
             // The face is outward, so the centre lies behind it: (a, c, b, centre) is positive.
-            m.add_tet([a, cc, b, centre])
-                .expect("a fan of a convex box fits together");
+            m.add_tet([a, cc, b, centre]).expect("a fan of a convex box fits together");
         }
     }
     record_boundary(&mut m, quads.iter().map(|&q| Face::Quad(q)).collect(), 1.0);
@@ -107,11 +95,7 @@ pub fn kuhn_grid(n: usize) -> Mesh {
         for y in 0..k {
             for x in 0..k {
                 let outer = x == 0 || y == 0 || z == 0 || x == n || y == n || z == n;
-                let tag = if outer {
-                    NodeTag::Boundary
-                } else {
-                    NodeTag::Interior
-                };
+                let tag = if outer { NodeTag::Boundary } else { NodeTag::Interior };
                 m.add_node(DVec3::new(x as f64, y as f64, z as f64), tag);
             }
         }
@@ -120,12 +104,9 @@ pub fn kuhn_grid(n: usize) -> Mesh {
     for z in 0..n {
         for y in 0..n {
             for x in 0..n {
-                let c: [NodeId; 8] = std::array::from_fn(|i| {
-                    id(x + (i & 1), y + ((i >> 1) & 1), z + ((i >> 2) & 1))
-                });
+                let c: [NodeId; 8] = std::array::from_fn(|i| id(x + (i & 1), y + ((i >> 1) & 1), z + ((i >> 2) & 1)));
                 for t in kuhn_tets(&m, c) {
-                    m.add_tet(t)
-                        .expect("the Freudenthal triangulation conforms");
+                    m.add_tet(t).expect("the Freudenthal triangulation conforms");
                 }
                 let q = box_quads(c);
                 let on = [z == 0, z == n - 1, y == 0, y == n - 1, x == 0, x == n - 1];
@@ -147,11 +128,7 @@ pub fn record_boundary(m: &mut Mesh, faces: Vec<Face>, enclosed_volume: f64) {
     nodes.sort_unstable();
     nodes.dedup();
     let nodes = nodes.into_iter().map(|n| (n, m.pos(n))).collect();
-    m.set_boundary(BoundaryRecord {
-        faces,
-        nodes,
-        enclosed_volume,
-    });
+    m.set_boundary(BoundaryRecord { faces, nodes, enclosed_volume });
 }
 
 #[cfg(test)]
@@ -170,10 +147,7 @@ mod tests {
         for i in 0..6 {
             let t = [0, 7, s.ring[i], s.ring[(i + 1) % 6]];
             let p = t.map(|n| m.pos(n));
-            assert!(
-                orient3d(p[0], p[1], p[2], p[3]) > 0.0,
-                "tet {i} of the shell is (a, b, r_i, r_i+1) positive"
-            );
+            assert!(orient3d(p[0], p[1], p[2], p[3]) > 0.0, "tet {i} of the shell is (a, b, r_i, r_i+1) positive");
             assert!(m.tet(s.tets[i]).v.iter().all(|n| t.contains(n)));
         }
     }
@@ -189,10 +163,7 @@ mod tests {
             let p = [0, 1, s.ring[i], s.ring[i + 1]].map(|n| m.pos(n));
             assert!(orient3d(p[0], p[1], p[2], p[3]) > 0.0);
         }
-        assert!(
-            m.shell(1, 6).is_none(),
-            "1-6 is a face diagonal not used by the Kuhn split"
-        );
+        assert!(m.shell(1, 6).is_none(), "1-6 is a face diagonal not used by the Kuhn split");
     }
 
     #[test]
@@ -220,14 +191,8 @@ mod tests {
         let before = m.tet_count();
         assert!(matches!(m.add_tet(v), Err(crate::MeshError::FaceTaken(_))));
         assert_eq!(m.tet_count(), before);
-        assert!(matches!(
-            m.add_tet([0, 0, 1, 2]),
-            Err(crate::MeshError::RepeatedNode(0))
-        ));
-        assert!(matches!(
-            m.add_tet([0, 1, 2, 99]),
-            Err(crate::MeshError::NoSuchNode(99))
-        ));
+        assert!(matches!(m.add_tet([0, 0, 1, 2]), Err(crate::MeshError::RepeatedNode(0))));
+        assert!(matches!(m.add_tet([0, 1, 2, 99]), Err(crate::MeshError::NoSuchNode(99))));
         // Removing and re-adding restores adjacency.
         let removed = m.remove_tet(t).unwrap();
         assert!(m.tets_on_face(f).0.is_none());

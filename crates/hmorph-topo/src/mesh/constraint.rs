@@ -137,11 +137,7 @@ impl super::Mesh {
 
     /// Whether `id` is a live constraint.
     pub fn constraint_exists(&self, id: ConstraintId) -> bool {
-        self.constraints
-            .alive
-            .get(id as usize)
-            .copied()
-            .unwrap_or(false)
+        self.constraints.alive.get(id as usize).copied().unwrap_or(false)
     }
 
     /// The constrained face `id`.

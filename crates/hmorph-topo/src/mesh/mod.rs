@@ -232,10 +232,7 @@ impl Mesh {
                 if self.tets.len() as u32 > ElemRef::MAX_SLOT {
                     return Err(MeshError::Capacity);
                 }
-                self.tets.push(Tet {
-                    v: [NONE; 4],
-                    adj: [FaceRef::NONE; 4],
-                });
+                self.tets.push(Tet { v: [NONE; 4], adj: [FaceRef::NONE; 4] });
                 (self.tets.len() - 1) as TetId
             }
         };
@@ -264,17 +261,11 @@ impl Mesh {
                 if self.tets.len() as u32 > ElemRef::MAX_SLOT {
                     return Err(MeshError::Capacity);
                 }
-                self.tets.push(Tet {
-                    v: [NONE; 4],
-                    adj: [FaceRef::NONE; 4],
-                });
+                self.tets.push(Tet { v: [NONE; 4], adj: [FaceRef::NONE; 4] });
                 (self.tets.len() - 1) as TetId
             }
         };
-        self.tets[t as usize] = Tet {
-            v,
-            adj: [FaceRef::NONE; 4],
-        };
+        self.tets[t as usize] = Tet { v, adj: [FaceRef::NONE; 4] };
         for &n in &v {
             self.stars[n as usize].push(ElemRef::tet(t));
         }
@@ -306,10 +297,7 @@ impl Mesh {
         for &n in &tet.v {
             remove_from_star(&mut self.stars[n as usize], ElemRef::tet(t));
         }
-        self.tets[t as usize] = Tet {
-            v: [NONE; 4],
-            adj: [FaceRef::NONE; 4],
-        };
+        self.tets[t as usize] = Tet { v: [NONE; 4], adj: [FaceRef::NONE; 4] };
         self.free_tets.push(t);
         self.live_tets -= 1;
         Ok(tet)
@@ -356,14 +344,12 @@ impl Mesh {
 
     /// Whether `a-b` is an edge of some tet.
     pub fn tet_edge_exists(&self, a: NodeId, b: NodeId) -> bool {
-        self.tets_around(a)
-            .any(|t| self.tets[t as usize].v.contains(&b))
+        self.tets_around(a).any(|t| self.tets[t as usize].v.contains(&b))
     }
 
     /// A tet that has edge `a-b`, if any.
     pub fn tet_with_edge(&self, a: NodeId, b: NodeId) -> Option<TetId> {
-        self.tets_around(a)
-            .find(|&t| self.tets[t as usize].v.contains(&b))
+        self.tets_around(a).find(|&t| self.tets[t as usize].v.contains(&b))
     }
 
     /// Exact orientation of tet `t` (positive for a valid tet).
@@ -388,11 +374,7 @@ impl Mesh {
 
     /// Removes hex `h`.
     pub fn remove_hex(&mut self, h: HexId) -> Result<Hex, MeshError> {
-        let hex = *self
-            .hexes
-            .get(h as usize)
-            .filter(|x| x.v[0] != NONE)
-            .ok_or(MeshError::NoSuchElement(h))?;
+        let hex = *self.hexes.get(h as usize).filter(|x| x.v[0] != NONE).ok_or(MeshError::NoSuchElement(h))?;
         for &n in &hex.v {
             remove_from_star(&mut self.stars[n as usize], ElemRef::hex(h));
         }
@@ -415,11 +397,7 @@ impl Mesh {
 
     /// Removes pyramid `p`.
     pub fn remove_pyramid(&mut self, p: PyramidId) -> Result<Pyramid, MeshError> {
-        let pyr = *self
-            .pyramids
-            .get(p as usize)
-            .filter(|x| x.v[0] != NONE)
-            .ok_or(MeshError::NoSuchElement(p))?;
+        let pyr = *self.pyramids.get(p as usize).filter(|x| x.v[0] != NONE).ok_or(MeshError::NoSuchElement(p))?;
         for &n in &pyr.v {
             remove_from_star(&mut self.stars[n as usize], ElemRef::pyramid(p));
         }
@@ -503,11 +481,7 @@ impl Mesh {
                     m.add_pyramid(v)?;
                 }
                 Cell::Hex(v) => {
-                    let level = vol
-                        .levels
-                        .as_ref()
-                        .and_then(|l| l.get(i))
-                        .map_or(0, |&l| l.max(0) as u32);
+                    let level = vol.levels.as_ref().and_then(|l| l.get(i)).map_or(0, |&l| l.max(0) as u32);
                     m.add_hex(v, level)?;
                 }
             }
@@ -532,23 +506,15 @@ impl Mesh {
             levels.push(hex.level as i32);
         }
         for p in self.pyramid_ids() {
-            cells.push(Cell::Pyramid(
-                self.pyramids[p as usize].v.map(|n| new_id[n as usize]),
-            ));
+            cells.push(Cell::Pyramid(self.pyramids[p as usize].v.map(|n| new_id[n as usize])));
             levels.push(-1);
         }
         for t in self.tet_ids() {
-            cells.push(Cell::Tet(
-                self.tets[t as usize].v.map(|n| new_id[n as usize]),
-            ));
+            cells.push(Cell::Tet(self.tets[t as usize].v.map(|n| new_id[n as usize])));
             levels.push(-1);
         }
         let levels = (self.live_hexes > 0).then_some(levels);
-        VolumeMesh {
-            points,
-            cells,
-            levels,
-        }
+        VolumeMesh { points, cells, levels }
     }
 
     fn check_nodes(&self, v: &[NodeId]) -> Result<(), MeshError> {

@@ -84,11 +84,7 @@ impl Mesh {
                 }
                 Some(n) => {
                     let v = self.tet(n).v;
-                    let other = v
-                        .iter()
-                        .copied()
-                        .find(|&x| x != a && x != b && x != far)
-                        .unwrap_or(NONE);
+                    let other = v.iter().copied().find(|&x| x != a && x != b && x != far).unwrap_or(NONE);
                     out.tets.push(n);
                     out.ring.push(other);
                     near = far;
@@ -107,11 +103,7 @@ impl Mesh {
             let next = self.across(t, near);
             let Some(n) = next.tet() else { break };
             let v = self.tet(n).v;
-            let other = v
-                .iter()
-                .copied()
-                .find(|&x| x != a && x != b && x != far)
-                .unwrap_or(NONE);
+            let other = v.iter().copied().find(|&x| x != a && x != b && x != far).unwrap_or(NONE);
             back_tets.push(n);
             back_ring.push(other);
             near = far;

@@ -14,25 +14,16 @@ pub struct Aabb {
 
 impl Aabb {
     /// The empty box (the identity of [`Aabb::union`]).
-    pub const EMPTY: Aabb = Aabb {
-        min: DVec3::splat(f64::INFINITY),
-        max: DVec3::splat(f64::NEG_INFINITY),
-    };
+    pub const EMPTY: Aabb = Aabb { min: DVec3::splat(f64::INFINITY), max: DVec3::splat(f64::NEG_INFINITY) };
 
     /// The smallest box holding all `pts`.
     pub fn of(pts: &[DVec3]) -> Aabb {
-        pts.iter().fold(Aabb::EMPTY, |b, &p| Aabb {
-            min: b.min.min(p),
-            max: b.max.max(p),
-        })
+        pts.iter().fold(Aabb::EMPTY, |b, &p| Aabb { min: b.min.min(p), max: b.max.max(p) })
     }
 
     /// The smallest box holding both.
     pub fn union(self, o: Aabb) -> Aabb {
-        Aabb {
-            min: self.min.min(o.min),
-            max: self.max.max(o.max),
-        }
+        Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
 
     /// True when the closed boxes share a point.
@@ -78,34 +69,21 @@ impl Bvh {
             boxes: boxes.to_vec(),
         };
         let centres: Vec<DVec3> = boxes.iter().map(Aabb::centre).collect();
-        bvh.nodes.push(Node {
-            bb: Aabb::EMPTY,
-            start: 0,
-            count: 0,
-        });
+        bvh.nodes.push(Node { bb: Aabb::EMPTY, start: 0, count: 0 });
         bvh.split(0, 0, boxes.len(), boxes, &centres);
         bvh
     }
 
     fn split(&mut self, node: usize, lo: usize, hi: usize, boxes: &[Aabb], centres: &[DVec3]) {
         let items = &mut self.order[lo..hi];
-        let bb = items
-            .iter()
-            .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
+        let bb = items.iter().fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
         if hi - lo <= LEAF {
-            self.nodes[node] = Node {
-                bb,
-                start: lo as u32,
-                count: (hi - lo) as u32,
-            };
+            self.nodes[node] = Node { bb, start: lo as u32, count: (hi - lo) as u32 };
             return;
         }
         let cb = items.iter().fold(Aabb::EMPTY, |b, &i| {
             let c = centres[i as usize];
-            Aabb {
-                min: b.min.min(c),
-                max: b.max.max(c),
-            }
+            Aabb { min: b.min.min(c), max: b.max.max(c) }
         });
         let ext = cb.max - cb.min;
         let axis = if ext.x >= ext.y && ext.x >= ext.z {
@@ -118,23 +96,13 @@ impl Bvh {
         let mid = (hi - lo) / 2;
         // Ties broken by index so that the split is a total order: deterministic.
         items.select_nth_unstable_by(mid, |&a, &b| {
-            centres[a as usize][axis]
-                .total_cmp(&centres[b as usize][axis])
-                .then(a.cmp(&b))
+            centres[a as usize][axis].total_cmp(&centres[b as usize][axis]).then(a.cmp(&b))
         });
         let left = self.nodes.len();
-        let blank = Node {
-            bb: Aabb::EMPTY,
-            start: 0,
-            count: 0,
-        };
+        let blank = Node { bb: Aabb::EMPTY, start: 0, count: 0 };
         self.nodes.push(blank);
         self.nodes.push(blank);
-        self.nodes[node] = Node {
-            bb,
-            start: left as u32,
-            count: 0,
-        };
+        self.nodes[node] = Node { bb, start: left as u32, count: 0 };
         self.split(left, lo, lo + mid, boxes, centres);
         self.split(left + 1, lo + mid, hi, boxes, centres);
     }
@@ -176,18 +144,13 @@ mod tests {
         // A deterministic scatter of small boxes.
         let mut s = 12345u64;
         let mut r = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         let boxes: Vec<Aabb> = (0..500)
             .map(|_| {
                 let p = DVec3::new(r(), r(), r()) * 10.0;
-                Aabb {
-                    min: p,
-                    max: p + DVec3::new(r(), r(), r()),
-                }
+                Aabb { min: p, max: p + DVec3::new(r(), r(), r()) }
             })
             .collect();
         let bvh = Bvh::build(&boxes);
@@ -195,9 +158,7 @@ mod tests {
             let mut got = Vec::new();
             bvh.query(q, &mut got);
             got.sort_unstable();
-            let want: Vec<u32> = (0..boxes.len() as u32)
-                .filter(|&i| boxes[i as usize].overlaps(q))
-                .collect();
+            let want: Vec<u32> = (0..boxes.len() as u32).filter(|&i| boxes[i as usize].overlaps(q)).collect();
             assert_eq!(got, want);
         }
     }

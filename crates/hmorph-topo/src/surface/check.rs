@@ -53,11 +53,7 @@ fn check_input(mesh: &SurfaceMesh, opts: &CheckOptions) -> Result<(), SurfaceErr
     }
     for (face, f) in mesh.faces.iter().enumerate() {
         if let Some(&n) = f.nodes().iter().find(|&&n| n as usize >= mesh.points.len()) {
-            return Err(SurfaceError::IndexOutOfRange {
-                face,
-                node: n as u64,
-                count: mesh.points.len(),
-            });
+            return Err(SurfaceError::IndexOutOfRange { face, node: n as u64, count: mesh.points.len() });
         }
     }
     Ok(())
@@ -70,10 +66,7 @@ fn check_degenerate(points: &[DVec3], faces: &[Face], orig: &[usize]) -> Result<
         let ns = f.nodes();
         for i in 0..ns.len() {
             if ns[..i].contains(&ns[i]) {
-                return Err(SurfaceError::RepeatedNode {
-                    face,
-                    node: o(ns[i]),
-                });
+                return Err(SurfaceError::RepeatedNode { face, node: o(ns[i]) });
             }
         }
         // Every triple of a face's nodes: the triangle itself, or the four corner triangles of
@@ -85,10 +78,7 @@ fn check_degenerate(points: &[DVec3], faces: &[Face], orig: &[usize]) -> Result<
         for t in triples {
             let [a, b, c] = t.map(|i| ns[i]);
             if collinear(p(a), p(b), p(c)) {
-                return Err(SurfaceError::ZeroArea {
-                    face,
-                    nodes: [o(a), o(b), o(c)],
-                });
+                return Err(SurfaceError::ZeroArea { face, nodes: [o(a), o(b), o(c)] });
             }
         }
     }
@@ -106,20 +96,14 @@ fn check_degenerate(points: &[DVec3], faces: &[Face], orig: &[usize]) -> Result<
         .collect();
     keys.sort_unstable();
     if let Some(w) = keys.windows(2).find(|w| w[0].0 == w[1].0) {
-        return Err(SurfaceError::DuplicateFace {
-            first: w[0].1,
-            second: w[1].1,
-        });
+        return Err(SurfaceError::DuplicateFace { first: w[0].1, second: w[1].1 });
     }
     Ok(())
 }
 
 /// Check `mesh` (see the module documentation for the checks and their order) and return it
 /// merged and oriented outward with its report, or the first problem found.
-pub fn prepare_surface(
-    mesh: SurfaceMesh,
-    opts: &CheckOptions,
-) -> Result<PreparedSurface, SurfaceError> {
+pub fn prepare_surface(mesh: SurfaceMesh, opts: &CheckOptions) -> Result<PreparedSurface, SurfaceError> {
     check_input(&mesh, opts)?;
     let merged = merge_and_compact(mesh, opts.merge_tolerance);
     let orig = merged.original;
@@ -130,27 +114,16 @@ pub fn prepare_surface(
         return Err(if a == b {
             SurfaceError::FoldedQuad { face: a }
         } else {
-            SurfaceError::SelfIntersection {
-                first: a,
-                second: b,
-            }
+            SurfaceError::SelfIntersection { first: a, second: b }
         });
     }
-    let orient = orient_outward(
-        &mesh.points,
-        &mut mesh.faces,
-        &topo.component_of_face,
-        topo.components,
-        &orig,
-    )?;
+    let orient = orient_outward(&mesh.points, &mut mesh.faces, &topo.component_of_face, topo.components, &orig)?;
 
     let quads: Vec<[DVec3; 4]> = mesh
         .faces
         .iter()
         .filter_map(|f| match f {
-            Face::Quad(q) => {
-                Some(q.map(|n| mesh.points.get(n as usize).copied().unwrap_or_default()))
-            }
+            Face::Quad(q) => Some(q.map(|n| mesh.points.get(n as usize).copied().unwrap_or_default())),
             Face::Tri(_) => None,
         })
         .collect();
@@ -184,9 +157,7 @@ pub fn prepare_surface(
             }
         })
         .collect();
-    let flipped_components: Vec<usize> = (0..topo.components)
-        .filter(|&c| orient.flipped[c])
-        .collect();
+    let flipped_components: Vec<usize> = (0..topo.components).filter(|&c| orient.flipped[c]).collect();
     let report = SurfaceReport {
         nodes: mesh.points.len(),
         quads: quads.len(),

@@ -108,9 +108,7 @@ pub enum SurfaceError {
         second: usize,
     },
     /// A quad's two triangles on diagonal 0-2 overlap (a quad folded onto itself).
-    #[error(
-        "self-intersection: face {face} folds onto itself (its triangles on diagonal 0-2 overlap)"
-    )]
+    #[error("self-intersection: face {face} folds onto itself (its triangles on diagonal 0-2 overlap)")]
     FoldedQuad {
         /// The quad.
         face: usize,
@@ -134,8 +132,5 @@ pub enum SurfaceError {
 }
 
 fn join(v: &[usize]) -> String {
-    v.iter()
-        .map(|x| x.to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
+    v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")
 }

@@ -20,10 +20,7 @@ pub fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
 
 /// A point off the plane of the non-degenerate triangle `(a, b, c)`.
 fn off_plane(a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
-    REF.iter()
-        .copied()
-        .find(|&r| orient3d(a, b, c, r) != 0.0)
-        .unwrap_or(DVec3::ZERO)
+    REF.iter().copied().find(|&r| orient3d(a, b, c, r) != 0.0).unwrap_or(DVec3::ZERO)
 }
 
 /// The plane's 2D orientation of `(u, v, w)`, all in the plane, seen from the side of `x` (a point
@@ -67,11 +64,7 @@ fn seg_seg_2d(a: DVec3, b: DVec3, c: DVec3, d: DVec3, x: DVec3) -> bool {
 
 /// Closed point-in-triangle test for a point `p` in the plane of the non-degenerate `(a, b, c)`.
 fn point_in_tri_2d(p: DVec3, a: DVec3, b: DVec3, c: DVec3, x: DVec3) -> bool {
-    let s = [
-        sgn(o2(a, b, p, x)),
-        sgn(o2(b, c, p, x)),
-        sgn(o2(c, a, p, x)),
-    ];
+    let s = [sgn(o2(a, b, p, x)), sgn(o2(b, c, p, x)), sgn(o2(c, a, p, x))];
     s.iter().all(|&v| v >= 0) || s.iter().all(|&v| v <= 0)
 }
 
@@ -99,11 +92,7 @@ pub fn segment_meets_triangle(a: DVec3, b: DVec3, t: [DVec3; 3]) -> bool {
     }
     // The segment crosses the plane at an interior point: it is inside the closed triangle when
     // the segment's line passes on the same side of (or through) all three edges.
-    let s = [
-        sgn(orient3d(a, b, p, q)),
-        sgn(orient3d(a, b, q, r)),
-        sgn(orient3d(a, b, r, p)),
-    ];
+    let s = [sgn(orient3d(a, b, p, q)), sgn(orient3d(a, b, q, r)), sgn(orient3d(a, b, r, p))];
     s.iter().all(|&v| v >= 0) || s.iter().all(|&v| v <= 0)
 }
 
@@ -179,11 +168,7 @@ pub fn ray_crossing(p: DVec3, q: DVec3, t: [DVec3; 3]) -> Crossing {
     if sp == sq {
         return Crossing::Miss;
     }
-    let s = [
-        sgn(orient3d(p, q, a, b)),
-        sgn(orient3d(p, q, b, c)),
-        sgn(orient3d(p, q, c, a)),
-    ];
+    let s = [sgn(orient3d(p, q, a, b)), sgn(orient3d(p, q, b, c)), sgn(orient3d(p, q, c, a))];
     if s.iter().all(|&v| v > 0) || s.iter().all(|&v| v < 0) {
         Crossing::Hit
     } else if s.iter().all(|&v| v >= 0) || s.iter().all(|&v| v <= 0) {
@@ -208,16 +193,8 @@ mod tests {
         assert!(collinear(DVec3::ZERO, a, a * 4.0));
         assert!(collinear(a, a * 2.0, a * 4.0));
         // Off the line by a tiny but non-zero amount.
-        assert!(!collinear(
-            v(0.0, 0.0, 0.0),
-            v(1.0, 0.0, 0.0),
-            v(2.0, 1e-300, 0.0)
-        ));
-        assert!(collinear(
-            v(5.0, 5.0, 5.0),
-            v(5.0, 5.0, 5.0),
-            v(1.0, 2.0, 3.0)
-        ));
+        assert!(!collinear(v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(2.0, 1e-300, 0.0)));
+        assert!(collinear(v(5.0, 5.0, 5.0), v(5.0, 5.0, 5.0), v(1.0, 2.0, 3.0)));
     }
 
     #[test]
@@ -246,39 +223,12 @@ mod tests {
     fn neighbours() {
         let (u, w) = (v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0));
         // A fold across edge u-w: both third nodes on +y side, coplanar.
-        assert!(edge_neighbours_overlap(
-            u,
-            w,
-            v(0.5, 1.0, 0.0),
-            v(0.2, 0.5, 0.0)
-        ));
-        assert!(!edge_neighbours_overlap(
-            u,
-            w,
-            v(0.5, 1.0, 0.0),
-            v(0.2, -0.5, 0.0)
-        ));
-        assert!(!edge_neighbours_overlap(
-            u,
-            w,
-            v(0.5, 1.0, 0.0),
-            v(0.2, 0.5, 0.1)
-        ));
+        assert!(edge_neighbours_overlap(u, w, v(0.5, 1.0, 0.0), v(0.2, 0.5, 0.0)));
+        assert!(!edge_neighbours_overlap(u, w, v(0.5, 1.0, 0.0), v(0.2, -0.5, 0.0)));
+        assert!(!edge_neighbours_overlap(u, w, v(0.5, 1.0, 0.0), v(0.2, 0.5, 0.1)));
         // Sharing a node: apart, then one poking through the other.
-        assert!(!node_neighbours_overlap(
-            u,
-            v(1.0, 0.0, 0.0),
-            v(0.0, 1.0, 0.0),
-            v(-1.0, 0.0, 0.0),
-            v(0.0, -1.0, 0.0)
-        ));
-        assert!(node_neighbours_overlap(
-            u,
-            v(1.0, 0.0, 0.0),
-            v(0.0, 1.0, 0.0),
-            v(0.5, 0.5, -1.0),
-            v(0.5, 0.5, 1.0)
-        ));
+        assert!(!node_neighbours_overlap(u, v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(-1.0, 0.0, 0.0), v(0.0, -1.0, 0.0)));
+        assert!(node_neighbours_overlap(u, v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(0.5, 0.5, -1.0), v(0.5, 0.5, 1.0)));
     }
 
     #[test]
@@ -287,13 +237,7 @@ mod tests {
         let p = v(0.2, 0.2, -1.0);
         assert_eq!(ray_crossing(p, v(0.2, 0.2, 5.0), t), Crossing::Hit);
         assert_eq!(ray_crossing(p, v(0.2, 0.2, -5.0), t), Crossing::Miss);
-        assert_eq!(
-            ray_crossing(v(0.0, 0.0, -1.0), v(0.0, 0.0, 1.0), t),
-            Crossing::Degenerate
-        );
-        assert_eq!(
-            ray_crossing(v(0.5, 0.0, -1.0), v(0.5, 0.0, 1.0), t),
-            Crossing::Degenerate
-        );
+        assert_eq!(ray_crossing(v(0.0, 0.0, -1.0), v(0.0, 0.0, 1.0), t), Crossing::Degenerate);
+        assert_eq!(ray_crossing(v(0.5, 0.0, -1.0), v(0.5, 0.0, 1.0), t), Crossing::Degenerate);
     }
 }

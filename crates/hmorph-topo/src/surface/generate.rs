@@ -33,11 +33,7 @@ fn check<T: std::fmt::Display>(
     if ok {
         Ok(())
     } else {
-        Err(GenerateError {
-            name,
-            value: value.to_string(),
-            expected,
-        })
+        Err(GenerateError { name, value: value.to_string(), expected })
     }
 }
 
@@ -55,19 +51,14 @@ struct Lattice {
 
 impl Lattice {
     fn new(scale: f64) -> Self {
-        Lattice {
-            index: FxHashMap::default(),
-            points: Vec::new(),
-            scale,
-        }
+        Lattice { index: FxHashMap::default(), points: Vec::new(), scale }
     }
 
     fn node(&mut self, p: [i64; 3], divisor: f64) -> u32 {
         let next = self.points.len() as u32;
         let scale = self.scale;
         *self.index.entry(p).or_insert_with(|| {
-            self.points
-                .push(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) * scale / divisor);
+            self.points.push(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) * scale / divisor);
             next
         })
     }
@@ -84,11 +75,7 @@ impl Lattice {
             p
         };
         // (0,0) (1,0) (1,1) (0,1) in (b, c) turns about +axis, since e_b x e_c = e_axis.
-        let order = if positive {
-            [(0, 0), (1, 0), (1, 1), (0, 1)]
-        } else {
-            [(0, 0), (0, 1), (1, 1), (1, 0)]
-        };
+        let order = if positive { [(0, 0), (1, 0), (1, 1), (0, 1)] } else { [(0, 0), (0, 1), (1, 1), (1, 0)] };
         Face::Quad(order.map(|(u, v)| self.node(corner(u, v), divisor)))
     }
 }
@@ -99,10 +86,7 @@ impl Lattice {
 pub fn cube(n: usize, size: f64) -> SurfaceMesh {
     let mut lat = Lattice::new(size);
     let faces = cube_faces(&mut lat, n as i64, n as f64);
-    SurfaceMesh {
-        points: lat.points,
-        faces,
-    }
+    SurfaceMesh { points: lat.points, faces }
 }
 
 /// The outward quads of the lattice cube `[0, n]^3`, `n x n` per side, side by side in a fixed
@@ -148,10 +132,7 @@ pub fn voxel_surface(cells: &[[i64; 3]]) -> SurfaceMesh {
             }
         }
     }
-    SurfaceMesh {
-        points: lat.points,
-        faces,
-    }
+    SurfaceMesh { points: lat.points, faces }
 }
 
 fn boxes(bs: &[([i64; 3], [i64; 3])]) -> Vec<[i64; 3]> {
@@ -214,9 +195,7 @@ pub fn penta_with(height: f64, layers: usize) -> SurfaceMesh {
             DVec3::new(a.cos(), a.sin(), 0.0)
         })
         .collect();
-    let mid: Vec<DVec3> = (0..5)
-        .map(|i| (vert[i] + vert[(i + 1) % 5]) * 0.5)
-        .collect();
+    let mid: Vec<DVec3> = (0..5).map(|i| (vert[i] + vert[(i + 1) % 5]) * 0.5).collect();
     // The 2D cap: nodes and quads (counterclockwise seen from +z) and the boundary ring.
     let mut cap: Vec<DVec3> = vec![DVec3::ZERO];
     let add = |p: DVec3, cap: &mut Vec<DVec3>| {
@@ -227,15 +206,9 @@ pub fn penta_with(height: f64, layers: usize) -> SurfaceMesh {
     let m: Vec<u32> = mid.iter().map(|&p| add(p, &mut cap)).collect();
     let cm: Vec<u32> = mid.iter().map(|&p| add(p * 0.5, &mut cap)).collect();
     // A[i]: midpoint of M[i-1] V[i]; B[i]: midpoint of V[i] M[i].
-    let a: Vec<u32> = (0..5)
-        .map(|i| add((mid[(i + 4) % 5] + vert[i]) * 0.5, &mut cap))
-        .collect();
-    let b: Vec<u32> = (0..5)
-        .map(|i| add((vert[i] + mid[i]) * 0.5, &mut cap))
-        .collect();
-    let f: Vec<u32> = (0..5)
-        .map(|i| add((mid[(i + 4) % 5] + vert[i] + mid[i]) * 0.25, &mut cap))
-        .collect();
+    let a: Vec<u32> = (0..5).map(|i| add((mid[(i + 4) % 5] + vert[i]) * 0.5, &mut cap)).collect();
+    let b: Vec<u32> = (0..5).map(|i| add((vert[i] + mid[i]) * 0.5, &mut cap)).collect();
+    let f: Vec<u32> = (0..5).map(|i| add((mid[(i + 4) % 5] + vert[i] + mid[i]) * 0.25, &mut cap)).collect();
     let mut cap_quads: Vec<[u32; 4]> = Vec::with_capacity(20);
     let mut ring: Vec<u32> = Vec::with_capacity(20);
     for i in 0..5 {
@@ -265,21 +238,12 @@ pub fn penta_with(height: f64, layers: usize) -> SurfaceMesh {
     }
     ring_at.push(ring.iter().map(|&r| r + nc).collect());
     let mut faces: Vec<Face> = Vec::with_capacity(40 + 20 * layers);
-    faces.extend(
-        cap_quads
-            .iter()
-            .map(|&[p, q, r, s]| Face::Quad([p, s, r, q])),
-    );
+    faces.extend(cap_quads.iter().map(|&[p, q, r, s]| Face::Quad([p, s, r, q])));
     faces.extend(cap_quads.iter().map(|q| Face::Quad(q.map(|n| n + nc))));
     for k in 0..layers {
         for j in 0..20 {
             let jn = (j + 1) % 20;
-            faces.push(Face::Quad([
-                ring_at[k][j],
-                ring_at[k][jn],
-                ring_at[k + 1][jn],
-                ring_at[k + 1][j],
-            ]));
+            faces.push(Face::Quad([ring_at[k][j], ring_at[k][jn], ring_at[k + 1][jn], ring_at[k + 1][j]]));
         }
     }
     SurfaceMesh { points, faces }
@@ -328,21 +292,12 @@ fn equiangular(i: i64, n: i64) -> f64 {
 /// lattice node `(i, j, k)` of `[0, n]^3` moved to the unit vector along
 /// `(t(i), t(j), t(k))`, `t` = [`equiangular`]. Returns the node directions and the quads.
 fn cube_sphere(n: usize) -> Result<(Vec<DVec3>, Vec<Face>), GenerateError> {
-    check(
-        (1..=MAX_SPHERE_N).contains(&n),
-        "n",
-        n,
-        "between 1 and 2000",
-    )?;
+    check((1..=MAX_SPHERE_N).contains(&n), "n", n, "between 1 and 2000")?;
     let n = n as i64;
     let mut lat = Lattice::new(1.0);
     let faces = cube_faces(&mut lat, n, 1.0);
     let t = |x: f64| equiangular(x as i64, n);
-    let dirs = lat
-        .points
-        .iter()
-        .map(|p| DVec3::new(t(p.x), t(p.y), t(p.z)).normalize())
-        .collect();
+    let dirs = lat.points.iter().map(|p| DVec3::new(t(p.x), t(p.y), t(p.z)).normalize()).collect();
     Ok((dirs, faces))
 }
 
@@ -376,23 +331,14 @@ impl StarWaves {
             let phi = TAU * rng.unit();
             let s = (1.0 - z * z).max(0.0).sqrt();
             let axis = DVec3::new(s * phi.cos(), s * phi.sin(), z);
-            *w = (
-                axis,
-                1.0 + 2.0 * rng.unit(),
-                TAU * rng.unit(),
-                0.5 + 0.5 * rng.unit(),
-            );
+            *w = (axis, 1.0 + 2.0 * rng.unit(), TAU * rng.unit(), 0.5 + 0.5 * rng.unit());
         }
         let total = waves.iter().map(|w| w.3).sum();
         StarWaves { waves, total }
     }
 
     fn radius(&self, d: DVec3) -> f64 {
-        let f: f64 = self
-            .waves
-            .iter()
-            .map(|&(axis, freq, phase, amp)| amp * (freq * axis.dot(d) + phase).sin())
-            .sum();
+        let f: f64 = self.waves.iter().map(|&(axis, freq, phase, amp)| amp * (freq * axis.dot(d) + phase).sin()).sum();
         // |f| <= total, so the radius stays in [0.7, 1.3].
         1.0 + 0.3 * f / self.total
     }
@@ -429,36 +375,11 @@ pub const MAX_TORUS_N: usize = 4096;
 /// sin(2 pi / nv)` (a meridian `nv`-gon of centroid radius `R` swept through `nu` wedges), which
 /// tends to `2 pi^2 R r^2`. Refuses `nu`, `nv` outside `3..=MAX_TORUS_N` and radii other than
 /// `0 < r_minor < r_major` (finite).
-pub fn torus(
-    nu: usize,
-    nv: usize,
-    r_major: f64,
-    r_minor: f64,
-) -> Result<SurfaceMesh, GenerateError> {
-    check(
-        (3..=MAX_TORUS_N).contains(&nu),
-        "nu",
-        nu,
-        "between 3 and 4096",
-    )?;
-    check(
-        (3..=MAX_TORUS_N).contains(&nv),
-        "nv",
-        nv,
-        "between 3 and 4096",
-    )?;
-    check(
-        r_minor.is_finite() && r_minor > 0.0,
-        "r_minor",
-        r_minor,
-        "a positive finite length",
-    )?;
-    check(
-        r_major.is_finite() && r_major > r_minor,
-        "r_major",
-        r_major,
-        "finite and greater than the tube radius",
-    )?;
+pub fn torus(nu: usize, nv: usize, r_major: f64, r_minor: f64) -> Result<SurfaceMesh, GenerateError> {
+    check((3..=MAX_TORUS_N).contains(&nu), "nu", nu, "between 3 and 4096")?;
+    check((3..=MAX_TORUS_N).contains(&nv), "nv", nv, "between 3 and 4096")?;
+    check(r_minor.is_finite() && r_minor > 0.0, "r_minor", r_minor, "a positive finite length")?;
+    check(r_major.is_finite() && r_major > r_minor, "r_major", r_major, "finite and greater than the tube radius")?;
     let mut points = Vec::with_capacity(nu * nv);
     for i in 0..nu {
         let u = TAU * i as f64 / nu as f64;
@@ -474,12 +395,7 @@ pub fn torus(
         for j in 0..nv {
             // d/du x d/dv points away from the tube's centre circle, so (u, then v) is
             // counterclockwise seen from outside.
-            faces.push(Face::Quad([
-                id(i, j),
-                id(i + 1, j),
-                id(i + 1, j + 1),
-                id(i, j + 1),
-            ]));
+            faces.push(Face::Quad([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]));
         }
     }
     Ok(SurfaceMesh { points, faces })
@@ -507,14 +423,7 @@ impl Default for Plate {
     /// Three holes of radius 0.25 in a plate 0.5 thick; 4 quads per cell side (16-gon holes),
     /// 2 rings, 2 layers: 352 quads, smallest quad beta 0.52.
     fn default() -> Self {
-        Plate {
-            holes: 3,
-            per_side: 4,
-            radial: 2,
-            layers: 2,
-            radius: 0.25,
-            thickness: 0.5,
-        }
+        Plate { holes: 3, per_side: 4, radial: 2, layers: 2, radius: 0.25, thickness: 0.5 }
     }
 }
 
@@ -541,42 +450,12 @@ enum PlateKey {
 /// `thickness holes (1 - (N / 2) radius^2 sin(2 pi / N))`, `N = 4 per_side`. Refuses parameters
 /// outside the ranges documented on [`Plate`].
 pub fn plate_with_holes(p: &Plate) -> Result<SurfaceMesh, GenerateError> {
-    check(
-        (1..=1000).contains(&p.holes),
-        "holes",
-        p.holes,
-        "between 1 and 1000",
-    )?;
-    check(
-        (1..=64).contains(&p.per_side),
-        "per_side",
-        p.per_side,
-        "between 1 and 64",
-    )?;
-    check(
-        (1..=64).contains(&p.radial),
-        "radial",
-        p.radial,
-        "between 1 and 64",
-    )?;
-    check(
-        (1..=256).contains(&p.layers),
-        "layers",
-        p.layers,
-        "between 1 and 256",
-    )?;
-    check(
-        p.radius > 0.0 && p.radius <= 0.4,
-        "radius",
-        p.radius,
-        "in (0, 0.4]",
-    )?;
-    check(
-        p.thickness > 0.0 && p.thickness <= 100.0,
-        "thickness",
-        p.thickness,
-        "in (0, 100]",
-    )?;
+    check((1..=1000).contains(&p.holes), "holes", p.holes, "between 1 and 1000")?;
+    check((1..=64).contains(&p.per_side), "per_side", p.per_side, "between 1 and 64")?;
+    check((1..=64).contains(&p.radial), "radial", p.radial, "between 1 and 64")?;
+    check((1..=256).contains(&p.layers), "layers", p.layers, "between 1 and 256")?;
+    check(p.radius > 0.0 && p.radius <= 0.4, "radius", p.radius, "in (0, 0.4]")?;
+    check(p.thickness > 0.0 && p.thickness <= 100.0, "thickness", p.thickness, "in (0, 100]")?;
     let (ns, nr, nz) = (p.per_side, p.radial, p.layers);
     let ring_len = 4 * ns;
     let nsi = ns as i64;
@@ -584,23 +463,13 @@ pub fn plate_with_holes(p: &Plate) -> Result<SurfaceMesh, GenerateError> {
     // The square boundary point of cell c at angular index a, in lattice units of 1 / per_side.
     let square = |c: usize, a: usize| -> (i64, i64) {
         let c = c as i64;
-        let corners = [
-            (nsi * (c + 1), nsi),
-            (nsi * c, nsi),
-            (nsi * c, 0),
-            (nsi * (c + 1), 0),
-        ];
+        let corners = [(nsi * (c + 1), nsi), (nsi * c, nsi), (nsi * c, 0), (nsi * (c + 1), 0)];
         let a = a % ring_len;
         let (q, s) = (a / ns, (a % ns) as i64);
         let (g0, g1) = (corners[q % 4], corners[(q + 1) % 4]);
-        (
-            g0.0 + (g1.0 - g0.0) / nsi * s,
-            g0.1 + (g1.1 - g0.1) / nsi * s,
-        )
+        (g0.0 + (g1.0 - g0.0) / nsi * s, g0.1 + (g1.1 - g0.1) / nsi * s)
     };
-    let grid_point = |gx: i64, gy: i64, iz: usize| {
-        DVec3::new(gx as f64 / ns as f64, gy as f64 / ns as f64, z(iz))
-    };
+    let grid_point = |gx: i64, gy: i64, iz: usize| DVec3::new(gx as f64 / ns as f64, gy as f64 / ns as f64, z(iz));
     let ring_point = |c: usize, l: usize, a: usize, iz: usize| {
         let theta = FRAC_PI_4 + TAU * (a % ring_len) as f64 / ring_len as f64;
         let centre = DVec3::new(c as f64 + 0.5, 0.5, 0.0);
@@ -688,12 +557,7 @@ pub fn plate_with_holes(p: &Plate) -> Result<SurfaceMesh, GenerateError> {
 ///
 /// 12 nodes, 10 quads, genus 0. Refuses a twist outside `(0, 60)` degrees.
 pub fn twisted_prism(twist_degrees: f64) -> Result<SurfaceMesh, GenerateError> {
-    check(
-        twist_degrees > 0.0 && twist_degrees < 60.0,
-        "twist",
-        twist_degrees,
-        "strictly between 0 and 60 degrees",
-    )?;
+    check(twist_degrees > 0.0 && twist_degrees < 60.0, "twist", twist_degrees, "strictly between 0 and 60 degrees")?;
     let t = twist_degrees.to_radians();
     let step = TAU / 6.0;
     let mut points: Vec<DVec3> = (0..6)
@@ -730,12 +594,7 @@ pub const MAX_BOXES: usize = 10_000;
 /// box), until nothing changes. Cells are only added, so this terminates; the union stays
 /// face-connected. Refuses `count` outside `1..=MAX_BOXES`.
 pub fn random_box_cells(seed: u64, count: usize) -> Result<Vec<[i64; 3]>, GenerateError> {
-    check(
-        (1..=MAX_BOXES).contains(&count),
-        "count",
-        count,
-        "between 1 and 10000",
-    )?;
+    check((1..=MAX_BOXES).contains(&count), "count", count, "between 1 and 10000")?;
     let mut rng = SplitMix64(seed);
     let mut boxes: Vec<([i64; 3], [i64; 3])> = Vec::with_capacity(count);
     for i in 0..count {
@@ -784,11 +643,7 @@ impl VoxelGrid {
         }
         let lo = lo.map(|x| x - 1);
         let dims = [0, 1, 2].map(|d| (hi[d] + 1 - lo[d]) as usize);
-        let mut g = VoxelGrid {
-            lo,
-            dims,
-            filled: vec![false; dims[0] * dims[1] * dims[2]],
-        };
+        let mut g = VoxelGrid { lo, dims, filled: vec![false; dims[0] * dims[1] * dims[2]] };
         for (blo, bhi) in boxes {
             for i in blo[0]..bhi[0] {
                 for j in blo[1]..bhi[1] {
@@ -874,14 +729,9 @@ impl VoxelGrid {
                 for x in 1..self.dims[0] as i64 {
                     let base = [self.lo[0] + x - 1, self.lo[1] + y - 1, self.lo[2] + z - 1];
                     let block: [[i64; 3]; 8] = std::array::from_fn(|b| {
-                        [
-                            base[0] + (b & 1) as i64,
-                            base[1] + ((b >> 1) & 1) as i64,
-                            base[2] + ((b >> 2) & 1) as i64,
-                        ]
+                        [base[0] + (b & 1) as i64, base[1] + ((b >> 1) & 1) as i64, base[2] + ((b >> 2) & 1) as i64]
                     });
-                    let mask =
-                        (0..8).fold(0u8, |m, b| m | (u8::from(self.is_filled(block[b])) << b));
+                    let mask = (0..8).fold(0u8, |m, b| m | (u8::from(self.is_filled(block[b])) << b));
                     if well_composed(mask) {
                         continue;
                     }
@@ -904,10 +754,7 @@ impl VoxelGrid {
 
     fn cells(&self) -> Vec<[i64; 3]> {
         // Flat order is z-major; sort for the documented order.
-        let mut out: Vec<[i64; 3]> = (0..self.filled.len())
-            .filter(|&i| self.filled[i])
-            .map(|i| self.cell(i))
-            .collect();
+        let mut out: Vec<[i64; 3]> = (0..self.filled.len()).filter(|&i| self.filled[i]).map(|i| self.cell(i)).collect();
         out.sort_unstable();
         out
     }
@@ -1026,11 +873,7 @@ mod tests {
         let key = |p: DVec3| [p.x, p.y, p.z].map(|c| (c + 0.0).to_bits());
         let mut fwd: Vec<_> = s.points.iter().map(|&p| key(p)).collect();
         fwd.sort_unstable();
-        for m in [
-            DVec3::new(-1.0, 1.0, 1.0),
-            DVec3::new(1.0, -1.0, 1.0),
-            DVec3::NEG_ONE,
-        ] {
+        for m in [DVec3::new(-1.0, 1.0, 1.0), DVec3::new(1.0, -1.0, 1.0), DVec3::NEG_ONE] {
             let mut mirrored: Vec<_> = s.points.iter().map(|&p| key(p * m)).collect();
             mirrored.sort_unstable();
             assert_eq!(fwd, mirrored);
@@ -1069,15 +912,8 @@ mod tests {
                 }
             }
             smooth *= (PI / nt as f64) * (TAU / np as f64);
-            assert!(
-                rel(r.enclosed_volume, smooth) < 0.005,
-                "seed {seed}: {} vs {smooth}",
-                r.enclosed_volume
-            );
-            assert!(
-                rel(smooth, 4.0 * PI / 3.0) > 0.01,
-                "seed {seed}: too close to the sphere"
-            );
+            assert!(rel(r.enclosed_volume, smooth) < 0.005, "seed {seed}: {} vs {smooth}", r.enclosed_volume);
+            assert!(rel(smooth, 4.0 * PI / 3.0) > 0.01, "seed {seed}: too close to the sphere");
         }
         assert_ne!(star_shaped(1, 4).unwrap(), star_shaped(2, 4).unwrap());
         assert_eq!(star_shaped(3, 4).unwrap(), star_shaped(3, 4).unwrap());
@@ -1085,29 +921,15 @@ mod tests {
 
     #[test]
     fn torus_counts_genus_and_exact_volume() {
-        for (nu, nv, big, small) in [
-            (3, 3, 1.0, 0.5),
-            (32, 16, 1.0, 0.35),
-            (64, 24, 2.0, 0.5),
-            (5, 7, 1.0, 0.99),
-        ] {
+        for (nu, nv, big, small) in [(3, 3, 1.0, 0.5), (32, 16, 1.0, 0.35), (64, 24, 2.0, 0.5), (5, 7, 1.0, 0.99)] {
             let t = torus(nu, nv, big, small).unwrap();
             assert_eq!(t.faces.len(), nu * nv);
             assert_eq!(t.points.len(), nu * nv);
             let r = accepted(&t);
             assert_eq!((r.genus, r.euler_characteristic), (1, 0));
-            let exact = nu as f64
-                * (TAU / nu as f64).sin()
-                * big
-                * (nv as f64 / 2.0)
-                * small
-                * small
-                * (TAU / nv as f64).sin();
-            assert!(
-                rel(r.enclosed_volume, exact) < 1e-12,
-                "{nu} x {nv}: {} vs {exact}",
-                r.enclosed_volume
-            );
+            let exact =
+                nu as f64 * (TAU / nu as f64).sin() * big * (nv as f64 / 2.0) * small * small * (TAU / nv as f64).sin();
+            assert!(rel(r.enclosed_volume, exact) < 1e-12, "{nu} x {nv}: {} vs {exact}", r.enclosed_volume);
         }
         let fine = accepted(&torus(128, 64, 1.0, 0.25).unwrap()).enclosed_volume;
         assert!(rel(fine, 2.0 * PI * PI * 0.0625) < 0.003);
@@ -1121,61 +943,21 @@ mod tests {
         let cases = [
             (d, 0.5),
             (Plate { holes: 1, ..d }, 0.5),
-            (
-                Plate {
-                    holes: 5,
-                    per_side: 2,
-                    radial: 1,
-                    layers: 1,
-                    ..d
-                },
-                0.45,
-            ),
-            (
-                Plate {
-                    holes: 2,
-                    per_side: 1,
-                    radial: 1,
-                    layers: 3,
-                    radius: 0.4,
-                    ..d
-                },
-                0.25,
-            ),
-            (
-                Plate {
-                    holes: 4,
-                    per_side: 6,
-                    radial: 3,
-                    layers: 4,
-                    radius: 0.1,
-                    thickness: 2.0,
-                },
-                0.05,
-            ),
+            (Plate { holes: 5, per_side: 2, radial: 1, layers: 1, ..d }, 0.45),
+            (Plate { holes: 2, per_side: 1, radial: 1, layers: 3, radius: 0.4, ..d }, 0.25),
+            (Plate { holes: 4, per_side: 6, radial: 3, layers: 4, radius: 0.1, thickness: 2.0 }, 0.05),
         ];
         for (p, beta) in cases {
             let m = plate_with_holes(&p).unwrap();
             let (k, ns, nr, nz) = (p.holes, p.per_side, p.radial, p.layers);
-            assert_eq!(
-                m.faces.len(),
-                k * (8 * ns * nr + 4 * ns * nz) + 2 * (k + 1) * ns * nz
-            );
+            assert_eq!(m.faces.len(), k * (8 * ns * nr + 4 * ns * nz) + 2 * (k + 1) * ns * nz);
             let r = accepted(&m);
             assert_eq!(r.genus, k as i64, "{p:?}");
             let big_n = 4.0 * ns as f64;
             let hole = big_n / 2.0 * p.radius * p.radius * (TAU / big_n).sin();
             let exact = p.thickness * k as f64 * (1.0 - hole);
-            assert!(
-                rel(r.enclosed_volume, exact) < 1e-12,
-                "{p:?}: {} vs {exact}",
-                r.enclosed_volume
-            );
-            assert!(
-                r.quad_beta_min.unwrap() > beta,
-                "{p:?}: {:?}",
-                r.quad_beta_min
-            );
+            assert!(rel(r.enclosed_volume, exact) < 1e-12, "{p:?}: {} vs {exact}", r.enclosed_volume);
+            assert!(r.quad_beta_min.unwrap() > beta, "{p:?}: {:?}", r.quad_beta_min);
         }
         assert_eq!(plate_with_holes(&d).unwrap().faces.len(), 352);
     }
@@ -1198,26 +980,14 @@ mod tests {
             // with M the mid-height section through the midpoints of the side edges a_i c_i and
             // a_i c_(i+1) in order.
             let shoelace = |poly: &[DVec3]| {
-                (0..poly.len())
-                    .map(|i| {
-                        poly[i]
-                            .truncate()
-                            .perp_dot(poly[(i + 1) % poly.len()].truncate())
-                    })
-                    .sum::<f64>()
+                (0..poly.len()).map(|i| poly[i].truncate().perp_dot(poly[(i + 1) % poly.len()].truncate())).sum::<f64>()
                     / 2.0
             };
             let hexagon: Vec<DVec3> = (0..6).map(a).collect();
-            let mid: Vec<DVec3> = (0..6)
-                .flat_map(|i| [(a(i) + c(i)) / 2.0, (a(i) + c(i + 1)) / 2.0])
-                .collect();
+            let mid: Vec<DVec3> = (0..6).flat_map(|i| [(a(i) + c(i)) / 2.0, (a(i) + c(i + 1)) / 2.0]).collect();
             let area = shoelace(&hexagon);
             let exact = (area + 4.0 * shoelace(&mid) + area) / 6.0;
-            assert!(
-                rel(r.enclosed_volume, exact) < 1e-12,
-                "{twist}: {} vs {exact}",
-                r.enclosed_volume
-            );
+            assert!(rel(r.enclosed_volume, exact) < 1e-12, "{twist}: {} vs {exact}", r.enclosed_volume);
             let tris: Vec<[DVec3; 3]> = m
                 .faces
                 .iter()
@@ -1229,10 +999,7 @@ mod tests {
             for i in 0..6 {
                 // The side edge a_i c_(i+1) is reflex: c_i lies outside the plane of the
                 // neighbouring side triangle (a_(i+1), c_(i+1), a_i).
-                assert!(
-                    orient3d(a(i + 1), c(i + 1), a(i), c(i)) > 0.0,
-                    "{twist}: edge {i}"
-                );
+                assert!(orient3d(a(i + 1), c(i + 1), a(i), c(i)) > 0.0, "{twist}: edge {i}");
                 // The max-min-angle rule keeps diagonal 0-2 of every side quad.
                 let q = m.faces[4 + i].nodes();
                 let [q0, q1, q2, q3] = [q[0], q[1], q[2], q[3]].map(|n| p(n as usize));
@@ -1245,8 +1012,7 @@ mod tests {
             for v in 0..12 {
                 let pv = p(v);
                 assert!(
-                    tris.iter()
-                        .any(|t| !t.contains(&pv) && orient3d(t[0], t[1], t[2], pv) > 0.0),
+                    tris.iter().any(|t| !t.contains(&pv) && orient3d(t[0], t[1], t[2], pv) > 0.0),
                     "{twist}: node {v} sees everything"
                 );
             }
@@ -1285,11 +1051,7 @@ mod tests {
             let r = accepted(&m);
             assert_eq!(r.enclosed_volume, cells.len() as f64, "seed {seed}");
             // A solid bounded by a closed surface: chi(surface) = 2 chi(solid).
-            assert_eq!(
-                r.euler_characteristic,
-                2 * solid_euler(&cells),
-                "seed {seed}"
-            );
+            assert_eq!(r.euler_characteristic, 2 * solid_euler(&cells), "seed {seed}");
             max_genus = max_genus.max(r.genus);
         }
         assert!(max_genus >= 1, "no seed made a handle");
@@ -1327,18 +1089,13 @@ mod tests {
     #[test]
     fn bad_parameters_are_refused_with_their_name() {
         let e = |r: Result<SurfaceMesh, GenerateError>| r.err().map(|e| e.to_string());
-        assert_eq!(
-            e(sphere(0)).as_deref(),
-            Some("n must be between 1 and 2000, not 0")
-        );
+        assert_eq!(e(sphere(0)).as_deref(), Some("n must be between 1 and 2000, not 0"));
         assert!(e(sphere(MAX_SPHERE_N + 1)).is_some());
         assert!(e(star_shaped(1, 0)).is_some());
         assert!(e(torus(2, 8, 1.0, 0.5)).unwrap().starts_with("nu "));
         assert!(e(torus(8, 2, 1.0, 0.5)).unwrap().starts_with("nv "));
         assert!(e(torus(8, 8, 0.5, 0.5)).unwrap().starts_with("r_major "));
-        assert!(e(torus(8, 8, 1.0, f64::NAN))
-            .unwrap()
-            .starts_with("r_minor "));
+        assert!(e(torus(8, 8, 1.0, f64::NAN)).unwrap().starts_with("r_minor "));
         let d = Plate::default();
         for (p, name) in [
             (Plate { holes: 0, ..d }, "holes"),
@@ -1346,20 +1103,8 @@ mod tests {
             (Plate { radial: 0, ..d }, "radial"),
             (Plate { layers: 0, ..d }, "layers"),
             (Plate { radius: 0.5, ..d }, "radius"),
-            (
-                Plate {
-                    radius: f64::NAN,
-                    ..d
-                },
-                "radius",
-            ),
-            (
-                Plate {
-                    thickness: 0.0,
-                    ..d
-                },
-                "thickness",
-            ),
+            (Plate { radius: f64::NAN, ..d }, "radius"),
+            (Plate { thickness: 0.0, ..d }, "thickness"),
         ] {
             assert!(e(plate_with_holes(&p)).unwrap().starts_with(name), "{name}");
         }

@@ -25,11 +25,7 @@ pub fn triangles(faces: &[Face]) -> Vec<([u32; 3], usize)> {
 }
 
 fn pos(points: &[DVec3], t: [u32; 3]) -> Option<[DVec3; 3]> {
-    Some([
-        *points.get(t[0] as usize)?,
-        *points.get(t[1] as usize)?,
-        *points.get(t[2] as usize)?,
-    ])
+    Some([*points.get(t[0] as usize)?, *points.get(t[1] as usize)?, *points.get(t[2] as usize)?])
 }
 
 /// Do the (non-degenerate) triangles `s` and `t` meet anywhere their shared nodes do not explain?
@@ -37,19 +33,11 @@ fn pair_intersects(points: &[DVec3], s: [u32; 3], t: [u32; 3]) -> bool {
     let (Some(ps), Some(pt)) = (pos(points, s), pos(points, t)) else {
         return false;
     };
-    let shared: Vec<(usize, usize)> = (0..3)
-        .flat_map(|i| (0..3).map(move |j| (i, j)))
-        .filter(|&(i, j)| s[i] == t[j])
-        .collect();
+    let shared: Vec<(usize, usize)> =
+        (0..3).flat_map(|i| (0..3).map(move |j| (i, j))).filter(|&(i, j)| s[i] == t[j]).collect();
     match shared.as_slice() {
         [] => triangles_intersect(ps, pt),
-        &[(i, j)] => node_neighbours_overlap(
-            ps[i],
-            ps[(i + 1) % 3],
-            ps[(i + 2) % 3],
-            pt[(j + 1) % 3],
-            pt[(j + 2) % 3],
-        ),
+        &[(i, j)] => node_neighbours_overlap(ps[i], ps[(i + 1) % 3], ps[(i + 2) % 3], pt[(j + 1) % 3], pt[(j + 2) % 3]),
         &[(i0, _), (i1, _)] => {
             let wi = 3 - i0 - i1;
             let wj = (0..3).find(|&j| !s.contains(&t[j])).unwrap_or(0);
@@ -65,10 +53,7 @@ fn pair_intersects(points: &[DVec3], s: [u32; 3], t: [u32; 3]) -> bool {
 /// whose two triangles overlap. Faces must be non-degenerate and refer to valid nodes.
 pub fn find_self_intersection(points: &[DVec3], faces: &[Face]) -> Option<(usize, usize)> {
     let tris = triangles(faces);
-    let boxes: Vec<Aabb> = tris
-        .iter()
-        .map(|(t, _)| pos(points, *t).map_or(Aabb::EMPTY, |p| Aabb::of(&p)))
-        .collect();
+    let boxes: Vec<Aabb> = tris.iter().map(|(t, _)| pos(points, *t).map_or(Aabb::EMPTY, |p| Aabb::of(&p))).collect();
     let bvh = Bvh::build(&boxes);
     let mut cand = Vec::new();
     for (i, (ti, fi)) in tris.iter().enumerate() {
@@ -91,10 +76,7 @@ mod tests {
     use super::*;
 
     fn quad_surface(pts: &[(f64, f64)]) -> (Vec<DVec3>, Vec<Face>) {
-        (
-            pts.iter().map(|&(x, y)| DVec3::new(x, y, 0.0)).collect(),
-            vec![Face::Quad([0, 1, 2, 3])],
-        )
+        (pts.iter().map(|&(x, y)| DVec3::new(x, y, 0.0)).collect(), vec![Face::Quad([0, 1, 2, 3])])
     }
 
     #[test]

@@ -27,11 +27,7 @@ pub struct Merged {
 
 fn key(p: DVec3) -> [u64; 3] {
     // Adding +0.0 turns -0.0 into +0.0 and leaves every other value alone.
-    [
-        (p.x + 0.0).to_bits(),
-        (p.y + 0.0).to_bits(),
-        (p.z + 0.0).to_bits(),
-    ]
+    [(p.x + 0.0).to_bits(), (p.y + 0.0).to_bits(), (p.z + 0.0).to_bits()]
 }
 
 /// For each node, the node it merges into (itself when kept). Coordinates must be finite and
@@ -49,11 +45,7 @@ pub fn representatives(points: &[DVec3], tol: Option<f64>) -> Vec<usize> {
             let cell = |p: DVec3| -> [i64; 3] {
                 // `as` saturates, so far-out coordinates land in the outermost cells (still
                 // correct: the distance test below decides).
-                [
-                    (p.x / t).floor() as i64,
-                    (p.y / t).floor() as i64,
-                    (p.z / t).floor() as i64,
-                ]
+                [(p.x / t).floor() as i64, (p.y / t).floor() as i64, (p.z / t).floor() as i64]
             };
             let mut grid: FxHashMap<[i64; 3], Vec<usize>> = FxHashMap::default();
             for (i, &p) in points.iter().enumerate() {
@@ -62,11 +54,7 @@ pub fn representatives(points: &[DVec3], tol: Option<f64>) -> Vec<usize> {
                 for dx in -1i64..=1 {
                     for dy in -1i64..=1 {
                         for dz in -1i64..=1 {
-                            let k = [
-                                c[0].saturating_add(dx),
-                                c[1].saturating_add(dy),
-                                c[2].saturating_add(dz),
-                            ];
+                            let k = [c[0].saturating_add(dx), c[1].saturating_add(dy), c[2].saturating_add(dz)];
                             for &j in grid.get(&k).map_or(&[][..], |v| v.as_slice()) {
                                 if points[j].distance(p) <= t && best.is_none_or(|b| j < b) {
                                     best = Some(j);
@@ -112,12 +100,7 @@ pub fn merge_and_compact(mesh: SurfaceMesh, tol: Option<f64>) -> Merged {
             original.push(i);
         }
     }
-    let map = |n: u32| -> u32 {
-        rep.get(n as usize)
-            .and_then(|&r| new_index.get(r))
-            .copied()
-            .unwrap_or(u32::MAX)
-    };
+    let map = |n: u32| -> u32 { rep.get(n as usize).and_then(|&r| new_index.get(r)).copied().unwrap_or(u32::MAX) };
     let faces = mesh
         .faces
         .iter()
@@ -127,12 +110,7 @@ pub fn merge_and_compact(mesh: SurfaceMesh, tol: Option<f64>) -> Merged {
         })
         .collect();
     let unused = kept - points.len();
-    Merged {
-        mesh: SurfaceMesh { points, faces },
-        original,
-        merged,
-        unused,
-    }
+    Merged { mesh: SurfaceMesh { points, faces }, original, merged, unused }
 }
 
 #[cfg(test)]
@@ -141,21 +119,15 @@ mod tests {
 
     #[test]
     fn exact_merge_treats_negative_zero_as_zero() {
-        let pts = vec![
-            DVec3::new(0.0, 1.0, 2.0),
-            DVec3::new(-0.0, 1.0, 2.0),
-            DVec3::new(0.0, 1.0, 2.0 + f64::EPSILON * 2.0),
-        ];
+        let pts =
+            vec![DVec3::new(0.0, 1.0, 2.0), DVec3::new(-0.0, 1.0, 2.0), DVec3::new(0.0, 1.0, 2.0 + f64::EPSILON * 2.0)];
         assert_eq!(representatives(&pts, None), vec![0, 0, 2]);
         assert_eq!(representatives(&pts, Some(1e-9)), vec![0, 0, 0]);
     }
 
     #[test]
     fn tolerance_merge_keeps_lowest_and_is_not_transitive() {
-        let pts: Vec<DVec3> = [0.0, 0.9, 1.8, 0.5]
-            .iter()
-            .map(|&x| DVec3::new(x, 0.0, 0.0))
-            .collect();
+        let pts: Vec<DVec3> = [0.0, 0.9, 1.8, 0.5].iter().map(|&x| DVec3::new(x, 0.0, 0.0)).collect();
         // 0.9 merges into 0; 1.8 is 1.8 from node 0 (kept); 0.5 is within 1 of 0 and of 1.8? no:
         // 1.3 from 1.8, so it merges into 0.
         assert_eq!(representatives(&pts, Some(1.0)), vec![0, 0, 2, 0]);

@@ -73,11 +73,7 @@ pub fn nesting_depths(
         return Ok(vec![0; n]);
     }
     let tris = triangles(faces);
-    let (lo, hi) = points
-        .iter()
-        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), &p| {
-            (a.min(p), b.max(p))
-        });
+    let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
     let reach = 4.0 * ((hi - lo).length() + 1.0);
     let mut depth = vec![0; n];
     for (c, &node) in node_of.iter().enumerate() {
@@ -92,13 +88,10 @@ pub fn nesting_depths(
                 if d == c {
                     continue;
                 }
-                let Some(tp) = (|| {
-                    Some([
-                        *points.get(t[0] as usize)?,
-                        *points.get(t[1] as usize)?,
-                        *points.get(t[2] as usize)?,
-                    ])
-                })() else {
+                let Some(tp) =
+                    (|| Some([*points.get(t[0] as usize)?, *points.get(t[1] as usize)?, *points.get(t[2] as usize)?]))(
+                    )
+                else {
                     continue;
                 };
                 match ray_crossing(p, q, tp) {
@@ -117,10 +110,7 @@ pub fn nesting_depths(
             }
         }
         if !decided {
-            return Err(SurfaceError::NestingUndecided {
-                component: c,
-                node: orig.get(node).copied().unwrap_or(node),
-            });
+            return Err(SurfaceError::NestingUndecided { component: c, node: orig.get(node).copied().unwrap_or(node) });
         }
     }
     Ok(depth)
@@ -144,16 +134,8 @@ pub fn orient_outward(
     components: usize,
     orig: &[usize],
 ) -> Result<Orientation, SurfaceError> {
-    let (lo, hi) = points
-        .iter()
-        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), &p| {
-            (a.min(p), b.max(p))
-        });
-    let centre = if points.is_empty() {
-        DVec3::ZERO
-    } else {
-        (lo + hi) * 0.5
-    };
+    let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
+    let centre = if points.is_empty() { DVec3::ZERO } else { (lo + hi) * 0.5 };
     let mut volumes = component_volumes(points, faces, component_of_face, components, centre);
     let mut first_face = vec![usize::MAX; components];
     for (f, &c) in component_of_face.iter().enumerate() {
@@ -163,25 +145,13 @@ pub fn orient_outward(
     }
     for (c, &v) in volumes.iter().enumerate() {
         if v == 0.0 {
-            return Err(SurfaceError::ZeroVolume {
-                component: c,
-                face: first_face[c],
-            });
+            return Err(SurfaceError::ZeroVolume { component: c, face: first_face[c] });
         }
     }
-    let node_of: Vec<usize> = first_face
-        .iter()
-        .map(|&f| {
-            faces
-                .get(f)
-                .and_then(|x| x.nodes().first())
-                .map_or(0, |&n| n as usize)
-        })
-        .collect();
+    let node_of: Vec<usize> =
+        first_face.iter().map(|&f| faces.get(f).and_then(|x| x.nodes().first()).map_or(0, |&n| n as usize)).collect();
     let depths = nesting_depths(points, faces, component_of_face, &node_of, orig)?;
-    let flipped: Vec<bool> = (0..components)
-        .map(|c| (volumes[c] > 0.0) != (depths[c] % 2 == 0))
-        .collect();
+    let flipped: Vec<bool> = (0..components).map(|c| (volumes[c] > 0.0) != (depths[c] % 2 == 0)).collect();
     for (f, face) in faces.iter_mut().enumerate() {
         if component_of_face.get(f).is_some_and(|&c| flipped[c]) {
             *face = face.reversed();
@@ -192,9 +162,5 @@ pub fn orient_outward(
             *v = -*v;
         }
     }
-    Ok(Orientation {
-        volumes,
-        depths,
-        flipped,
-    })
+    Ok(Orientation { volumes, depths, flipped })
 }

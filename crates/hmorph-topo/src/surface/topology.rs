@@ -42,25 +42,16 @@ pub fn analyse(n_nodes: usize, faces: &[Face], orig: &[usize]) -> Result<Topolog
         }
     }
     recs.sort_unstable();
-    let groups: Vec<&[(u32, u32, usize, bool)]> =
-        recs.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)).collect();
+    let groups: Vec<&[(u32, u32, usize, bool)]> = recs.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)).collect();
 
     // Closed and 2-manifold at edges.
     for g in &groups {
         let (lo, hi) = (o(g[0].0), o(g[0].1));
         if g.len() == 1 {
-            return Err(SurfaceError::OpenEdge {
-                a: lo,
-                b: hi,
-                face: g[0].2,
-            });
+            return Err(SurfaceError::OpenEdge { a: lo, b: hi, face: g[0].2 });
         }
         if g.len() > 2 {
-            return Err(SurfaceError::NonManifoldEdge {
-                a: lo,
-                b: hi,
-                faces: g.iter().map(|r| r.2).collect(),
-            });
+            return Err(SurfaceError::NonManifoldEdge { a: lo, b: hi, faces: g.iter().map(|r| r.2).collect() });
         }
     }
 
@@ -75,22 +66,10 @@ pub fn analyse(n_nodes: usize, faces: &[Face], orig: &[usize]) -> Result<Topolog
     if let Some(worst) = (0..faces.len()).max_by(|&a, &b| bad[a].cmp(&bad[b]).then(b.cmp(&a))) {
         if bad[worst] > 0 {
             // Its first same-way edge, in sorted order.
-            if let Some(g) = groups
-                .iter()
-                .find(|g| g[0].3 == g[1].3 && (g[0].2 == worst || g[1].2 == worst))
-            {
-                let (a, b) = if g[0].3 {
-                    (g[0].0, g[0].1)
-                } else {
-                    (g[0].1, g[0].0)
-                };
+            if let Some(g) = groups.iter().find(|g| g[0].3 == g[1].3 && (g[0].2 == worst || g[1].2 == worst)) {
+                let (a, b) = if g[0].3 { (g[0].0, g[0].1) } else { (g[0].1, g[0].0) };
                 let neighbour = if g[0].2 == worst { g[1].2 } else { g[0].2 };
-                return Err(SurfaceError::FlippedFace {
-                    face: worst,
-                    a: o(a),
-                    b: o(b),
-                    neighbour,
-                });
+                return Err(SurfaceError::FlippedFace { face: worst, a: o(a), b: o(b), neighbour });
             }
         }
     }
@@ -130,11 +109,7 @@ pub fn analyse(n_nodes: usize, faces: &[Face], orig: &[usize]) -> Result<Topolog
         }
         if starts.len() > 1 {
             starts.sort_unstable();
-            return Err(SurfaceError::NonManifoldNode {
-                node: o(fan[0].0),
-                fans: starts.len(),
-                faces: starts,
-            });
+            return Err(SurfaceError::NonManifoldNode { node: o(fan[0].0), fans: starts.len(), faces: starts });
         }
     }
 
@@ -174,11 +149,5 @@ pub fn analyse(n_nodes: usize, faces: &[Face], orig: &[usize]) -> Result<Topolog
     for g in &groups {
         counts[component_of_face[g[0].2]][1] += 1;
     }
-    Ok(Topology {
-        edges: groups.len(),
-        components,
-        component_of_face,
-        component_of_node,
-        counts,
-    })
+    Ok(Topology { edges: groups.len(), components, component_of_face, component_of_node, counts })
 }

@@ -1,0 +1,139 @@
+//! Interior nodes (paper 3.3): a size field from the boundary, and Delaunay insertion of interior
+//! points until the tets match it. The size at a surface node is the mean length of its surface
+//! edges; inside it is interpolated linearly over the tet that holds a point. A tet whose
+//! circumradius exceeds the local size (as a regular tet of edge `h` has, `sqrt(6)/4 h`, with
+//! some slack) gets a node at its circumcentre, unless that lies outside the tets, across a
+//! constrained face, or closer than half the size to a node. Insertions respect constrained faces,
+//! so the boundary stays. Spacing the nodes at the quad size matters to the front: surplus nodes
+//! bunch up ahead of it (the paper's section 5).
+
+use hmorph_tetops::{locate, Inserter, Location, TetOps};
+use hmorph_topo::mesh::*;
+use hmorph_topo::surface::SurfaceMesh;
+use hmorph_topo::{DVec3, Mesh};
+
+/// Settings of the refinement.
+#[derive(Clone, Copy, Debug)]
+pub struct RefineOptions {
+    /// A tet is refined when its circumradius exceeds `radius_factor` times the local size.
+    pub radius_factor: f64,
+    /// A new node must be at least `min_distance_factor` times the local size from every node of
+    /// the tet that holds it.
+    pub min_distance_factor: f64,
+    /// Most interior nodes added, as a multiple of the surface's node count.
+    pub max_nodes_factor: usize,
+    /// Most sweeps over the tets.
+    pub max_sweeps: usize,
+}
+
+impl Default for RefineOptions {
+    fn default() -> Self {
+        RefineOptions { radius_factor: 0.9, min_distance_factor: 0.6, max_nodes_factor: 20, max_sweeps: 30 }
+    }
+}
+
+/// The size at each surface node: the mean length of its surface edges.
+pub fn surface_sizes(surface: &SurfaceMesh) -> Vec<f64> {
+    let mut sum = vec![0.0; surface.points.len()];
+    let mut count = vec![0usize; surface.points.len()];
+    for f in &surface.faces {
+        let n = f.nodes();
+        for i in 0..n.len() {
+            let (a, b) = (n[i] as usize, n[(i + 1) % n.len()] as usize);
+            let l = surface.points[a].distance(surface.points[b]);
+            // Each edge is seen from both of its faces: both ends count it twice, which the mean
+            // does not mind.
+            for x in [a, b] {
+                sum[x] += l;
+                count[x] += 1;
+            }
+        }
+    }
+    sum.iter().zip(&count).map(|(s, &c)| if c > 0 { s / c as f64 } else { 0.0 }).collect()
+}
+
+fn circumcentre(p: [DVec3; 4]) -> Option<(DVec3, f64)> {
+    let (a, b, c) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+    let d = 2.0 * a.dot(b.cross(c));
+    if d == 0.0 {
+        return None;
+    }
+    let x = (b.cross(c) * a.length_squared() + c.cross(a) * b.length_squared() + a.cross(b) * c.length_squared()) / d;
+    Some((p[0] + x, x.length()))
+}
+
+/// The size at `p` inside tet `t`, by barycentric interpolation of its nodes' sizes.
+fn size_at(mesh: &Mesh, size: &[f64], t: TetId, p: DVec3) -> f64 {
+    let v = mesh.tet(t).v;
+    let q = mesh.tet_points(t);
+    let vol = hmorph_topo::geom::tet_volume(q[0], q[1], q[2], q[3]);
+    if vol <= 0.0 {
+        return v.iter().map(|&n| size[n as usize]).sum::<f64>() / 4.0;
+    }
+    let mut h = 0.0;
+    for i in 0..4 {
+        let mut r = q;
+        r[i] = p;
+        let w = (hmorph_topo::geom::tet_volume(r[0], r[1], r[2], r[3]) / vol).clamp(0.0, 1.0);
+        h += w * size[v[i] as usize];
+    }
+    h
+}
+
+/// Adds interior nodes until the tets match the size field; `size` holds the size of every
+/// node so far (by node id) and grows with the new ones. Returns how many nodes were added.
+pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &RefineOptions) -> usize {
+    let budget = opts.max_nodes_factor * mesh.node_count().max(1);
+    let mut kernel = Inserter::default();
+    let mut added = 0;
+    for _ in 0..opts.max_sweeps {
+        let candidates: Vec<TetId> = mesh.tet_ids().collect();
+        let mut this_sweep = 0;
+        for t in candidates {
+            if added >= budget {
+                return added;
+            }
+            if !mesh.tet_exists(t) {
+                continue;
+            }
+            let q = mesh.tet_points(t);
+            let Some((c, r)) = circumcentre(q) else {
+                continue;
+            };
+            let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
+            let h = size_at(mesh, size, t, centroid);
+            if h <= 0.0 || r <= opts.radius_factor * h {
+                continue;
+            }
+            // The circumcentre if it is inside the tets, else the centroid.
+            let mut placed = None;
+            for p in [c, centroid] {
+                let Ok(Location::Tet(holder)) = locate(mesh, p, t) else {
+                    continue;
+                };
+                let hp = size_at(mesh, size, holder, p);
+                let near = mesh.tet(holder).v.iter().any(|&n| mesh.pos(n).distance(p) < opts.min_distance_factor * hp);
+                if near {
+                    continue;
+                }
+                if let Ok((n, _)) = kernel.insert(mesh, p, holder) {
+                    placed = Some((n, hp));
+                    break;
+                }
+            }
+            if let Some((n, hp)) = placed {
+                if size.len() <= n as usize {
+                    size.resize(n as usize + 1, 0.0);
+                }
+                size[n as usize] = hp;
+                ops.counters.insert += 1;
+                added += 1;
+                this_sweep += 1;
+            }
+        }
+        if this_sweep == 0 {
+            break;
+        }
+    }
+    added
+}
