@@ -282,6 +282,22 @@ impl Mesh {
         Ok(t)
     }
 
+    /// Reserves room for at least `additional` more tets, so that a bulk build adding many tets
+    /// does not regrow the store on the way. Changes nothing else.
+    pub fn reserve_tets(&mut self, additional: usize) {
+        self.tets
+            .reserve(additional.saturating_sub(self.free_tets.len()));
+    }
+
+    /// Reserves room for at least `additional` more elements in the star of node `n` (nothing
+    /// for an id never allocated), so that a bulk build does not regrow each star many times.
+    /// Changes nothing else.
+    pub fn reserve_star(&mut self, n: NodeId, additional: usize) {
+        if let Some(s) = self.stars.get_mut(n as usize) {
+            s.reserve(additional);
+        }
+    }
+
     /// Links two tet faces as neighbours (either may be [`FaceRef::NONE`], which opens the other).
     pub fn link_faces(&mut self, a: FaceRef, b: FaceRef) {
         if let Some(t) = a.tet() {

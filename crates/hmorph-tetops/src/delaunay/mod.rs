@@ -14,6 +14,12 @@ use hmorph_topo::mesh::build::{add_box_nodes, kuhn_tets};
 use hmorph_topo::mesh::*;
 use hmorph_topo::{Mesh, NodeTag};
 
+mod bulk;
+mod order;
+
+use bulk::{Bulk, Insertion};
+pub use order::{brio_order, hilbert_index};
+
 /// Where a point lies in the tet mesh.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Location {
@@ -351,7 +357,10 @@ impl Inserter {
 /// The Delaunay tetrahedralization of the existing, unused nodes `nodes` (their ids are kept),
 /// inside an enclosing box of eight new fixed nodes added after them (`margin` as in
 /// [`enclosing_box`]). Returns the box's corner nodes and how many of `nodes` were inserted
-/// (exact duplicates are skipped). The mesh must have no tets yet.
+/// (exact duplicates, nodes that do not exist or are used by an element, and repeats are
+/// skipped). The mesh must have no tets yet. Built by the flat-array bulk builder and written into
+/// the mesh at the end: the same tets as inserting the nodes one by one with an [`Inserter`] in
+/// [`brio_order`], up to slot order.
 pub fn delaunay_of_nodes(
     mesh: &mut Mesh,
     nodes: &[NodeId],
@@ -360,7 +369,17 @@ pub fn delaunay_of_nodes(
     if mesh.tet_count() > 0 {
         return Err(Refusal::NotApplicable("the mesh already has tets"));
     }
-    let points: Vec<DVec3> = nodes.iter().map(|&n| mesh.pos(n)).collect();
+    let usable = |mesh: &Mesh, n: NodeId| mesh.node_exists(n) && mesh.star(n).is_empty();
+    let points: Vec<DVec3> = nodes
+        .iter()
+        .map(|&n| {
+            if usable(mesh, n) {
+                mesh.pos(n)
+            } else {
+                DVec3::NAN
+            }
+        })
+        .collect();
     let (lo, hi) = bounds(&points);
     let d = (hi - lo).length().max(1.0e-300) * margin.max(0.01);
     let c = add_box_nodes(
@@ -373,15 +392,20 @@ pub fn delaunay_of_nodes(
         mesh.add_tet(t)
             .map_err(|_| Refusal::NotApplicable("enclosing box"))?;
     }
-    let mut hint = mesh.tet_ids().next().unwrap_or(0);
-    let mut kernel = Inserter::default();
+    let (mut builder, imported) = Bulk::from_mesh(mesh);
+    let mut done = vec![false; mesh.node_slots()];
     let mut inserted = 0;
     for i in brio_order(&points) {
-        if let Ok(t) = kernel.insert_node(mesh, nodes[i], hint) {
+        let n = nodes[i];
+        if !points[i].is_finite() || done[n as usize] {
+            continue;
+        }
+        if let Insertion::Inserted(_) = builder.insert(points[i], n) {
+            done[n as usize] = true;
             inserted += 1;
-            hint = t;
         }
     }
+    builder.write_into(mesh, &imported)?;
     Ok((c, inserted))
 }
 
@@ -401,13 +425,24 @@ fn bounds(points: &[DVec3]) -> (DVec3, DVec3) {
 /// Inserts `points` one by one in a Hilbert-curve order with biased randomised rounds (BRIO,
 /// Amenta, Choi & Rote 2003), which keeps walks short and the cavities small. Returns the node of
 /// each point in input order (`None` where the insertion was refused: a duplicate, a point outside
-/// the tets, or on a constrained face) and what was applied.
+/// the tets, or on a constrained face) and what was applied. New nodes are interior and numbered
+/// in insertion order.
+///
+/// A mesh without constrained faces and with no more tets than points (the [`enclosing_box`],
+/// say) is built by the flat-array bulk builder, whose tets replace the mesh's at the end (tet ids
+/// change; the tets are those the [`Inserter`] would make, up to slot order); otherwise the
+/// [`Inserter`] works on the mesh directly.
 pub fn insert_points(
     mesh: &mut Mesh,
     points: &[DVec3],
     counters: &mut crate::Counters,
 ) -> Vec<Option<NodeId>> {
     let order = brio_order(points);
+    if mesh.constraint_ids().next().is_none() && points.len() >= mesh.tet_count() {
+        if let Some(nodes) = insert_points_bulk(mesh, points, &order, counters) {
+            return nodes;
+        }
+    }
     let mut nodes = vec![None; points.len()];
     let mut hint = mesh.tet_ids().next().unwrap_or(0);
     let mut kernel = Inserter::default();
@@ -421,79 +456,43 @@ pub fn insert_points(
     nodes
 }
 
-/// The BRIO insertion order of `points`: rounds of geometrically growing size (each point's
-/// round drawn from a fixed-seed hash of its index, so the order is deterministic), each round
-/// sorted along a Hilbert curve.
-pub fn brio_order(points: &[DVec3]) -> Vec<usize> {
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for p in points.iter().filter(|p| p.is_finite()) {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
+/// [`insert_points`] by the bulk builder; `None`, with the mesh unchanged, if the result cannot be
+/// written into the mesh (too many tets).
+fn insert_points_bulk(
+    mesh: &mut Mesh,
+    points: &[DVec3],
+    order: &[usize],
+    counters: &mut crate::Counters,
+) -> Option<Vec<Option<NodeId>>> {
+    let (mut builder, imported) = Bulk::from_mesh(mesh);
+    let mut made = Vec::new();
+    for &i in order {
+        if let Insertion::Inserted(v) = builder.insert(points[i], NONE) {
+            made.push((i, v));
+        }
     }
-    let ext = (hi - lo).max_element().max(f64::MIN_POSITIVE);
-    let mut keyed: Vec<(u32, u64, usize)> = points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let q = ((*p - lo) / ext * 65535.0).clamp(DVec3::ZERO, DVec3::splat(65535.0));
-            let h = hilbert_index([q.x as u32, q.y as u32, q.z as u32], 16);
-            // Round r holds about half of the points of round r + 1: the last round is about half.
-            let r = splitmix64(i as u64 ^ 0x9e37_79b9_7f4a_7c15);
-            let round = 32 - (r as u32 | 1).leading_zeros().min(31);
-            (round, h, i)
-        })
-        .collect();
-    keyed.sort_unstable();
-    keyed.into_iter().map(|k| k.2).collect()
-}
-
-fn splitmix64(mut x: u64) -> u64 {
-    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    x ^ (x >> 31)
-}
-
-/// Position along the 3D Hilbert curve of the cell `x` (each coordinate below `2^bits`), by
-/// Skilling's transposition algorithm ("Programming the Hilbert curve", 2004).
-pub fn hilbert_index(mut x: [u32; 3], bits: u32) -> u64 {
-    let m = 1u32 << (bits - 1);
-    // Inverse undo of the excess work.
-    let mut q = m;
-    while q > 1 {
-        let p = q - 1;
-        for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
+    if mesh.tet_slots() + builder.tet_count() > ElemRef::MAX_SLOT as usize {
+        return None;
+    }
+    // Nodes in insertion order, as the Inserter numbers them.
+    let mut nodes = vec![None; points.len()];
+    for &(i, v) in &made {
+        let n = mesh.add_node(points[i], NodeTag::Interior);
+        builder.set_node(v, n);
+        nodes[i] = Some(n);
+    }
+    if builder.write_into(mesh, &imported).is_err() {
+        // Not reached (write_into refuses only what was checked above, before changing
+        // anything), but if it were, the mesh is left as it was.
+        for &(i, _) in made.iter().rev() {
+            if let Some(n) = nodes[i] {
+                let _ = mesh.remove_node(n);
             }
         }
-        q >>= 1;
+        return None;
     }
-    // Gray encode.
-    for i in 1..3 {
-        x[i] ^= x[i - 1];
+    for _ in &made {
+        counters.record(OpKind::Insert);
     }
-    let mut t = 0;
-    let mut q = m;
-    while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
-        q >>= 1;
-    }
-    for xi in x.iter_mut() {
-        *xi ^= t;
-    }
-    // Interleave the transposed bits, most significant first.
-    let mut h = 0u64;
-    for b in (0..bits).rev() {
-        for xi in x {
-            h = (h << 1) | ((xi >> b) & 1) as u64;
-        }
-    }
-    h
+    Some(nodes)
 }
