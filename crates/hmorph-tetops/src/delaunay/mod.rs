@@ -181,7 +181,7 @@ fn plan_insert_with(
 /// Returns the mesh and the box's corner nodes.
 pub fn enclosing_box(points: &[DVec3], margin: f64) -> (Mesh, [NodeId; 8]) {
     let (lo, hi) = bounds(points);
-    let d = (hi - lo).length().max(1.0e-300) * margin.max(0.01);
+    let d = box_offset(lo, hi, margin);
     let mut mesh = Mesh::new();
     let c = add_box_nodes(
         &mut mesh,
@@ -381,7 +381,7 @@ pub fn delaunay_of_nodes(
         })
         .collect();
     let (lo, hi) = bounds(&points);
-    let d = (hi - lo).length().max(1.0e-300) * margin.max(0.01);
+    let d = box_offset(lo, hi, margin);
     let c = add_box_nodes(
         mesh,
         lo - DVec3::splat(d),
@@ -407,6 +407,19 @@ pub fn delaunay_of_nodes(
     }
     builder.write_into(mesh, &imported)?;
     Ok((c, inserted))
+}
+
+/// How far the enclosing box reaches beyond the bounds `lo..hi`: `margin` (at least 0.01) times
+/// their diagonal, or, for a single position, times its own scale (at least 1), so that the box
+/// never collapses onto the points.
+fn box_offset(lo: DVec3, hi: DVec3, margin: f64) -> f64 {
+    let size = (hi - lo).length();
+    let size = if size > 0.0 {
+        size
+    } else {
+        lo.abs().max_element().max(1.0)
+    };
+    size * margin.max(0.01)
 }
 
 fn bounds(points: &[DVec3]) -> (DVec3, DVec3) {
