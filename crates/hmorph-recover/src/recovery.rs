@@ -88,8 +88,35 @@ pub fn recover_edge(
     if mesh.tet_edge_exists(a, b) {
         return Ok(RecoveryStats::default());
     }
+    transaction(mesh, ops, |mesh, ops| edge_steps(mesh, ops, a, b, inward, opts))
+}
+
+/// Runs `f` on the mesh; if it fails, the mesh and the counters are put back as they were.
+pub(crate) fn transaction<T>(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    f: impl FnOnce(&mut Mesh, &mut TetOps) -> Result<T, RecoveryError>,
+) -> Result<T, RecoveryError> {
     let backup = mesh.clone();
     let counters = ops.counters;
+    let r = f(mesh, ops);
+    if r.is_err() {
+        *mesh = backup;
+        ops.counters = counters;
+    }
+    r
+}
+
+/// The steps of [`recover_edge`], without its restore on failure (for callers that restore a
+/// larger transaction themselves).
+pub(crate) fn edge_steps(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    a: NodeId,
+    b: NodeId,
+    inward: DVec3,
+    opts: &RecoveryOptions,
+) -> Result<RecoveryStats, RecoveryError> {
     let mut stats = RecoveryStats::default();
     for _ in 0..opts.max_steps {
         let step = match walk(mesh, a, b) {
@@ -115,8 +142,6 @@ pub fn recover_edge(
                         continue;
                     }
                 }
-                *mesh = backup;
-                ops.counters = counters;
                 return Err(RecoveryError::Stuck(vec![a, b]));
             }
         }
@@ -124,8 +149,6 @@ pub fn recover_edge(
     if mesh.tet_edge_exists(a, b) {
         return Ok(stats);
     }
-    *mesh = backup;
-    ops.counters = counters;
     Err(RecoveryError::Stuck(vec![a, b]))
 }
 
@@ -272,8 +295,17 @@ pub fn recover_triangle(
     if mesh.triangle_exists(tri) {
         return Ok(RecoveryStats::default());
     }
-    let backup = mesh.clone();
-    let counters = ops.counters;
+    transaction(mesh, ops, |mesh, ops| triangle_steps(mesh, ops, tri, inward, opts))
+}
+
+/// The steps of [`recover_triangle`], without its restore on failure.
+pub(crate) fn triangle_steps(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    tri: [NodeId; 3],
+    inward: DVec3,
+    opts: &RecoveryOptions,
+) -> Result<RecoveryStats, RecoveryError> {
     let mut stats = RecoveryStats::default();
     let [a, b, c] = tri;
     let whole = [(a, b), (b, c), (c, a)];
@@ -309,8 +341,6 @@ pub fn recover_triangle(
     if mesh.triangle_exists(tri) {
         return Ok(stats);
     }
-    *mesh = backup;
-    ops.counters = counters;
     Err(RecoveryError::Stuck(tri.to_vec()))
 }
 

@@ -7,7 +7,7 @@
 //! so the boundary stays. Spacing the nodes at the quad size matters to the front: surplus nodes
 //! bunch up ahead of it (the paper's section 5).
 
-use hmorph_tetops::{locate, Inserter, Location, TetOps};
+use hmorph_tetops::{locate_by_walk, Inserter, Location, TetOps};
 use hmorph_topo::mesh::*;
 use hmorph_topo::surface::SurfaceMesh;
 use hmorph_topo::{DVec3, Mesh};
@@ -108,7 +108,7 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
             // The circumcentre if it is inside the tets, else the centroid.
             let mut placed = None;
             for p in [c, centroid] {
-                let Ok(Location::Tet(holder)) = locate(mesh, p, t) else {
+                let Ok(Location::Tet(holder)) = locate_by_walk(mesh, p, t) else {
                     continue;
                 };
                 let hp = size_at(mesh, size, holder, p);

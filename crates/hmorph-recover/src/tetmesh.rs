@@ -4,9 +4,7 @@
 
 use crate::boundary::{is_planar, mesh_of_surface};
 use crate::exterior::remove_exterior;
-use crate::recovery::{
-    recover_edge, recover_quad_diagonal, recover_triangle, RecoveryError, RecoveryOptions, RecoveryStats,
-};
+use crate::recovery::{recover_edge, recover_quad_diagonal, RecoveryError, RecoveryOptions, RecoveryStats};
 use hmorph_tetops::{delaunay_of_nodes, Refusal, TetOps};
 use hmorph_topo::mesh::*;
 use hmorph_topo::surface::{Face, SurfaceMesh};
@@ -331,30 +329,22 @@ fn recover_face(
     inward: DVec3,
     opts: &RecoveryOptions,
 ) -> Result<RecoveryStats, RecoveryError> {
-    // All or nothing, like the recoveries it is made of.
-    let backup = mesh.clone();
-    let counters = ops.counters;
+    // All or nothing, with one copy of the mesh for the whole face.
     let c = *mesh.constraint(id);
     let (t0, t1) = c.triangles();
-    let mut stats = RecoveryStats::default();
-    let mut attempt = || -> Result<(), RecoveryError> {
+    crate::recovery::transaction(mesh, ops, |mesh, ops| {
+        let mut stats = RecoveryStats::default();
         for t in std::iter::once(t0).chain(t1) {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
                 if !mesh.tet_edge_exists(a, b) {
-                    stats += recover_edge(mesh, ops, a, b, inward, opts)?;
+                    stats += crate::recovery::edge_steps(mesh, ops, a, b, inward, opts)?;
                 }
             }
-            stats += recover_triangle(mesh, ops, t, inward, opts)?;
+            if !mesh.triangle_exists(t) {
+                stats += crate::recovery::triangle_steps(mesh, ops, t, inward, opts)?;
+            }
         }
-        Ok(())
-    };
-    match attempt() {
-        Ok(()) => Ok(stats),
-        Err(e) => {
-            *mesh = backup;
-            ops.counters = counters;
-            Err(e)
-        }
-    }
+        Ok(stats)
+    })
 }

@@ -36,7 +36,8 @@ mod suppress;
 
 pub use collapse::plan_edge_collapse;
 pub use delaunay::{
-    brio_order, delaunay_of_nodes, enclosing_box, hilbert_index, insert_points, locate, plan_insert, Inserter, Location,
+    brio_order, delaunay_of_nodes, enclosing_box, hilbert_index, insert_points, locate, locate_by_walk, plan_insert,
+    Inserter, Location,
 };
 pub use flips::{plan_swap22, plan_swap23, plan_swap32, plan_swap44, ring_triangle_tets};
 pub use outcome::{Change, Counters, OpKind, Refusal};

@@ -34,7 +34,22 @@ pub enum Location {
 /// degenerate configurations; if the walk leaves the tets (a non-convex region), every tet is
 /// searched.
 pub fn locate(mesh: &Mesh, p: DVec3, start: TetId) -> Result<Location, Refusal> {
-    let mut t = if mesh.tet_exists(start) { start } else { mesh.tet_ids().next().ok_or(Refusal::Outside)? };
+    match walk_to(mesh, p, start) {
+        Some(found) => Ok(found),
+        None => scan(mesh, p),
+    }
+}
+
+/// Like [`locate`], but without the search of every tet: `Outside` as soon as the walk leaves
+/// the tets (or runs too long). For callers that would skip a point outside anyway (refinement),
+/// where a non-convex region makes the full search expensive and mostly useless.
+pub fn locate_by_walk(mesh: &Mesh, p: DVec3, start: TetId) -> Result<Location, Refusal> {
+    walk_to(mesh, p, start).ok_or(Refusal::Outside)
+}
+
+/// The walk of [`locate`]: `None` where it leaves the tets or runs too long.
+fn walk_to(mesh: &Mesh, p: DVec3, start: TetId) -> Option<Location> {
+    let mut t = if mesh.tet_exists(start) { start } else { mesh.tet_ids().next()? };
     let limit = 4 * mesh.tet_count() + 16;
     let mut rot = 0usize;
     'walk: for _ in 0..limit {
@@ -48,13 +63,13 @@ pub fn locate(mesh: &Mesh, p: DVec3, start: TetId) -> Result<Location, Refusal> 
                         t = u;
                         continue 'walk;
                     }
-                    None => return scan(mesh, p),
+                    None => return None,
                 }
             }
         }
-        return Ok(at_node(mesh, t, p));
+        return Some(at_node(mesh, t, p));
     }
-    scan(mesh, p)
+    None
 }
 
 fn at_node(mesh: &Mesh, t: TetId, p: DVec3) -> Location {
