@@ -62,11 +62,15 @@ pub struct RecoveryOptions {
     pub allow_perturbation: bool,
     /// Most interior nodes one call may add (0: flips and perturbations only).
     pub max_steiner: u32,
+    /// A point well inside the volume (the centroid of a convex-ish part, say) to try as a
+    /// Steiner point when the points next to the edge do not help: a twisted, Schonhardt-like
+    /// region needs a node that sees all of its faces.
+    pub steiner_hint: Option<DVec3>,
 }
 
 impl Default for RecoveryOptions {
     fn default() -> Self {
-        RecoveryOptions { max_steps: 200, allow_perturbation: true, max_steiner: 4 }
+        RecoveryOptions { max_steps: 200, allow_perturbation: true, max_steiner: 5, steiner_hint: None }
     }
 }
 
@@ -136,7 +140,14 @@ pub(crate) fn edge_steps(
                 if stats.steiner_points < opts.max_steiner && inward != DVec3::ZERO {
                     let len = mesh.pos(a).distance(mesh.pos(b));
                     let frac = 0.5 + 0.1 * stats.steiner_points as f64;
-                    let p = mesh.pos(a).lerp(mesh.pos(b), frac) + inward.normalize() * (0.2 * len);
+                    let base = mesh.pos(a).lerp(mesh.pos(b), frac);
+                    // Further in each time: a twisted (Schonhardt-like) region needs its node
+                    // well inside, where it sees the faces around the missing edge.
+                    let k = stats.steiner_points as usize;
+                    let p = match (k, opts.steiner_hint) {
+                        (4, Some(h)) => h,
+                        _ => base + inward.normalize() * ([0.2, 0.5, 1.0, 1.5, 2.0][k.min(4)] * len),
+                    };
                     if steiner(mesh, ops, p).is_ok() {
                         stats.steiner_points += 1;
                         continue;

@@ -164,7 +164,8 @@ fn tetmesh_once(
     report.seconds_delaunay = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
-    let opts = RecoveryOptions::default();
+    let centroid = surface.points.iter().sum::<DVec3>() / surface.points.len().max(1) as f64;
+    let opts = RecoveryOptions { steiner_hint: Some(centroid), ..RecoveryOptions::default() };
     let ids: Vec<ConstraintId> = mesh.constraint_ids().collect();
     // Edges first: every edge of every face, once.
     let mut edges: Vec<([NodeId; 2], DVec3)> = Vec::new();

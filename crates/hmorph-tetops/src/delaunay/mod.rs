@@ -217,6 +217,31 @@ impl Inserter {
         self.stamp[t as usize] = if on { self.epoch } else { 0 };
     }
 
+    /// A cavity tet (other than `t0` where possible) at a constrained edge that no boundary face
+    /// of the cavity contains, if there is one.
+    fn tet_hiding_constrained_edge(&self, mesh: &Mesh, t0: TetId) -> Option<TetId> {
+        for &t in &self.cavity {
+            let v = mesh.tet(t).v;
+            for [i, j] in TET_EDGES {
+                let (a, b) = (v[i], v[j]);
+                if !mesh.is_constrained_edge(a, b) {
+                    continue;
+                }
+                let kept = self.boundary.iter().any(|(f, _)| f.contains(&a) && f.contains(&b));
+                if !kept {
+                    // Prefer a tet other than the one holding the point.
+                    let other = self
+                        .cavity
+                        .iter()
+                        .copied()
+                        .find(|&u| u != t0 && mesh.tet(u).v.contains(&a) && mesh.tet(u).v.contains(&b));
+                    return Some(other.unwrap_or(t));
+                }
+            }
+        }
+        None
+    }
+
     /// Inserts a node at `p` (walk from `hint`); returns it and one of the new tets. Refusals are
     /// those of [`plan_insert`]; the mesh is then unchanged.
     pub fn insert(&mut self, mesh: &mut Mesh, p: DVec3, hint: TetId) -> Result<(NodeId, TetId), Refusal> {
@@ -291,6 +316,11 @@ impl Inserter {
                     }
                     self.boundary.push((face, beyond));
                 }
+            }
+            // A constrained edge inside the cavity (on none of its boundary faces) would be lost:
+            // give up a tet at it, so the edge stays on the boundary.
+            if drop.is_none() {
+                drop = self.tet_hiding_constrained_edge(mesh, t0);
             }
             match drop {
                 None => break,
