@@ -330,3 +330,26 @@ fn edge_suppress_can_be_asked_for_an_edge() {
     // A node off the ring cannot be required.
     assert!(matches!(plan_edge_suppress_requiring(&m, a, b, &[(a, ring[2])]), Err(Refusal::NotApplicable(_))));
 }
+
+#[test]
+fn delaunay_cavities_keep_constrained_edges() {
+    // The cube's six Kuhn tets share one circumsphere, so a point inside takes all of them into
+    // its cavity, and the diagonal 0-7 with them, unless it is protected.
+    let mut m = kuhn_cube();
+    let far = m.add_node(DVec3::new(5.0, 5.0, 5.0), NodeTag::Interior);
+    m.add_constraint(ConstrainedFace {
+        face: Face::Tri([0, 7, far]),
+        diagonal: Diagonal::D02,
+        kind: ConstraintKind::Front,
+    });
+    let mut k = Inserter::default();
+    let t = m.tet_ids().next().unwrap();
+    assert!(k.insert(&mut m, DVec3::new(0.5, 0.5, 0.5), t).is_err(), "a point on the edge cannot go in");
+    assert!(m.tet_edge_exists(0, 7));
+    let t = m.tet_ids().next().unwrap();
+    let (n, _) = k.insert(&mut m, DVec3::new(0.5, 0.55, 0.4), t).unwrap();
+    assert!(m.tet_edge_exists(0, 7), "the constrained edge survives the insertion");
+    assert!(!m.star(n).is_empty());
+    m.remove_constraint(0);
+    assert_valid(&m);
+}
