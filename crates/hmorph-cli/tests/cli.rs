@@ -212,3 +212,16 @@ fn a_closed_stdout_is_an_error_not_a_panic() {
     let out = child.wait_with_output().unwrap();
     assert_ne!(out.status.code(), Some(101), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn tetmesh_output_is_byte_identical_run_to_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut bytes = Vec::new();
+    for i in 0..2 {
+        let out_path = dir.path().join(format!("run{i}.vtu"));
+        let out = hmorph(&["tetmesh", &fixture("cube_cyls.obj"), "-o", out_path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        bytes.push(std::fs::read(&out_path).unwrap());
+    }
+    assert!(bytes[0] == bytes[1], "two runs on the same input differ");
+}
