@@ -150,3 +150,49 @@ pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usiz
     }
     moved
 }
+
+/// Removes slivers that flips and smoothing cannot: tets made only of surface nodes (between the
+/// two diagonals of a warped quad, or across a thin part). Each gets a node inside the volume
+/// next to it (the centroid of its surface faces moved inward by half its longest edge, or its
+/// centroid), inserted Delaunay-style within the constraints, and kept only where the worst
+/// quality of the tets it replaces rises. Returns the nodes added.
+pub fn split_surface_slivers(mesh: &mut Mesh, ops: &mut TetOps, threshold: f64) -> usize {
+    let mut added = 0;
+    let bad: Vec<TetId> = mesh
+        .tet_ids()
+        .filter(|&t| mesh.tet(t).v.iter().all(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Boundary))
+        .filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < threshold)
+        .collect();
+    for t in bad {
+        if !mesh.tet_exists(t) || tet_scaled_jacobian(&mesh.tet_points(t)) >= threshold {
+            continue;
+        }
+        let p = mesh.tet_points(t);
+        let centroid = (p[0] + p[1] + p[2] + p[3]) / 4.0;
+        let longest =
+            (0..4).flat_map(|i| (i + 1..4).map(move |j| (i, j))).map(|(i, j)| p[i].distance(p[j])).fold(0.0, f64::max);
+        // The tet's faces on the surface point outward; the node goes the other way.
+        let mut inward = hmorph_topo::DVec3::ZERO;
+        for f in 0..4u8 {
+            let tri = mesh.tet_face(t, f);
+            if mesh.constraint_of_triangle(tri).is_some() {
+                let q = tri.map(|n| mesh.pos(n));
+                inward -= hmorph_topo::geom::triangle_normal(q[0], q[1], q[2]);
+            }
+        }
+        let mut candidates = vec![centroid];
+        if inward != hmorph_topo::DVec3::ZERO {
+            let d = inward.normalize();
+            candidates.insert(0, centroid + d * (0.5 * longest));
+            candidates.insert(1, centroid + d * (0.25 * longest));
+        }
+        for c in candidates {
+            let Ok(plan) = hmorph_tetops::plan_insert(mesh, c, t) else { continue };
+            if plan.remove.contains(&t) && improves(mesh, &plan) && ops.apply(mesh, &plan).is_ok() {
+                added += 1;
+                break;
+            }
+        }
+    }
+    added
+}

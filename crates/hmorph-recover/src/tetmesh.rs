@@ -57,6 +57,8 @@ pub struct TetMeshReport {
     pub seconds_refinement: f64,
     /// Flips applied by the quality pass.
     pub improvement_flips: usize,
+    /// Interior nodes added next to slivers made of surface nodes only.
+    pub sliver_nodes: usize,
     /// Interior node moves made by smoothing.
     pub smoothing_moves: usize,
     /// Seconds for the quality pass.
@@ -129,10 +131,13 @@ fn refine_and_improve(mesh: &mut Mesh, surface: &SurfaceMesh, ops: &mut TetOps, 
     report.interior_nodes = crate::refine::refine(mesh, ops, &mut size, &crate::refine::RefineOptions::default());
     report.seconds_refinement = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    for _ in 0..3 {
+    for round in 0..4 {
         report.improvement_flips +=
             crate::improve::improve_by_flips(mesh, ops, &crate::improve::ImproveOptions::default());
         report.smoothing_moves += crate::improve::smooth_interior(mesh, ops, 2);
+        if round < 3 {
+            report.sliver_nodes += crate::improve::split_surface_slivers(mesh, ops, 0.2);
+        }
     }
     report.seconds_improvement = t.elapsed().as_secs_f64();
 }

@@ -40,7 +40,7 @@ fn run(name: &str) -> (usize, hmorph_recover::TetMeshReport) {
     let surface_nodes = p.mesh.points.len();
     assert_eq!(
         mesh.node_count() - surface_nodes,
-        report.steiner_points_kept + report.interior_nodes,
+        report.steiner_points_kept + report.interior_nodes + report.sliver_nodes,
         "{name}: nodes beyond the surface's are Steiner points and refinement's interior nodes"
     );
     assert!(
