@@ -186,6 +186,15 @@ pub fn split_surface_slivers(mesh: &mut Mesh, ops: &mut TetOps, threshold: f64) 
             candidates.insert(0, centroid + d * (0.5 * longest));
             candidates.insert(1, centroid + d * (0.25 * longest));
         }
+        // First, the sliver's one edge on no surface face (a warped quad's other diagonal): its
+        // shell is star-shaped from any point of the edge, so a node moved from the edge's middle
+        // towards the shell's other nodes can take the whole shell as its cavity.
+        if let Some(plan) = shell_fan(mesh, t) {
+            if ops.apply(mesh, &plan).is_ok() {
+                added += 1;
+                continue;
+            }
+        }
         for c in candidates {
             let Ok(plan) = hmorph_tetops::plan_insert(mesh, c, t) else { continue };
             if plan.remove.contains(&t) && improves(mesh, &plan) && ops.apply(mesh, &plan).is_ok() {
@@ -195,4 +204,51 @@ pub fn split_surface_slivers(mesh: &mut Mesh, ops: &mut TetOps, threshold: f64) 
         }
     }
     added
+}
+
+/// The best improving fan, from a new node, of the shell of sliver `t`'s edge that lies on none of
+/// its constrained faces.
+fn shell_fan(mesh: &Mesh, t: TetId) -> Option<Plan> {
+    let v = mesh.tet(t).v;
+    let on_surface = |a: NodeId, b: NodeId| {
+        (0..4u8).any(|f| {
+            let tri = mesh.tet_face(t, f);
+            tri.contains(&a) && tri.contains(&b) && mesh.constraint_of_triangle(tri).is_some()
+        })
+    };
+    let [i, j] = TET_EDGES.into_iter().find(|&[i, j]| !on_surface(v[i], v[j]))?;
+    let (e0, e1) = (v[i], v[j]);
+    let shell = mesh.shell(e0, e1)?;
+    if !shell.closed {
+        return None;
+    }
+    let mid = (mesh.pos(e0) + mesh.pos(e1)) * 0.5;
+    let others: Vec<NodeId> = shell.ring.iter().copied().filter(|&n| !v.contains(&n)).collect();
+    if others.is_empty() {
+        return None;
+    }
+    let c = others.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / others.len() as f64;
+    let mut best: Option<(f64, Plan)> = None;
+    for w in [0.5, 0.35, 0.2, 0.1, 0.05] {
+        let mut plan = Plan::new_insertion(mid.lerp(c, w));
+        plan.remove = shell.tets.clone();
+        for &u in &shell.tets {
+            for f in 0..4u8 {
+                if mesh.tet(u).adj[f as usize].tet().is_some_and(|x| shell.tets.contains(&x)) {
+                    continue;
+                }
+                let [x, y, z] = mesh.tet_face(u, f);
+                plan.create.push([x, z, y, hmorph_tetops::NEW_NODE]);
+            }
+        }
+        let Ok(plan) = plan.checked(mesh) else { continue };
+        if !improves(mesh, &plan) {
+            continue;
+        }
+        let q = plan.worst_quality(mesh);
+        if best.as_ref().is_none_or(|(b, _)| q > *b) {
+            best = Some((q, plan));
+        }
+    }
+    best.map(|(_, p)| p)
 }
