@@ -135,6 +135,20 @@ pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usiz
                     best = (q, p);
                 }
             }
+            // Where the centroid does not help, push the node away from the face opposite it in
+            // its worst tet (the direction that fattens that tet), a few step lengths.
+            if best.1 == old {
+                if let Some(away) = away_from_worst(mesh, n) {
+                    let h = nb.iter().map(|&m| mesh.pos(m).distance(old)).fold(f64::INFINITY, f64::min);
+                    for f in [0.3, 0.15, 0.05] {
+                        let p = old + away * (f * h);
+                        let q = star_worst_at(mesh, n, p);
+                        if q > best.0 + 1e-12 {
+                            best = (q, p);
+                        }
+                    }
+                }
+            }
             if best.1 != old {
                 if let Ok((plan, _)) = hmorph_tetops::plan_relocate(mesh, n, best.1) {
                     if ops.apply(mesh, &plan).is_ok() {
@@ -251,4 +265,20 @@ fn shell_fan(mesh: &Mesh, t: TetId) -> Option<Plan> {
         }
     }
     best.map(|(_, p)| p)
+}
+
+/// The unit direction that moves node `n` away from the plane of the face opposite it in its
+/// worst tet.
+fn away_from_worst(mesh: &Mesh, n: NodeId) -> Option<hmorph_topo::DVec3> {
+    let worst = mesh
+        .tets_around(n)
+        .map(|t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
+        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?
+        .1;
+    let v = mesh.tet(worst).v;
+    let i = v.iter().position(|&x| x == n)?;
+    let [a, b, c] = mesh.tet_face(worst, i as u8).map(|m| mesh.pos(m));
+    // The face is outward from the tet, so the node lies behind it: away is against its normal.
+    let normal = hmorph_topo::geom::triangle_normal(a, b, c);
+    (normal != hmorph_topo::DVec3::ZERO).then_some(-normal)
 }

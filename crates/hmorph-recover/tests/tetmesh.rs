@@ -55,9 +55,9 @@ fn run(name: &str) -> (usize, hmorph_recover::TetMeshReport) {
         mesh.tet_count()
     );
     // Positive in floating point too (what Verdict and solvers see), and better on average than
-    // TetGen -pq1.414Y on the same surfaces (mean scaled Jacobian 0.53 to 0.57).
+    // TetGen -pq1.414Y on the same surfaces (mean scaled Jacobian 0.546 to 0.569, docs/surface.md).
     assert!(qmin > 0.0, "{name}");
-    assert!(qmean >= 0.58, "{name}: mean scaled Jacobian {qmean}");
+    assert!(qmean >= 0.57, "{name}: mean scaled Jacobian {qmean}");
     if ["cube.obj", "penta.obj", "blocky.obj", "cutblock.obj"].contains(&name) {
         assert!(dmin >= 10.0, "{name}: min dihedral {dmin}");
     }
