@@ -667,7 +667,9 @@ mod tests {
             })
         }
 
-        /// A rotation, a uniform scale and a translation.
+        /// A rotation, a uniform scale and a translation of up to 100 element sizes. (A
+        /// translation fixed in absolute terms would, at the smallest scales, test only the
+        /// cancellation of floating point, not the invariance of the measures.)
         fn motion() -> impl Strategy<Value = (DQuat, f64, DVec3)> {
             (
                 (-3.2..3.2f64, -3.2..3.2f64, -3.2..3.2f64),
@@ -675,7 +677,8 @@ mod tests {
                 (-100.0..100.0f64, -100.0..100.0f64, -100.0..100.0f64),
             )
                 .prop_map(|((a, b, c), s, (x, y, z))| {
-                    (DQuat::from_euler(EulerRot::XYZ, a, b, c), 10f64.powf(s), DVec3::new(x, y, z))
+                    let scale = 10f64.powf(s);
+                    (DQuat::from_euler(EulerRot::XYZ, a, b, c), scale, DVec3::new(x, y, z) * scale)
                 })
         }
 
