@@ -244,18 +244,7 @@ fn shell_fan(mesh: &Mesh, t: TetId) -> Option<Plan> {
     let c = others.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / others.len() as f64;
     let mut best: Option<(f64, Plan)> = None;
     for w in [0.5, 0.35, 0.2, 0.1, 0.05] {
-        let mut plan = Plan::new_insertion(mid.lerp(c, w));
-        plan.remove = shell.tets.clone();
-        for &u in &shell.tets {
-            for f in 0..4u8 {
-                if mesh.tet(u).adj[f as usize].tet().is_some_and(|x| shell.tets.contains(&x)) {
-                    continue;
-                }
-                let [x, y, z] = mesh.tet_face(u, f);
-                plan.create.push([x, z, y, hmorph_tetops::NEW_NODE]);
-            }
-        }
-        let Ok(plan) = plan.checked(mesh) else { continue };
+        let Ok(plan) = Plan::fan(mesh, &shell.tets, mid.lerp(c, w)) else { continue };
         if !improves(mesh, &plan) {
             continue;
         }

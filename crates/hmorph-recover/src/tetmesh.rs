@@ -230,23 +230,15 @@ fn tetmesh_once(
         if let Face::Quad(q) = c.face {
             let [u0, u1] = c.diagonal.flipped().triangles(q);
             if mesh.triangle_exists(u0) && mesh.triangle_exists(u1) {
-                let p = q.map(|n| mesh.pos(n));
-                let dv = quad_volume_term(p, c.diagonal.flipped()) - quad_volume_term(p, c.diagonal);
+                let dv = flip_volume(&mesh, id);
                 // A planar quad takes the diagonal the tets offer for free; a nearly planar one
                 // too, within a budget of volume change far below any check's tolerance: forcing
                 // its own diagonal would leave a sliver of next to no volume between the two.
                 let cheap =
                     dv.abs() <= NEARLY_PLANAR * volume && (report.volume_change + dv).abs() <= VOLUME_BUDGET * volume;
-                if planar_of(&mesh, id) || cheap {
-                    mesh.flip_constraint_diagonal(id);
-                    report.flipped_diagonals += 1;
-                    if !planar_of(&mesh, id) {
-                        report.volume_change += dv;
-                        if let Some(mut r) = mesh.boundary().cloned() {
-                            r.enclosed_volume += dv;
-                            mesh.set_boundary(r);
-                        }
-                    }
+                let planar = planar_of(&mesh, id);
+                if planar || cheap {
+                    take_other_diagonal(&mut mesh, id, planar, &mut report);
                     continue;
                 }
             }
@@ -289,29 +281,20 @@ fn tetmesh_once(
             }
             Err(e) => e,
         };
-        let Face::Quad(q) = c.face else {
+        if !matches!(c.face, Face::Quad(_)) {
             return Err(TetMeshError::Recovery(err));
-        };
-        mesh.flip_constraint_diagonal(id);
+        }
+        let planar = planar_of(&mesh, id);
+        take_other_diagonal(&mut mesh, id, planar, &mut report);
         match recover_face(&mut mesh, ops, id, inward, &opts) {
             Ok(s) => {
                 report.recovery += s;
-                report.flipped_diagonals += 1;
-                if !planar_of(&mesh, id) {
+                if !planar {
                     flipped_warped.push(id);
-                    let p = q.map(|n| mesh.pos(n));
-                    let dv = quad_volume_term(p, c.diagonal.flipped()) - quad_volume_term(p, c.diagonal);
-                    report.volume_change += dv;
-                    if let Some(mut r) = mesh.boundary().cloned() {
-                        r.enclosed_volume += dv;
-                        mesh.set_boundary(r);
-                    }
                 }
             }
-            Err(_) => {
-                mesh.flip_constraint_diagonal(id);
-                return Err(TetMeshError::Recovery(err));
-            }
+            // The whole run fails, and its mesh with it.
+            Err(_) => return Err(TetMeshError::Recovery(err)),
         }
     }
     report.seconds_recovery = t1.elapsed().as_secs_f64();
@@ -321,6 +304,30 @@ fn tetmesh_once(
     report.steiner_points_kept = mesh.node_count() - surface.points.len();
     report.seconds_exterior = t2.elapsed().as_secs_f64();
     Ok((mesh, report, flipped_warped))
+}
+
+/// How much the enclosed volume changes when constrained quad `id` takes its other diagonal.
+fn flip_volume(mesh: &Mesh, id: ConstraintId) -> f64 {
+    let c = mesh.constraint(id);
+    match c.face {
+        Face::Quad(q) => {
+            let p = q.map(|n| mesh.pos(n));
+            quad_volume_term(p, c.diagonal.flipped()) - quad_volume_term(p, c.diagonal)
+        }
+        Face::Tri(_) => 0.0,
+    }
+}
+
+/// Gives quad `id` its other diagonal. For a warped quad the enclosed volume changes with it: the
+/// report's total and the boundary record the validator checks follow.
+fn take_other_diagonal(mesh: &mut Mesh, id: ConstraintId, planar: bool, report: &mut TetMeshReport) {
+    let dv = if planar { 0.0 } else { flip_volume(mesh, id) };
+    mesh.flip_constraint_diagonal(id);
+    report.flipped_diagonals += 1;
+    if dv != 0.0 {
+        report.volume_change += dv;
+        mesh.add_enclosed_volume(dv);
+    }
 }
 
 /// A quad face's term in the divergence-theorem volume, split on diagonal `d`.

@@ -56,6 +56,25 @@ impl Plan {
         plan
     }
 
+    /// The fan from a new node at `p` of the outside faces of `region` (faces whose neighbour is
+    /// not in `region`): the retriangulation a Delaunay cavity gets, and any star-shaped region.
+    /// Checked like every plan; [`Plan::apply`] then confirms the fan fills the region.
+    pub fn fan(mesh: &Mesh, region: &[TetId], p: DVec3) -> Result<Plan, Refusal> {
+        let mut plan = Plan::new_insertion(p);
+        plan.remove = region.to_vec();
+        for &t in region {
+            for f in 0..4u8 {
+                if mesh.tet(t).adj[f as usize].tet().is_some_and(|u| region.contains(&u)) {
+                    continue;
+                }
+                let [x, y, z] = mesh.tet_face(t, f);
+                // (x, y, z) is outward from the region, so the new node is behind it.
+                plan.create.push([x, z, y, NEW_NODE]);
+            }
+        }
+        plan.check(mesh)
+    }
+
     /// Runs every check a plan must pass (see `plan_*`): created tets positive, no constrained
     /// face or edge lost, no fixed node moved. [`Plan::apply`] also checks that the created tets
     /// fill exactly the space of the removed ones.

@@ -7,7 +7,7 @@
 //! cavities, which gives a constrained Delaunay mesh in the sense used by boundary recovery.
 
 use crate::outcome::{OpKind, Refusal};
-use crate::plan::{Plan, NEW_NODE};
+use crate::plan::Plan;
 use glam::DVec3;
 use hmorph_topo::geom::{insphere, orient3d};
 use hmorph_topo::mesh::build::{add_box_nodes, kuhn_tets};
@@ -161,19 +161,7 @@ fn plan_insert_with(
             }
         }
     }
-    let mut plan = Plan::new(OpKind::Insert);
-    plan.new_node = Some(p);
-    for &t in cavity.iter() {
-        for f in 0..4u8 {
-            let outside = mesh.tet(t).adj[f as usize].tet().is_none_or(|u| !in_cavity.contains(&u));
-            if outside {
-                let [x, y, z] = mesh.tet_face(t, f);
-                plan.create.push([x, z, y, NEW_NODE]);
-            }
-        }
-    }
-    plan.remove = cavity.clone();
-    plan.check(mesh)
+    Plan::fan(mesh, cavity, p)
 }
 
 /// A tet mesh of the box around `points`, enlarged by `margin` times its diagonal on every side,

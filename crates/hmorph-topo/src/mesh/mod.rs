@@ -478,6 +478,14 @@ impl Mesh {
         self.boundary.as_ref()
     }
 
+    /// Adds `dv` to the recorded enclosed volume: for a stage that changes a warped quad's
+    /// diagonal, and with it the volume the boundary encloses. Nothing without a record.
+    pub fn add_enclosed_volume(&mut self, dv: f64) {
+        if let Some(r) = self.boundary.as_mut() {
+            r.enclosed_volume += dv;
+        }
+    }
+
     // ---- conversion -----------------------------------------------------------------------
 
     /// Builds a mesh from a flat volume mesh: every node interior, tet adjacency linked. Tets that
