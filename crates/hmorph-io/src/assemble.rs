@@ -139,6 +139,69 @@ pub(crate) fn vtk_face_type(f: &Face) -> u8 {
     }
 }
 
+/// A VTK cell list (legacy and XML alike): cell `i` has type `types[i]` and nodes
+/// `conn[offsets[i]..offsets[i + 1]]`, and optionally a `level` value.
+pub(crate) struct VtkCells<'a, T> {
+    pub(crate) types: &'a [T],
+    pub(crate) offsets: &'a [usize],
+    pub(crate) conn: &'a [u32],
+    pub(crate) level: Option<&'a [i64]>,
+}
+
+impl<T: Copy + Into<i64>> VtkCells<'_, T> {
+    /// Cell `i`'s type and nodes, or an error where the offsets do not hold it.
+    fn cell(&self, i: usize) -> Result<(i64, &[u32]), ErrorKind> {
+        let t = self.types.get(i).copied().ok_or_else(|| ErrorKind::invalid(format!("cell {i} has no type")))?;
+        let nodes = match (self.offsets.get(i), self.offsets.get(i + 1)) {
+            (Some(&a), Some(&b)) => {
+                self.conn.get(a..b).ok_or_else(|| ErrorKind::invalid(format!("cell {i} has invalid offsets")))?
+            }
+            _ => return Err(ErrorKind::invalid(format!("cell {i} has no connectivity"))),
+        };
+        Ok((t.into(), nodes))
+    }
+
+    fn classified(&self, i: usize) -> Result<(VtkUse, i64, &[u32]), ErrorKind> {
+        let (t, nodes) = self.cell(i)?;
+        let u = classify_vtk(t, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?;
+        Ok((u, t, nodes))
+    }
+
+    /// The faces as a surface; a volume cell is an error (the file is not a surface).
+    pub(crate) fn surface(&self, points: Vec<DVec3>) -> Result<SurfaceMesh, ErrorKind> {
+        let mut faces = Vec::new();
+        for i in 0..self.types.len() {
+            match self.classified(i)? {
+                (VtkUse::Face, _, nodes) => faces.extend(face_from(nodes)),
+                (VtkUse::Cell, t, _) => {
+                    return Err(ErrorKind::invalid(format!(
+                        "cell {i} is a volume cell (type {t}) in a file read as a surface"
+                    )))
+                }
+                (VtkUse::Skip, _, _) => {}
+            }
+        }
+        surface(points, faces)
+    }
+
+    /// The tets, hexes and pyramids as a volume mesh (faces and lower-dimensional cells
+    /// skipped), with the levels of those cells when the file has them.
+    pub(crate) fn volume(&self, points: Vec<DVec3>) -> Result<VolumeMesh, ErrorKind> {
+        let mut cells = Vec::new();
+        let mut levels = Vec::new();
+        for i in 0..self.types.len() {
+            if let (VtkUse::Cell, t, nodes) = self.classified(i)? {
+                // classify_vtk accepted t, so it is one of the cell types and fits a byte.
+                cells.extend(cell_from_vtk(t as u8, nodes));
+                if let Some(l) = self.level {
+                    levels.push(l.get(i).and_then(|&v| i32::try_from(v).ok()).unwrap_or(-1));
+                }
+            }
+        }
+        volume(points, cells, self.level.map(|_| levels))
+    }
+}
+
 /// What the VTK readers do with a cell of a given type and node count.
 pub(crate) enum VtkUse {
     /// A surface face (triangle 5, quad 9, or polygon 7 with 3 or 4 nodes).

@@ -3,7 +3,7 @@
 //! POLYDATA (POLYGONS); writing ASCII UNSTRUCTURED_GRID in the classic layout with cell data as
 //! SCALARS. A cell-data SCALARS array named `level` is read back into `VolumeMesh::levels`.
 
-use crate::assemble::{classify_vtk, VtkUse};
+use crate::assemble::VtkCells;
 use crate::error::ErrorKind;
 use crate::text::{short, Cursor};
 use crate::writers::CellSlice;
@@ -25,50 +25,27 @@ struct Raw {
 
 /// Reads the triangles and quads (and 3/4-node polygons) of a legacy VTK file as a surface.
 pub fn read_vtk_surface(data: &[u8]) -> Result<SurfaceMesh, ErrorKind> {
-    let raw = parse(data)?;
-    let mut faces = Vec::new();
-    for (i, &t) in raw.types.iter().enumerate() {
-        let nodes = cell_nodes(&raw, i)?;
-        match classify_vtk(t, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))? {
-            VtkUse::Face => faces.extend(crate::assemble::face_from(nodes)),
-            VtkUse::Cell => {
-                return Err(ErrorKind::invalid(format!(
-                    "cell {i} is a volume cell (type {t}) in a file read as a surface"
-                )))
-            }
-            VtkUse::Skip => {}
-        }
-    }
-    crate::assemble::surface(raw.points, faces)
+    let mut raw = parse(data)?;
+    let (cells, points) = raw.split();
+    cells.surface(points)
 }
 
 /// Reads the tets, hexes and pyramids of a legacy VTK file as a volume mesh (triangles, quads and
 /// lower-dimensional cells are skipped), with `level` cell data when present.
 pub fn read_vtk_volume(data: &[u8]) -> Result<VolumeMesh, ErrorKind> {
-    let raw = parse(data)?;
-    let mut cells = Vec::new();
-    let mut levels = Vec::new();
-    for (i, &t) in raw.types.iter().enumerate() {
-        let nodes = cell_nodes(&raw, i)?;
-        let u = classify_vtk(t, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?;
-        if let VtkUse::Cell = u {
-            cells.extend(crate::assemble::cell_from_vtk(t as u8, nodes));
-            if let Some(l) = &raw.level {
-                levels.push(l.get(i).copied().unwrap_or(-1) as i32);
-            }
-        }
-    }
-    let levels = raw.level.as_ref().map(|_| levels);
-    crate::assemble::volume(raw.points, cells, levels)
+    let mut raw = parse(data)?;
+    let (cells, points) = raw.split();
+    cells.volume(points)
 }
 
-fn cell_nodes(raw: &Raw, i: usize) -> Result<&[u32], ErrorKind> {
-    let (a, b) = (raw.offsets.get(i), raw.offsets.get(i + 1));
-    match (a, b) {
-        (Some(&a), Some(&b)) => {
-            raw.conn.get(a..b).ok_or_else(|| ErrorKind::invalid(format!("cell {i} has invalid offsets")))
-        }
-        _ => Err(ErrorKind::invalid(format!("cell {i} has no connectivity"))),
+impl Raw {
+    /// The cell list, and the points moved out beside it.
+    fn split(&mut self) -> (VtkCells<'_, i64>, Vec<DVec3>) {
+        let points = std::mem::take(&mut self.points);
+        (
+            VtkCells { types: &self.types, offsets: &self.offsets, conn: &self.conn, level: self.level.as_deref() },
+            points,
+        )
     }
 }
 

@@ -11,7 +11,7 @@
 //! UInt8 types, cell data as Int32/Float64; either appended raw (the default, compact) or inline
 //! base64 (pure XML).
 
-use crate::assemble::{classify_vtk, VtkUse};
+use crate::assemble::VtkCells;
 use crate::error::ErrorKind;
 use crate::text::short;
 use crate::writers::CellSlice;
@@ -86,42 +86,28 @@ struct Raw {
 
 /// Reads the triangles and quads (and 3/4-node polygons) of a VTU file as a surface.
 pub fn read_vtu_surface(data: &[u8]) -> Result<SurfaceMesh, ErrorKind> {
-    let raw = parse(data)?;
-    let mut faces = Vec::new();
-    for (i, &t) in raw.types.iter().enumerate() {
-        let nodes = raw.conn.get(raw.offsets[i]..raw.offsets[i + 1]).unwrap_or_default();
-        match classify_vtk(t as i64, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))? {
-            VtkUse::Face => faces.extend(crate::assemble::face_from(nodes)),
-            VtkUse::Cell => {
-                return Err(ErrorKind::invalid(format!(
-                    "cell {i} is a volume cell (type {t}) in a file read as a surface"
-                )))
-            }
-            VtkUse::Skip => {}
-        }
-    }
-    crate::assemble::surface(raw.points, faces)
+    let mut raw = parse(data)?;
+    let (cells, points) = raw.split();
+    cells.surface(points)
 }
 
 /// Reads the tets, hexes and pyramids of a VTU file as a volume mesh (faces and lower-dimensional
 /// cells are skipped), with `level` cell data when present.
 pub fn read_vtu_volume(data: &[u8]) -> Result<VolumeMesh, ErrorKind> {
-    let raw = parse(data)?;
-    let mut cells = Vec::new();
-    let mut levels = Vec::new();
-    for (i, &t) in raw.types.iter().enumerate() {
-        let nodes = raw.conn.get(raw.offsets[i]..raw.offsets[i + 1]).unwrap_or_default();
-        let u = classify_vtk(t as i64, nodes.len()).map_err(|m| ErrorKind::invalid(format!("cell {i}: {m}")))?;
-        if let VtkUse::Cell = u {
-            cells.extend(crate::assemble::cell_from_vtk(t, nodes));
-            if let Some(l) = &raw.level {
-                let v = l.get(i).copied().unwrap_or(-1);
-                levels.push(i32::try_from(v).unwrap_or(-1));
-            }
-        }
+    let mut raw = parse(data)?;
+    let (cells, points) = raw.split();
+    cells.volume(points)
+}
+
+impl Raw {
+    /// The cell list, and the points moved out beside it.
+    fn split(&mut self) -> (VtkCells<'_, u8>, Vec<DVec3>) {
+        let points = std::mem::take(&mut self.points);
+        (
+            VtkCells { types: &self.types, offsets: &self.offsets, conn: &self.conn, level: self.level.as_deref() },
+            points,
+        )
     }
-    let levels = raw.level.as_ref().map(|_| levels);
-    crate::assemble::volume(raw.points, cells, levels)
 }
 
 fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
