@@ -4,7 +4,7 @@
 use crate::error::CliError;
 use hmorph_recover::{tetmesh, TetMeshReport};
 use hmorph_tetops::{Counters, TetOps};
-use hmorph_topo::quality::{tet_dihedral_angles, tet_scaled_jacobian};
+use hmorph_topo::quality::tet_dihedral_angles;
 use hmorph_topo::surface::{prepare_surface, CheckOptions};
 use hmorph_topo::validate;
 use serde::Serialize;
@@ -60,15 +60,11 @@ pub fn run(surface: &Path, output: &Path, json: bool) -> Result<ExitCode, CliErr
             format!("internal error: the tet mesh is invalid ({} violations, first {v:?})", violations.len()),
         ));
     }
-    let (mut min_dihedral, mut min_sj, mut sum_sj) = (180.0f64, f64::INFINITY, 0.0);
-    for t in mesh.tet_ids() {
-        let p = mesh.tet_points(t);
-        min_dihedral = min_dihedral.min(tet_dihedral_angles(&p).0);
-        let sj = tet_scaled_jacobian(&p);
-        min_sj = min_sj.min(sj);
-        sum_sj += sj;
-    }
+    let min_dihedral = mesh.tet_ids().map(|t| tet_dihedral_angles(&mesh.tet_points(t)).0).fold(180.0, f64::min);
     let vol = mesh.to_volume();
+    // The same statistics `hmorph quality` prints.
+    let stats = super::quality::report(&vol);
+    let (min_sj, mean_sj) = stats.kinds.get("tet").map_or((f64::NAN, f64::NAN), |k| (k.min_sj, k.mean_sj));
     hmorph_io::write_volume(output, &vol, &super::convert::standard_cell_data(&vol))?;
     let summary = TetMeshSummary {
         nodes: mesh.node_count(),
@@ -77,7 +73,7 @@ pub fn run(surface: &Path, output: &Path, json: bool) -> Result<ExitCode, CliErr
         steiner_points: report.steiner_points_kept,
         min_dihedral_deg: min_dihedral,
         min_sj,
-        mean_sj: sum_sj / mesh.tet_count().max(1) as f64,
+        mean_sj,
         volume: prepared.report.enclosed_volume,
         stage: report,
         transformations: ops.counters,
