@@ -101,12 +101,14 @@ pub(crate) fn transaction<T>(
     ops: &mut TetOps,
     f: impl FnOnce(&mut Mesh, &mut TetOps) -> Result<T, RecoveryError>,
 ) -> Result<T, RecoveryError> {
-    let backup = mesh.clone();
+    let cp = mesh.checkpoint();
     let counters = ops.counters;
     let r = f(mesh, ops);
     if r.is_err() {
-        *mesh = backup;
+        mesh.rollback(cp);
         ops.counters = counters;
+    } else {
+        mesh.commit(cp);
     }
     r
 }
@@ -210,29 +212,26 @@ fn edge_step(mesh: &mut Mesh, ops: &mut TetOps, a: NodeId, b: NodeId, faces: &[[
         let Ok(p) = plan_swap23(mesh, t, r.face()) else {
             continue;
         };
-        let [_, _, d, e] = p.create[0];
-        if p.apply(mesh).is_err() {
-            continue;
-        }
-        if crossings(mesh, a, b) < before {
+        let cp = mesh.checkpoint();
+        if p.apply(mesh).is_ok() && crossings(mesh, a, b) < before {
+            mesh.commit(cp);
             ops.counters.record(p.kind);
             return Ok(Step::Flipped);
         }
-        // Undo: the three tets around d-e go back to two.
-        if let Ok(back) = hmorph_tetops::plan_swap32(mesh, d, e) {
-            let _ = back.apply(mesh);
-        }
+        mesh.rollback(cp);
     }
     for &[u, v] in &edges {
         if mesh.is_constrained_edge(u, v) {
             continue;
         }
         if let Ok(p) = plan_edge_suppress(mesh, u, v) {
-            let mut trial = mesh.clone();
-            if p.apply(&mut trial).is_ok() && crossings(&trial, a, b) < before {
-                ops.apply(mesh, &p)?;
+            let cp = mesh.checkpoint();
+            if p.apply(mesh).is_ok() && crossings(mesh, a, b) < before {
+                mesh.commit(cp);
+                ops.counters.record(p.kind);
                 return Ok(Step::Flipped);
             }
+            mesh.rollback(cp);
         }
     }
     Err(Refusal::NotApplicable("no flip makes progress"))
@@ -379,7 +378,7 @@ pub fn recover_quad_diagonal(
     if !mesh.triangle_exists(tri_a) || !mesh.triangle_exists(tri_b) {
         return Err(RecoveryError::Stuck(vec![a, b]));
     }
-    let backup = mesh.clone();
+    let cp = mesh.checkpoint();
     let counters = ops.counters;
     let p = q.map(|n| mesh.pos(n));
     let size = (p[0].distance(p[2]) + p[1].distance(p[3])) * 0.5;
@@ -432,19 +431,21 @@ pub fn recover_quad_diagonal(
             let Ok(split) = hmorph_tetops::plan_tet_split(mesh, t, (centre + c) * 0.5) else {
                 continue;
             };
-            let snapshot = mesh.clone();
-            if ops.apply(mesh, &split).is_err() {
-                continue;
-            }
-            if let Ok(plan) = plan_shell_chord(mesh, e0, e1, a, b) {
-                if ops.apply(mesh, &plan).is_ok() {
-                    stats.steiner_points += 1;
-                    stats.flips += 1;
-                    ok = true;
-                    break;
+            let snapshot = mesh.checkpoint();
+            let split_counters = ops.counters;
+            if ops.apply(mesh, &split).is_ok() {
+                if let Ok(plan) = plan_shell_chord(mesh, e0, e1, a, b) {
+                    if ops.apply(mesh, &plan).is_ok() {
+                        mesh.commit(snapshot);
+                        stats.steiner_points += 1;
+                        stats.flips += 1;
+                        ok = true;
+                        break;
+                    }
                 }
             }
-            *mesh = snapshot;
+            mesh.rollback(snapshot);
+            ops.counters = split_counters;
         }
     }
     for scale in [0.25, 0.15, 0.4] {
@@ -475,9 +476,10 @@ pub fn recover_quad_diagonal(
         mesh.remove_constraint(id);
     }
     if ok && mesh.tet_edge_exists(a, b) {
+        mesh.commit(cp);
         return Ok(stats);
     }
-    *mesh = backup;
+    mesh.rollback(cp);
     ops.counters = counters;
     Err(RecoveryError::Stuck(vec![a, b]))
 }

@@ -45,7 +45,7 @@ impl ConstrainedFace {
     }
 }
 
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Constraints {
     pub(crate) faces: Vec<ConstrainedFace>,
     pub(crate) alive: Vec<bool>,
@@ -94,24 +94,59 @@ impl Constraints {
     }
 }
 
+impl Constraints {
+    /// Flips the diagonal of live quad `id`.
+    pub(crate) fn flip(&mut self, id: ConstraintId) {
+        self.link(id, false);
+        let f = &mut self.faces[id as usize];
+        f.diagonal = f.diagonal.flipped();
+        self.link(id, true);
+    }
+
+    /// Undoes the addition of `id`, which reused a slot holding `old` (`None`: a new slot).
+    pub(crate) fn unadd(&mut self, id: ConstraintId, old: Option<ConstrainedFace>) {
+        self.link(id, false);
+        match old {
+            Some(face) => {
+                self.faces[id as usize] = face;
+                self.alive[id as usize] = false;
+                self.free.push(id);
+            }
+            None => {
+                self.faces.pop();
+                self.alive.pop();
+            }
+        }
+    }
+
+    /// Undoes the removal of `id`, the last freed slot.
+    pub(crate) fn unremove(&mut self, id: ConstraintId) {
+        self.free.pop();
+        self.alive[id as usize] = true;
+        self.link(id, true);
+    }
+}
+
 impl super::Mesh {
     /// Constrains a face. Its triangles need not exist yet (recovery makes them exist); the
     /// validator checks that every constrained face is present in the mesh.
     pub fn add_constraint(&mut self, face: ConstrainedFace) -> ConstraintId {
         let c = &mut self.constraints;
-        let id = match c.free.pop() {
+        let (id, old) = match c.free.pop() {
             Some(id) => {
+                let old = c.faces[id as usize];
                 c.faces[id as usize] = face;
                 c.alive[id as usize] = true;
-                id
+                (id, Some(old))
             }
             None => {
                 c.faces.push(face);
                 c.alive.push(true);
-                (c.faces.len() - 1) as ConstraintId
+                ((c.faces.len() - 1) as ConstraintId, None)
             }
         };
         c.link(id, true);
+        self.record(|| super::journal::Undo::ConstraintAdded { id, old });
         id
     }
 
@@ -121,6 +156,7 @@ impl super::Mesh {
             self.constraints.link(id, false);
             self.constraints.alive[id as usize] = false;
             self.constraints.free.push(id);
+            self.record(|| super::journal::Undo::ConstraintRemoved { id });
         }
     }
 
@@ -128,10 +164,8 @@ impl super::Mesh {
     /// constrained. Only the record changes; swap22 changes the tets.
     pub fn flip_constraint_diagonal(&mut self, id: ConstraintId) {
         if self.constraint_exists(id) {
-            self.constraints.link(id, false);
-            let f = &mut self.constraints.faces[id as usize];
-            f.diagonal = f.diagonal.flipped();
-            self.constraints.link(id, true);
+            self.constraints.flip(id);
+            self.record(|| super::journal::Undo::DiagonalFlipped { id });
         }
     }
 

@@ -9,10 +9,12 @@
 pub mod build;
 mod constraint;
 mod elements;
+mod journal;
 mod shell;
 
 pub use constraint::{ConstrainedFace, ConstraintId, ConstraintKind};
 pub use elements::*;
+pub use journal::Checkpoint;
 pub use shell::Shell;
 
 use crate::geom::orient3d;
@@ -72,6 +74,11 @@ pub struct Mesh {
     live_tets: usize,
     live_hexes: usize,
     live_pyramids: usize,
+    /// Inverses of the changes made since the outermost open checkpoint (see `journal`).
+    #[serde(skip)]
+    journal: Vec<journal::Undo>,
+    #[serde(skip)]
+    journal_depth: u32,
 }
 
 impl Mesh {
@@ -86,6 +93,8 @@ impl Mesh {
     pub fn add_node(&mut self, pos: DVec3, tag: NodeTag) -> NodeId {
         let node = Node { pos, tag };
         if let Some(n) = self.free_nodes.pop() {
+            let old = self.nodes[n as usize];
+            self.record(|| journal::Undo::NodeAdded { n, old: Some(old) });
             self.nodes[n as usize] = node;
             self.node_alive[n as usize] = true;
             n
@@ -93,7 +102,9 @@ impl Mesh {
             self.nodes.push(node);
             self.node_alive.push(true);
             self.stars.push(Vec::new());
-            (self.nodes.len() - 1) as NodeId
+            let n = (self.nodes.len() - 1) as NodeId;
+            self.record(|| journal::Undo::NodeAdded { n, old: None });
+            n
         }
     }
 
@@ -107,6 +118,7 @@ impl Mesh {
         }
         self.node_alive[n as usize] = false;
         self.free_nodes.push(n);
+        self.record(|| journal::Undo::NodeRemoved);
         Ok(())
     }
 
@@ -132,6 +144,8 @@ impl Mesh {
     /// relocation of `hmorph-tetops`, which checks every incident element.
     #[inline]
     pub fn set_pos(&mut self, n: NodeId, p: DVec3) {
+        let from = self.nodes[n as usize].pos;
+        self.record(|| journal::Undo::Moved { n, from });
         self.nodes[n as usize].pos = p;
     }
 
@@ -226,20 +240,11 @@ impl Mesh {
                 *slot = o;
             }
         }
-        let t = match self.free_tets.pop() {
-            Some(t) => t,
-            None => {
-                if self.tets.len() as u32 > ElemRef::MAX_SLOT {
-                    return Err(MeshError::Capacity);
-                }
-                self.tets.push(Tet { v: [NONE; 4], adj: [FaceRef::NONE; 4] });
-                (self.tets.len() - 1) as TetId
-            }
-        };
+        let t = self.alloc_tet()?;
         self.tets[t as usize] = Tet { v, adj: nbr };
         for (f, o) in nbr.iter().enumerate() {
             if let Some(ot) = o.tet() {
-                self.tets[ot as usize].adj[o.face() as usize] = FaceRef::new(t, f as u8);
+                self.set_adjacency(ot, o.face(), FaceRef::new(t, f as u8));
             }
         }
         for &n in &v {
@@ -255,16 +260,7 @@ impl Mesh {
     /// every face shared with another tet is linked, which the validator checks.
     pub fn add_tet_unlinked(&mut self, v: [NodeId; 4]) -> Result<TetId, MeshError> {
         self.check_nodes(&v)?;
-        let t = match self.free_tets.pop() {
-            Some(t) => t,
-            None => {
-                if self.tets.len() as u32 > ElemRef::MAX_SLOT {
-                    return Err(MeshError::Capacity);
-                }
-                self.tets.push(Tet { v: [NONE; 4], adj: [FaceRef::NONE; 4] });
-                (self.tets.len() - 1) as TetId
-            }
-        };
+        let t = self.alloc_tet()?;
         self.tets[t as usize] = Tet { v, adj: [FaceRef::NONE; 4] };
         for &n in &v {
             self.stars[n as usize].push(ElemRef::tet(t));
@@ -291,11 +287,35 @@ impl Mesh {
     /// Links two tet faces as neighbours (either may be [`FaceRef::NONE`], which opens the other).
     pub fn link_faces(&mut self, a: FaceRef, b: FaceRef) {
         if let Some(t) = a.tet() {
-            self.tets[t as usize].adj[a.face() as usize] = b;
+            self.set_adjacency(t, a.face(), b);
         }
         if let Some(t) = b.tet() {
-            self.tets[t as usize].adj[b.face() as usize] = a;
+            self.set_adjacency(t, b.face(), a);
         }
+    }
+
+    /// A slot for a new tet: the last freed, or a new one. Journaled.
+    fn alloc_tet(&mut self) -> Result<TetId, MeshError> {
+        let (t, fresh) = match self.free_tets.pop() {
+            Some(t) => (t, false),
+            None => {
+                if self.tets.len() as u32 > ElemRef::MAX_SLOT {
+                    return Err(MeshError::Capacity);
+                }
+                self.tets.push(Tet { v: [NONE; 4], adj: [FaceRef::NONE; 4] });
+                ((self.tets.len() - 1) as TetId, true)
+            }
+        };
+        self.record(|| journal::Undo::TetAdded { t, fresh });
+        Ok(t)
+    }
+
+    /// Sets the neighbour across face `f` of tet `t`. Journaled.
+    #[inline]
+    fn set_adjacency(&mut self, t: TetId, f: u8, to: FaceRef) {
+        let old = self.tets[t as usize].adj[f as usize];
+        self.record(|| journal::Undo::Adjacency { t, f, old });
+        self.tets[t as usize].adj[f as usize] = to;
     }
 
     /// Removes tet `t`, unlinking its neighbours (their faces become open).
@@ -306,15 +326,17 @@ impl Mesh {
         let tet = self.tets[t as usize];
         for o in tet.adj {
             if let Some(ot) = o.tet() {
-                self.tets[ot as usize].adj[o.face() as usize] = FaceRef::NONE;
+                self.set_adjacency(ot, o.face(), FaceRef::NONE);
             }
         }
-        for &n in &tet.v {
-            remove_from_star(&mut self.stars[n as usize], ElemRef::tet(t));
+        let mut at = [0u32; 4];
+        for (i, &n) in tet.v.iter().enumerate() {
+            at[i] = remove_from_star(&mut self.stars[n as usize], ElemRef::tet(t));
         }
         self.tets[t as usize] = Tet { v: [NONE; 4], adj: [FaceRef::NONE; 4] };
         self.free_tets.push(t);
         self.live_tets -= 1;
+        self.record(|| journal::Undo::TetRemoved { t, tet, at });
         Ok(tet)
     }
 
@@ -379,7 +401,8 @@ impl Mesh {
     /// Adds a hex (VTK order) at front level `level`. Orientation is the caller's to ensure.
     pub fn add_hex(&mut self, v: [NodeId; 8], level: u32) -> Result<HexId, MeshError> {
         self.check_nodes(&v)?;
-        let h = alloc(&mut self.hexes, &mut self.free_hexes, Hex { v, level })?;
+        let (h, fresh) = alloc(&mut self.hexes, &mut self.free_hexes, Hex { v, level })?;
+        self.record(|| journal::Undo::HexAdded { h, fresh });
         for &n in &v {
             self.stars[n as usize].push(ElemRef::hex(h));
         }
@@ -390,19 +413,22 @@ impl Mesh {
     /// Removes hex `h`.
     pub fn remove_hex(&mut self, h: HexId) -> Result<Hex, MeshError> {
         let hex = *self.hexes.get(h as usize).filter(|x| x.v[0] != NONE).ok_or(MeshError::NoSuchElement(h))?;
-        for &n in &hex.v {
-            remove_from_star(&mut self.stars[n as usize], ElemRef::hex(h));
+        let mut at = [0u32; 8];
+        for (i, &n) in hex.v.iter().enumerate() {
+            at[i] = remove_from_star(&mut self.stars[n as usize], ElemRef::hex(h));
         }
         self.hexes[h as usize].v = [NONE; 8];
         self.free_hexes.push(h);
         self.live_hexes -= 1;
+        self.record(|| journal::Undo::HexRemoved { h, hex, at });
         Ok(hex)
     }
 
     /// Adds a pyramid (base `0123`, apex `4`).
     pub fn add_pyramid(&mut self, v: [NodeId; 5]) -> Result<PyramidId, MeshError> {
         self.check_nodes(&v)?;
-        let p = alloc(&mut self.pyramids, &mut self.free_pyramids, Pyramid { v })?;
+        let (p, fresh) = alloc(&mut self.pyramids, &mut self.free_pyramids, Pyramid { v })?;
+        self.record(|| journal::Undo::PyramidAdded { p, fresh });
         for &n in &v {
             self.stars[n as usize].push(ElemRef::pyramid(p));
         }
@@ -413,12 +439,14 @@ impl Mesh {
     /// Removes pyramid `p`.
     pub fn remove_pyramid(&mut self, p: PyramidId) -> Result<Pyramid, MeshError> {
         let pyr = *self.pyramids.get(p as usize).filter(|x| x.v[0] != NONE).ok_or(MeshError::NoSuchElement(p))?;
-        for &n in &pyr.v {
-            remove_from_star(&mut self.stars[n as usize], ElemRef::pyramid(p));
+        let mut at = [0u32; 5];
+        for (i, &n) in pyr.v.iter().enumerate() {
+            at[i] = remove_from_star(&mut self.stars[n as usize], ElemRef::pyramid(p));
         }
         self.pyramids[p as usize].v = [NONE; 5];
         self.free_pyramids.push(p);
         self.live_pyramids -= 1;
+        self.record(|| journal::Undo::PyramidRemoved { p, pyr, at });
         Ok(pyr)
     }
 
@@ -470,6 +498,10 @@ impl Mesh {
     /// Records the input surface this mesh must keep (see [`BoundaryRecord`]); the validator
     /// then checks the boundary, the fixed nodes and the volume against it.
     pub fn set_boundary(&mut self, record: BoundaryRecord) {
+        if self.journal_depth > 0 {
+            let old = self.boundary.take().map(Box::new);
+            self.record(|| journal::Undo::Boundary { old });
+        }
         self.boundary = Some(record);
     }
 
@@ -481,6 +513,9 @@ impl Mesh {
     /// Adds `dv` to the recorded enclosed volume: for a stage that changes a warped quad's
     /// diagonal, and with it the volume the boundary encloses. Nothing without a record.
     pub fn add_enclosed_volume(&mut self, dv: f64) {
+        if let Some(old) = self.boundary.as_ref().map(|r| r.enclosed_volume) {
+            self.record(|| journal::Undo::EnclosedVolume { old });
+        }
         if let Some(r) = self.boundary.as_mut() {
             r.enclosed_volume += dv;
         }
@@ -566,22 +601,28 @@ impl Mesh {
     }
 }
 
-fn alloc<T: Copy>(v: &mut Vec<T>, free: &mut Vec<u32>, item: T) -> Result<u32, MeshError> {
+/// A slot for `item`: the last freed (`false`) or a new one (`true`).
+fn alloc<T: Copy>(v: &mut Vec<T>, free: &mut Vec<u32>, item: T) -> Result<(u32, bool), MeshError> {
     if let Some(i) = free.pop() {
         v[i as usize] = item;
-        return Ok(i);
+        return Ok((i, false));
     }
     if v.len() as u32 > ElemRef::MAX_SLOT {
         return Err(MeshError::Capacity);
     }
     v.push(item);
-    Ok((v.len() - 1) as u32)
+    Ok(((v.len() - 1) as u32, true))
 }
 
-fn remove_from_star(star: &mut Vec<ElemRef>, e: ElemRef) {
+/// Removes `e` from `star`; returns where it stood (the journal puts it back there).
+fn remove_from_star(star: &mut Vec<ElemRef>, e: ElemRef) -> u32 {
     // swap_remove reorders the star, but only as a function of the operations applied, so runs
     // stay deterministic.
-    if let Some(i) = star.iter().position(|&x| x == e) {
-        star.swap_remove(i);
+    match star.iter().position(|&x| x == e) {
+        Some(i) => {
+            star.swap_remove(i);
+            i as u32
+        }
+        None => star.len() as u32,
     }
 }
