@@ -90,35 +90,53 @@ fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
     }
 }
 
-/// The worst Verdict scaled Jacobian of the tets at node `n` with `n` at `p` (`-inf` if one
-/// would not be positive by the exact predicate).
-fn star_worst_at(mesh: &Mesh, n: NodeId, p: hmorph_topo::DVec3) -> f64 {
+/// The worst Verdict scaled Jacobian of tets `star` (those at node `n`) with `n` at `p`, if it is
+/// above `bar`; `None` as soon as one tet is at or below `bar` or not positive by the exact
+/// predicate (the test that rejects most candidates, so it runs last).
+fn star_worst_above(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3, bar: f64) -> Option<f64> {
     let mut w = f64::INFINITY;
-    for t in mesh.tets_around(n) {
+    for &t in star {
+        let v = mesh.tet(t).v;
+        let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
+        let sj = tet_scaled_jacobian(&q);
+        if sj <= bar {
+            return None;
+        }
+        w = w.min(sj);
+    }
+    for &t in star {
         let v = mesh.tet(t).v;
         let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
         if !hmorph_topo::geom::is_positive(q[0], q[1], q[2], q[3]) {
-            return f64::NEG_INFINITY;
+            return None;
         }
-        w = w.min(tet_scaled_jacobian(&q));
     }
-    w
+    Some(w)
 }
 
 /// Smooths the interior nodes: each moves towards the centroid of its neighbours (the whole way,
 /// half, or a quarter), and only where that raises the worst quality of its tets. Nodes next to
-/// a hex or pyramid are left to the front's smoothing. Returns the number of moves.
+/// a hex or pyramid are left to the front's smoothing. The first sweep visits every interior
+/// node, each later one only the neighbours of nodes that moved in the sweep before (nothing
+/// else around them changed). Returns the number of moves.
 pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usize {
     let mut moved = 0;
+    let mut nodes: Vec<NodeId> = mesh
+        .node_ids()
+        .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
+        .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
+        .collect();
+    let mut star: Vec<TetId> = Vec::new();
+    let mut nb: Vec<NodeId> = Vec::new();
+    let mut next: Vec<NodeId> = Vec::new();
     for _ in 0..sweeps {
-        let nodes: Vec<NodeId> = mesh
-            .node_ids()
-            .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
-            .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
-            .collect();
         let mut this_sweep = 0;
-        for n in nodes {
-            let mut nb: Vec<NodeId> = mesh.tets_around(n).flat_map(|t| mesh.tet(t).v).filter(|&m| m != n).collect();
+        next.clear();
+        for &n in &nodes {
+            star.clear();
+            star.extend(mesh.tets_around(n));
+            nb.clear();
+            nb.extend(star.iter().flat_map(|&t| mesh.tet(t).v).filter(|&m| m != n));
             nb.sort_unstable();
             nb.dedup();
             if nb.is_empty() {
@@ -126,24 +144,22 @@ pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usiz
             }
             let target = nb.iter().map(|&m| mesh.pos(m)).sum::<hmorph_topo::DVec3>() / nb.len() as f64;
             let old = mesh.pos(n);
-            let now = star_worst_at(mesh, n, old);
+            let now = star.iter().map(|&t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
             let mut best = (now, old);
             for f in [1.0, 0.5, 0.25] {
                 let p = old.lerp(target, f);
-                let q = star_worst_at(mesh, n, p);
-                if q > best.0 + 1e-12 {
+                if let Some(q) = star_worst_above(mesh, &star, n, p, best.0 + 1e-12) {
                     best = (q, p);
                 }
             }
             // Where the centroid does not help, push the node away from the face opposite it in
             // its worst tet (the direction that fattens that tet), a few step lengths.
             if best.1 == old {
-                if let Some(away) = away_from_worst(mesh, n) {
+                if let Some(away) = away_from_worst(mesh, &star, n) {
                     let h = nb.iter().map(|&m| mesh.pos(m).distance(old)).fold(f64::INFINITY, f64::min);
                     for f in [0.3, 0.15, 0.05] {
                         let p = old + away * (f * h);
-                        let q = star_worst_at(mesh, n, p);
-                        if q > best.0 + 1e-12 {
+                        if let Some(q) = star_worst_above(mesh, &star, n, p, best.0 + 1e-12) {
                             best = (q, p);
                         }
                     }
@@ -153,6 +169,7 @@ pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usiz
                 if let Ok((plan, _)) = hmorph_tetops::plan_relocate(mesh, n, best.1) {
                     if ops.apply(mesh, &plan).is_ok() {
                         this_sweep += 1;
+                        next.extend(nb.iter().copied().filter(|&m| mesh.node(m).tag == hmorph_topo::NodeTag::Interior));
                     }
                 }
             }
@@ -161,6 +178,10 @@ pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usiz
         if this_sweep == 0 {
             break;
         }
+        next.sort_unstable();
+        next.dedup();
+        next.retain(|&m| mesh.star(m).iter().all(|e| e.kind() == ElemKind::Tet));
+        std::mem::swap(&mut nodes, &mut next);
     }
     moved
 }
@@ -220,6 +241,88 @@ pub fn split_surface_slivers(mesh: &mut Mesh, ops: &mut TetOps, threshold: f64) 
     added
 }
 
+/// The smallest dihedral angle (degrees) of the tets `star` at node `n` with `n` at `p`, with
+/// the worst scaled Jacobian; `None` if a tet would not be positive by the exact predicate.
+fn star_angles_at(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3) -> Option<(f64, f64)> {
+    let (mut angle, mut sj) = (180.0f64, f64::INFINITY);
+    for &t in star {
+        let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });
+        angle = angle.min(hmorph_topo::quality::tet_dihedral_angles(&q).0);
+        sj = sj.min(tet_scaled_jacobian(&q));
+    }
+    for &t in star {
+        let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });
+        if !hmorph_topo::geom::is_positive(q[0], q[1], q[2], q[3]) {
+            return None;
+        }
+    }
+    Some((angle, sj))
+}
+
+/// Moves the interior nodes of each tet whose smallest dihedral angle is below `min_angle`
+/// (degrees) to raise the smallest dihedral angle of their tets: a pattern search over the 26
+/// lattice directions at three step lengths, the best kept, repeated while it helps. Smoothing
+/// towards the centroid cannot fix these: near a curved surface the flat tet's apex is held where
+/// it is by its other tets. A move is kept only where the star's worst scaled Jacobian stays above
+/// `sj_floor` or does not fall. Only the neighbourhoods of the bad tets are visited, so the pass
+/// costs little. Returns the moves made.
+pub fn polish_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_floor: f64) -> usize {
+    let mut nodes: Vec<NodeId> = mesh
+        .tet_ids()
+        .filter(|&t| hmorph_topo::quality::tet_dihedral_angles(&mesh.tet_points(t)).0 < min_angle)
+        .flat_map(|t| mesh.tet(t).v)
+        .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
+        .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
+        .collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    let mut dirs = Vec::with_capacity(26);
+    for x in -1..=1 {
+        for y in -1..=1 {
+            for z in -1..=1 {
+                if (x, y, z) != (0, 0, 0) {
+                    dirs.push(hmorph_topo::DVec3::new(x as f64, y as f64, z as f64).normalize());
+                }
+            }
+        }
+    }
+    let mut moves = 0;
+    let mut star: Vec<TetId> = Vec::new();
+    for n in nodes {
+        for _ in 0..8 {
+            star.clear();
+            star.extend(mesh.tets_around(n));
+            let old = mesh.pos(n);
+            let Some(now) = star_angles_at(mesh, &star, n, old) else { break };
+            let h = star
+                .iter()
+                .flat_map(|&t| mesh.tet(t).v)
+                .filter(|&m| m != n)
+                .map(|m| mesh.pos(m).distance(old))
+                .fold(f64::INFINITY, f64::min);
+            let mut best = (now.0, old);
+            for step in [0.25, 0.1, 0.04] {
+                for &d in &dirs {
+                    let p = old + d * (step * h);
+                    if let Some((angle, sj)) = star_angles_at(mesh, &star, n, p) {
+                        if angle > best.0 + 1e-9 && (sj >= sj_floor || sj >= now.1) {
+                            best = (angle, p);
+                        }
+                    }
+                }
+            }
+            if best.1 == old {
+                break;
+            }
+            match hmorph_tetops::plan_relocate(mesh, n, best.1) {
+                Ok((plan, _)) if ops.apply(mesh, &plan).is_ok() => moves += 1,
+                _ => break,
+            }
+        }
+    }
+    moves
+}
+
 /// The best improving fan, from a new node, of the shell of sliver `t`'s edge that lies on none of
 /// its constrained faces.
 fn shell_fan(mesh: &Mesh, t: TetId) -> Option<Plan> {
@@ -258,10 +361,10 @@ fn shell_fan(mesh: &Mesh, t: TetId) -> Option<Plan> {
 
 /// The unit direction that moves node `n` away from the plane of the face opposite it in its
 /// worst tet.
-fn away_from_worst(mesh: &Mesh, n: NodeId) -> Option<hmorph_topo::DVec3> {
-    let worst = mesh
-        .tets_around(n)
-        .map(|t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
+fn away_from_worst(mesh: &Mesh, star: &[TetId], n: NodeId) -> Option<hmorph_topo::DVec3> {
+    let worst = star
+        .iter()
+        .map(|&t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
         .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?
         .1;
     let v = mesh.tet(worst).v;

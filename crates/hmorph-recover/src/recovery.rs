@@ -13,8 +13,8 @@
 
 use crate::segment::{piercing_edges, walk, Walk};
 use hmorph_tetops::{
-    plan_edge_suppress, plan_edge_suppress_requiring, plan_relocate, plan_shell_chord, plan_swap23, Inserter, Refusal,
-    TetOps,
+    plan_edge_suppress, plan_edge_suppress_requiring, plan_relocate, plan_shell_chord, plan_swap23, Inserter, Plan,
+    Refusal, TetOps,
 };
 use hmorph_topo::mesh::*;
 use hmorph_topo::{DVec3, Mesh, NodeTag};
@@ -129,13 +129,21 @@ pub(crate) fn edge_steps(
             Walk::Exists => return Ok(stats),
             Walk::Faces(faces) => edge_step(mesh, ops, a, b, &faces),
             Walk::ThroughEdge([u, v]) => suppress_for(mesh, ops, u, v, &[(a, b)])
-                .or_else(|_| perturb_one(mesh, ops, &[u, v], a, b, opts).map(|_| Step::Perturbed)),
+                .or_else(|_| perturb_one(mesh, ops, &[u, v], a, b, opts).map(|_| Step::Perturbed))
+                .or_else(|e| {
+                    if stats.steiner_points < opts.max_steiner && inward != DVec3::ZERO {
+                        refan_crossing_edge(mesh, ops, [u, v], a, b, inward).map(|_| Step::Steiner)
+                    } else {
+                        Err(e)
+                    }
+                }),
             Walk::ThroughNode(n) => perturb_one(mesh, ops, &[n], a, b, opts).map(|_| Step::Perturbed),
             Walk::Lost => Err(Refusal::Outside),
         };
         match step {
             Ok(Step::Flipped) => stats.flips += 1,
             Ok(Step::Perturbed) => stats.perturbations += 1,
+            Ok(Step::Steiner) => stats.steiner_points += 1,
             Err(_) => {
                 // Flips are exhausted here: an interior node near the segment changes the
                 // configuration.
@@ -168,6 +176,44 @@ pub(crate) fn edge_steps(
 enum Step {
     Flipped,
     Perturbed,
+    Steiner,
+}
+
+/// Removes edge `u-v`, which segment `a-b` passes through exactly and which neither flips nor
+/// moving its nodes (both fixed) can take away: its shell is re-fanned from a new node just
+/// inside the volume from the crossing point (`inward` of it, a twentieth of the shorter edge).
+/// The shell is star-shaped from points of the edge, so from points this close to it too; the
+/// plan checks that exactly. Symmetric inputs (a regular twisted prism, points on a common
+/// sphere) put a hull edge through a boundary edge this way.
+fn refan_crossing_edge(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    [u, v]: [NodeId; 2],
+    a: NodeId,
+    b: NodeId,
+    inward: DVec3,
+) -> Result<(), Refusal> {
+    let shell = mesh.shell(u, v).ok_or(Refusal::NotApplicable("edge has no shell"))?;
+    let (pa, pb, pu, pv) = (mesh.pos(a), mesh.pos(b), mesh.pos(u), mesh.pos(v));
+    // The crossing point: where segment u-v comes closest to a-b.
+    let (d1, d2, r) = (pb - pa, pv - pu, pa - pu);
+    let (aa, ee, ff, bb, cc) = (d1.dot(d1), d2.dot(d2), d2.dot(r), d1.dot(d2), d1.dot(r));
+    let denom = aa * ee - bb * bb;
+    if denom <= 0.0 {
+        return Err(Refusal::NotApplicable("segments are parallel"));
+    }
+    let t = ((bb * ff - cc * ee) / denom).clamp(0.0, 1.0);
+    let x = pa + d1 * t;
+    let h = d1.length().min(d2.length());
+    let dir = inward.normalize_or_zero();
+    for k in [0.05, 0.1, 0.02, 0.2] {
+        if let Ok(plan) = Plan::fan(mesh, &shell.tets, x + dir * (k * h)) {
+            if ops.apply(mesh, &plan).is_ok() {
+                return Ok(());
+            }
+        }
+    }
+    Err(Refusal::NotApplicable("the crossing edge's shell is not star-shaped from near it"))
 }
 
 /// The number of faces segment `a-b` crosses: 0 when it is an edge, `usize::MAX` when the walk

@@ -131,16 +131,21 @@ fn refine_and_improve(mesh: &mut Mesh, surface: &SurfaceMesh, ops: &mut TetOps, 
     report.interior_nodes = crate::refine::refine(mesh, ops, &mut size, &crate::refine::RefineOptions::default());
     report.seconds_refinement = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    for round in 0..4 {
-        report.improvement_flips +=
-            crate::improve::improve_by_flips(mesh, ops, &crate::improve::ImproveOptions::default());
+    let flips = crate::improve::ImproveOptions::default();
+    for round in 0..2 {
+        report.improvement_flips += crate::improve::improve_by_flips(mesh, ops, &flips);
         report.smoothing_moves += crate::improve::smooth_interior(mesh, ops, 2);
-        if round < 3 {
+        if round < 1 {
             report.sliver_nodes += crate::improve::split_surface_slivers(mesh, ops, 0.2);
         }
     }
+    report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.seconds_improvement = t.elapsed().as_secs_f64();
 }
+
+/// Tets with a dihedral angle below this (degrees) have their interior nodes moved by a pattern
+/// search on the angle itself (see [`crate::improve::polish_flat_tets`]).
+pub const POLISH_BELOW_DEGREES: f64 = 12.0;
 
 /// A warped quad whose two splits differ in volume by at most this fraction of the enclosed
 /// volume may take the diagonal the Delaunay tets offer (see `docs/tetmesh.md`).

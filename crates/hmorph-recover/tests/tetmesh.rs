@@ -21,9 +21,32 @@ fn quality(mesh: &hmorph_topo::Mesh) -> (f64, f64, f64) {
     (dmin, qmin, sum / mesh.tet_count() as f64)
 }
 
+/// The stage's statistics pinned per input: counts, shares and quality (rounded so that only a
+/// change in the result shows, not the last bits of a float), and the transformations it used.
+#[derive(serde::Serialize)]
+struct Stats {
+    nodes: usize,
+    tets: usize,
+    steiner_points_kept: usize,
+    interior_nodes: usize,
+    sliver_nodes: usize,
+    missing_edges: usize,
+    missing_faces: usize,
+    flipped_diagonals: usize,
+    recovery: hmorph_recover::recovery::RecoveryStats,
+    min_dihedral_deg: String,
+    min_sj: String,
+    mean_sj: String,
+    transformations: hmorph_tetops::Counters,
+}
+
 fn run(name: &str) -> (usize, hmorph_recover::TetMeshReport) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
     let s = hmorph_io::read_surface(&path).unwrap();
+    run_surface(name, s)
+}
+
+fn run_surface(name: &str, s: hmorph_topo::SurfaceMesh) -> (usize, hmorph_recover::TetMeshReport) {
     let p = prepare_surface(s, &CheckOptions::default()).unwrap();
     let mut ops = TetOps::default();
     let (mesh, report) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -57,10 +80,32 @@ fn run(name: &str) -> (usize, hmorph_recover::TetMeshReport) {
     // Positive in floating point too (what Verdict and solvers see), and better on average than
     // TetGen -pq1.414Y on the same surfaces (mean scaled Jacobian 0.546 to 0.569, docs/surface.md).
     assert!(qmin > 0.0, "{name}");
-    assert!(qmean >= 0.57, "{name}: mean scaled Jacobian {qmean}");
+    // The generated torus and plate are coarser (fewer interior nodes per surface quad); TetGen
+    // -pq1.414Y gives them a mean of 0.50 and 0.49. A twisted prism has some thirty tets, all
+    // touching the surface: no mean to speak of.
+    let mean_bar = if name.ends_with(".obj") { 0.57 } else { 0.5 };
+    if !name.starts_with("twisted") {
+        assert!(qmean >= mean_bar, "{name}: mean scaled Jacobian {qmean}");
+    }
     if ["cube.obj", "penta.obj", "blocky.obj", "cutblock.obj"].contains(&name) {
         assert!(dmin >= 10.0, "{name}: min dihedral {dmin}");
     }
+    let stats = Stats {
+        nodes: mesh.node_count(),
+        tets: mesh.tet_count(),
+        steiner_points_kept: report.steiner_points_kept,
+        interior_nodes: report.interior_nodes,
+        sliver_nodes: report.sliver_nodes,
+        missing_edges: report.missing_edges,
+        missing_faces: report.missing_faces,
+        flipped_diagonals: report.flipped_diagonals,
+        recovery: report.recovery,
+        min_dihedral_deg: format!("{dmin:.2}"),
+        min_sj: format!("{qmin:.4}"),
+        mean_sj: format!("{qmean:.4}"),
+        transformations: ops.counters,
+    };
+    insta::assert_yaml_snapshot!(format!("tetmesh_{}", name.replace('.', "_")), stats);
     (mesh.tet_count(), report)
 }
 
@@ -81,4 +126,25 @@ fn cube_cyls() {
     run("cube_cyls.obj");
     let (_, r) = run("cube_cyls_fine.obj");
     assert!(r.missing_edges > 0, "this fixture needs edge recovery: the test exercises it");
+}
+
+/// Schonhardt-like twisted prisms: no tet mesh of their nodes alone exists, so each needs an
+/// interior Steiner point, and none may lie on the boundary (the validator checks that the
+/// boundary is exactly the input faces, and `run` that the surface nodes are the input's).
+#[test]
+fn twisted_prisms_need_interior_steiner_points() {
+    for twist in [5.0, 30.0, 45.0] {
+        let s = hmorph_topo::surface::generate::twisted_prism(twist).unwrap();
+        let (_, r) = run_surface(&format!("twisted_{twist}"), s);
+        assert!(r.steiner_points_kept > 0, "twist {twist}: {r:?}");
+    }
+}
+
+/// Generated surfaces with curvature, holes and genus.
+#[test]
+fn torus_plate_sphere() {
+    use hmorph_topo::surface::generate;
+    run_surface("torus", generate::torus(24, 12, 1.0, 0.3).unwrap());
+    run_surface("plate", generate::plate_with_holes(&generate::Plate::default()).unwrap());
+    run_surface("sphere", generate::sphere(12).unwrap());
 }
