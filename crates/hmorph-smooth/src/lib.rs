@@ -1,3 +1,33 @@
-//! Local and global smoothing (paper 3.11, 3.14).
+//! Local smoothing of the advancing front (paper 3.11): after each hex is formed, the nodes at
+//! and near it move so that the hexes built on it next start from the best possible shape.
 //!
-//! This crate is filled by the smoothing issues; it is empty until then.
+//! The crate knows hexes, tets and which edges the current proto-hex made, but no front types, so
+//! the front calls it and other tools can use it alone.
+//!
+//! - [`classify`] / [`surroundings`]: a node is [`NodeKind::Fixed`], surrounded by tets only or by
+//!   hexes only (Laplacian), or a front node: a *row* node if some edge at it is surrounded by
+//!   hexes only, else a *corner* node.
+//! - Corner nodes: eq. 5-7 ([`corner`]), with `c_k = 0` on the edges the current proto-hex made
+//!   ([`ProtoHex`]).
+//! - Row nodes: eq. 8-19 ([`row`]): isoparametric position, squareness `Delta_b`, angular
+//!   smoothness `Delta_c`, averaged over the all-hex edges.
+//! - [`smooth_node`] moves the node through `hmorph_tetops`' node relocation (no tet or hex corner
+//!   inverts) and keeps a move only where the worst hex scaled Jacobian at the node does not fall
+//!   (else it is halved, then refused). It reports what it did in a [`SmoothMove`].
+//!
+//! Every equation group is a pure function over `DVec3` in [`corner`] and [`row`]; the readings
+//! of the garbled equations (12-13, 15, 18) are in `docs/smoothing.md`.
+
+mod classify;
+pub mod corner;
+mod error;
+pub mod frame;
+pub mod row;
+mod smooth;
+
+pub use classify::{classify, surroundings, AllHexEdge, NodeKind, Surroundings};
+pub use error::SmoothError;
+pub use smooth::{
+    corner_target, edge_fan, row_target, smooth_node, smooth_nodes, smooth_with, target, worst_hex_sj_at, Outcome,
+    ProtoHex, Refused, SmoothMove, QUALITY_BACKOFFS,
+};

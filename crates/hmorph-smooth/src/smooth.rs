@@ -1,0 +1,305 @@
+//! The smoothing of one node: the target from the equations of its kind, then the move through
+//! tetops' node relocation, kept only where the worst hex scaled Jacobian at the node does not fall.
+
+use crate::classify::{corner_of, fan_locals, laplacian_neighbours, surroundings, NodeKind, Surroundings};
+use crate::corner::{hex_contribution, mean, DIRECTIONS};
+use crate::error::SmoothError;
+use crate::frame::hex_frame;
+use crate::row::{edge_contribution, EdgeFan};
+use glam::DVec3;
+use hmorph_tetops::{plan_relocate, Refusal};
+use hmorph_topo::mesh::{edge_key, ElemKind, NodeId};
+use hmorph_topo::quality::{hex_scaled_jacobian, is_verdict_undefined};
+use hmorph_topo::Mesh;
+
+/// How many times a move that would lower the worst hex scaled Jacobian is halved before it is
+/// refused (the last fraction tried is `2^-QUALITY_BACKOFFS` of the first).
+pub const QUALITY_BACKOFFS: u32 = 12;
+
+/// The current proto-hex, as eq. 7 needs it: the edges it made (`c_k = 0` on them) and the state
+/// of its base front (paper 3.5, a bit field; for state 0, `c_k = 1` on every edge).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ProtoHex {
+    /// Edges made by the current proto-hex, either orientation.
+    pub new_edges: Vec<[NodeId; 2]>,
+    /// The state bit field of the proto-hex's base front; only whether it is 0 matters here.
+    pub base_state: u8,
+}
+
+impl ProtoHex {
+    /// Eq. 7's `c_k` for the edge `a-b`: 0 if the current proto-hex made it (and its base front is
+    /// not in state 0), else 1.
+    pub fn c(&self, a: NodeId, b: NodeId) -> f64 {
+        let k = edge_key(a, b);
+        if self.base_state != 0 && self.new_edges.iter().any(|e| edge_key(e[0], e[1]) == k) {
+            0.0
+        } else {
+            1.0
+        }
+    }
+}
+
+/// Why a move was not made in full.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// The whole move to the target was made.
+    Kept,
+    /// Node relocation backed off so that no tet or hex corner inverts.
+    BackedOffInversion,
+    /// The move was halved until the worst hex scaled Jacobian at the node no longer fell.
+    BackedOffQuality,
+    /// No move was made.
+    Refused(Refused),
+}
+
+/// Why no move was made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Refused {
+    /// The node is a fixed boundary node.
+    FixedNode,
+    /// The equations give no position (every term degenerate, e.g. a corner hex whose three
+    /// directions all consist of new edges).
+    NoTarget,
+    /// Every fraction of the move inverts a neighbouring element.
+    WouldInvert,
+    /// Every fraction tried lowers the worst hex scaled Jacobian at the node.
+    QualityWouldFall,
+}
+
+/// What [`smooth_node`] did with one node.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothMove {
+    /// The node.
+    pub node: NodeId,
+    /// Its kind, which chose the equations.
+    pub kind: NodeKind,
+    /// Its position before.
+    pub from: DVec3,
+    /// The position the equations give (`None` for a fixed node or no target).
+    pub target: Option<DVec3>,
+    /// Its position after (equal to `from` when refused).
+    pub to: DVec3,
+    /// The fraction of the way from `from` to `target` that was made (0 when refused).
+    pub fraction: f64,
+    /// Whether the move was made in full, backed off, or refused, and why.
+    pub outcome: Outcome,
+    /// The worst hex scaled Jacobian at the node before (`+inf` without hexes; a degenerate
+    /// hex, Verdict's `1e30`, counts as `-inf`).
+    pub worst_sj_before: f64,
+    /// The same after; never below `worst_sj_before`.
+    pub worst_sj_after: f64,
+}
+
+/// The worst hex scaled Jacobian of the hexes at `n`, with `n` at `p`.
+pub fn worst_hex_sj_at(mesh: &Mesh, n: NodeId, p: DVec3) -> f64 {
+    let mut worst = f64::INFINITY;
+    for e in mesh.star(n) {
+        if e.kind() != ElemKind::Hex {
+            continue;
+        }
+        let v = mesh.hex(e.slot()).v;
+        let pts = v.map(|m| if m == n { p } else { mesh.pos(m) });
+        let sj = hex_scaled_jacobian(&pts);
+        let sj = if is_verdict_undefined(sj) || sj.is_nan() { f64::NEG_INFINITY } else { sj };
+        worst = worst.min(sj);
+    }
+    worst
+}
+
+/// The positions of hex `h` in the Figure 6 frame of its node `n`.
+fn local_points(mesh: &Mesh, h: u32, n: NodeId) -> Option<([DVec3; 8], [NodeId; 8])> {
+    let frame = corner_of(mesh, h, n).and_then(hex_frame)?;
+    let v = mesh.hex(h).v;
+    let ids = frame.map(|i| v[i]);
+    Some((ids.map(|m| mesh.pos(m)), ids))
+}
+
+/// Eq. 5-7 for a corner node: the mean of the contributions of its hexes.
+pub fn corner_target(mesh: &Mesh, s: &Surroundings, proto: Option<&ProtoHex>) -> Option<DVec3> {
+    let mut contributions = Vec::with_capacity(s.hexes.len());
+    for &h in &s.hexes {
+        let Some((local, ids)) = local_points(mesh, h, s.node) else { continue };
+        let c: [[f64; 3]; 3] = std::array::from_fn(|d| {
+            std::array::from_fn(|k| {
+                let (a, b) = DIRECTIONS[d].1[k];
+                proto.map_or(1.0, |p| p.c(ids[a], ids[b]))
+            })
+        });
+        if let Some(p) = hex_contribution(&local, &c) {
+            contributions.push(p);
+        }
+    }
+    mean(&contributions)
+}
+
+/// The eq. 9-18 data of the all-hex edge `n-m` around `hexes`.
+pub fn edge_fan(mesh: &Mesh, n: NodeId, m: NodeId, hexes: &[u32]) -> Option<EdgeFan> {
+    let mut fan = EdgeFan {
+        pj: mesh.pos(m),
+        hexes: Vec::with_capacity(hexes.len()),
+        ring: Vec::new(),
+        opposite_lengths: Vec::new(),
+        planes: Vec::with_capacity(hexes.len()),
+    };
+    let mut ring_ids: Vec<NodeId> = Vec::new();
+    for &h in hexes {
+        let (frame, lm, a, c) = fan_locals(mesh, h, n, m)?;
+        let v = mesh.hex(h).v;
+        let ids = frame.map(|i| v[i]);
+        fan.hexes.push(ids.map(|x| mesh.pos(x)));
+        fan.planes.push([mesh.pos(ids[a[0]]), mesh.pos(ids[c]), mesh.pos(ids[a[1]])]);
+        for ak in a {
+            // Each face at the edge is seen by two hexes: take it once.
+            if ring_ids.contains(&ids[ak]) {
+                continue;
+            }
+            ring_ids.push(ids[ak]);
+            let b = crate::frame::local_join(ak, lm)?;
+            fan.ring.push(mesh.pos(ids[ak]));
+            fan.opposite_lengths.push((mesh.pos(ids[b]) - mesh.pos(ids[ak])).length());
+        }
+    }
+    Some(fan)
+}
+
+/// Eq. 5 and 8-19 for a row node: the mean over its all-hex edges of `P_s + Delta_i`.
+pub fn row_target(mesh: &Mesh, s: &Surroundings) -> Option<DVec3> {
+    let ps = mesh.pos(s.node);
+    let contributions: Vec<DVec3> = s
+        .all_hex_edges
+        .iter()
+        .filter_map(|e| edge_fan(mesh, s.node, e.other, &e.hexes))
+        .filter_map(|fan| edge_contribution(ps, &fan))
+        .collect();
+    mean(&contributions)
+}
+
+/// The position the equations of the node's kind give, without moving it (`None` for a fixed node
+/// or when every term is degenerate).
+pub fn target(mesh: &Mesh, s: &Surroundings, proto: Option<&ProtoHex>) -> Option<DVec3> {
+    match s.kind {
+        NodeKind::Fixed => None,
+        NodeKind::TetLaplacian | NodeKind::HexLaplacian => {
+            let nb: Vec<DVec3> = laplacian_neighbours(mesh, s).into_iter().map(|m| mesh.pos(m)).collect();
+            mean(&nb)
+        }
+        NodeKind::Corner => corner_target(mesh, s, proto),
+        NodeKind::Row => row_target(mesh, s),
+    }
+}
+
+/// Smooths node `n` once (paper 3.11): classifies it, computes its target, and moves it through
+/// node relocation. The move backs off where a tet or hex corner would invert, then is halved
+/// until the worst hex scaled Jacobian at the node does not fall; if none of that works it is
+/// refused. A fixed node never moves. `proto` gives the new-edge flags of eq. 7 (none: all
+/// `c_k = 1`). On an error the mesh is unchanged.
+pub fn smooth_node(mesh: &mut Mesh, n: NodeId, proto: Option<&ProtoHex>) -> Result<SmoothMove, SmoothError> {
+    let s = surroundings(mesh, n)?;
+    smooth_with(mesh, &s, proto)
+}
+
+/// [`smooth_node`] with surroundings the caller already has (see [`surroundings`]). Whatever the
+/// surroundings say, the checks cover every element at the node.
+pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) -> Result<SmoothMove, SmoothError> {
+    let n = s.node;
+    if !mesh.node_exists(n) {
+        return Err(SmoothError::NoSuchNode(n));
+    }
+    if !matches_star(mesh, s) {
+        return Err(SmoothError::StaleSurroundings(n));
+    }
+    let from = mesh.pos(n);
+    let before = worst_hex_sj_at(mesh, n, from);
+    let mut mv = SmoothMove {
+        node: n,
+        kind: s.kind,
+        from,
+        target: None,
+        to: from,
+        fraction: 0.0,
+        outcome: Outcome::Refused(Refused::FixedNode),
+        worst_sj_before: before,
+        worst_sj_after: before,
+    };
+    if s.kind == NodeKind::Fixed || mesh.node(n).tag == hmorph_topo::NodeTag::Boundary {
+        return Ok(mv);
+    }
+    let Some(goal) = target(mesh, s, proto).filter(|t| t.is_finite()) else {
+        mv.outcome = Outcome::Refused(Refused::NoTarget);
+        return Ok(mv);
+    };
+    mv.target = Some(goal);
+    let safe = match plan_relocate(mesh, n, goal) {
+        Ok((_, f)) => f,
+        Err(Refusal::InvertedElement(_)) => {
+            mv.outcome = Outcome::Refused(Refused::WouldInvert);
+            return Ok(mv);
+        }
+        Err(Refusal::FixedNode(_)) => return Ok(mv),
+        Err(e) => return Err(e.into()),
+    };
+    let at = |t: f64| from + (goal - from) * t;
+    let mut fraction = safe;
+    let mut found = false;
+    for _ in 0..=QUALITY_BACKOFFS {
+        if worst_hex_sj_at(mesh, n, at(fraction)) >= before {
+            found = true;
+            break;
+        }
+        fraction *= 0.5;
+    }
+    if !found {
+        mv.outcome = Outcome::Refused(Refused::QualityWouldFall);
+        return Ok(mv);
+    }
+    // The relocation itself: a fraction of a feasible move is feasible (the feasible set is
+    // convex), so this plan makes the whole of it; its own back-off would only shorten it.
+    let (plan, f2) = plan_relocate(mesh, n, at(fraction))?;
+    plan.apply(mesh)?;
+    mv.to = mesh.pos(n);
+    mv.fraction = fraction * f2;
+    mv.worst_sj_after = worst_hex_sj_at(mesh, n, mv.to);
+    if mv.worst_sj_after < before {
+        // Only reachable if the relocation shortened the move below the checked fraction.
+        mesh.set_pos(n, from);
+        mv.to = from;
+        mv.fraction = 0.0;
+        mv.worst_sj_after = before;
+        mv.outcome = Outcome::Refused(Refused::QualityWouldFall);
+        return Ok(mv);
+    }
+    mv.outcome = if mv.fraction >= 1.0 {
+        Outcome::Kept
+    } else if safe < 1.0 && fraction == safe {
+        Outcome::BackedOffInversion
+    } else {
+        Outcome::BackedOffQuality
+    };
+    Ok(mv)
+}
+
+/// Whether every element the surroundings name is in the node's star, so reading them is safe.
+fn matches_star(mesh: &Mesh, s: &Surroundings) -> bool {
+    let star = mesh.star(s.node);
+    let has = |e: hmorph_topo::mesh::ElemRef| star.contains(&e);
+    s.hexes.iter().all(|&h| has(hmorph_topo::mesh::ElemRef::hex(h)))
+        && s.tets.iter().all(|&t| has(hmorph_topo::mesh::ElemRef::tet(t)))
+        && s.all_hex_edges.iter().all(|e| e.hexes.iter().all(|h| s.hexes.contains(h)))
+}
+
+/// Gauss-Seidel passes of [`smooth_node`] over `nodes`, in order, `passes` times; returns every
+/// move made or refused, in order. Stops at the first error (the moves before it stay made).
+pub fn smooth_nodes(
+    mesh: &mut Mesh,
+    nodes: &[NodeId],
+    proto: Option<&ProtoHex>,
+    passes: usize,
+) -> Result<Vec<SmoothMove>, SmoothError> {
+    let mut out = Vec::with_capacity(nodes.len() * passes);
+    for _ in 0..passes {
+        for &n in nodes {
+            out.push(smooth_node(mesh, n, proto)?);
+        }
+    }
+    Ok(out)
+}

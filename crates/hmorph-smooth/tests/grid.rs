@@ -1,0 +1,152 @@
+//! Acceptance on a structured hex block with a front of Kuhn tets beyond it: classification, and
+//! perturbed corner and row nodes brought back to their grid positions.
+
+mod common;
+
+use common::*;
+use hmorph_smooth::*;
+use hmorph_topo::DVec3;
+
+#[test]
+fn the_test_grid_is_valid() {
+    let m = hex_front_grid();
+    assert_eq!(violations(&m), vec![]);
+    assert_eq!(m.hex_count(), 12);
+}
+
+#[test]
+fn classification_on_the_grid() {
+    let m = hex_front_grid();
+    let kind = |x, y, z| classify(&m, id(x, y, z)).unwrap();
+    assert_eq!(kind(0, 1, 1), NodeKind::Fixed);
+    assert_eq!(kind(3, 3, 3), NodeKind::TetLaplacian);
+    assert_eq!(kind(1, 1, 1), NodeKind::HexLaplacian);
+    // The convex corner of the block: one hex, every edge touches tets.
+    assert_eq!(kind(2, 3, 2), NodeKind::Corner);
+    assert_eq!(surroundings(&m, id(2, 3, 2)).unwrap().hexes.len(), 1);
+    // On the convex edge x = 2, z = 2: two hexes, still no all-hex edge.
+    assert_eq!(kind(2, 1, 2), NodeKind::Corner);
+    assert_eq!(surroundings(&m, id(2, 1, 2)).unwrap().hexes.len(), 2);
+    // On the flat top z = 2: the edge down to (1,1,1) has four hexes around it and no tet.
+    let s = surroundings(&m, id(1, 1, 2)).unwrap();
+    assert_eq!(s.kind, NodeKind::Row);
+    assert_eq!(s.all_hex_edges.len(), 1);
+    assert_eq!(s.all_hex_edges[0].other, id(1, 1, 1));
+    assert_eq!(s.all_hex_edges[0].hexes.len(), 4);
+    // On the flat side x = 2: the edge in to (1,1,1).
+    let s = surroundings(&m, id(2, 1, 1)).unwrap();
+    assert_eq!(s.kind, NodeKind::Row);
+    assert_eq!(s.all_hex_edges.iter().map(|e| e.other).collect::<Vec<_>>(), vec![id(1, 1, 1)]);
+    // Errors, not panics.
+    assert_eq!(classify(&m, 10_000), Err(SmoothError::NoSuchNode(10_000)));
+}
+
+/// Perturbs `n`, then smooths it until it is within `tol` of its grid position; returns the
+/// number of iterations and the final distance.
+fn bring_back(n: u32, offset: DVec3, proto: Option<&ProtoHex>, max_iter: usize) -> (usize, f64) {
+    let mut m = hex_front_grid();
+    let home = grid_pos(n);
+    m.set_pos(n, home + offset);
+    assert_eq!(violations(&m), vec![], "the perturbed mesh is valid");
+    let mut dist = offset.length();
+    for it in 1..=max_iter {
+        let mv = smooth_node(&mut m, n, proto).unwrap();
+        assert!(mv.worst_sj_after >= mv.worst_sj_before);
+        assert_eq!(violations(&m), vec![]);
+        dist = (m.pos(n) - home).length();
+        if dist < 1e-3 {
+            return (it, dist);
+        }
+    }
+    (max_iter + 1, dist)
+}
+
+#[test]
+fn perturbed_corner_nodes_return_to_the_grid() {
+    for (n, offset) in [
+        (id(2, 3, 2), DVec3::new(0.15, -0.1, 0.12)),
+        (id(2, 3, 2), DVec3::new(-0.2, 0.2, -0.25)),
+        (id(2, 1, 2), DVec3::new(0.2, 0.15, -0.1)),
+        (id(2, 2, 2), DVec3::new(-0.1, 0.25, 0.2)),
+    ] {
+        assert_eq!(classify(&hex_front_grid(), n).unwrap(), NodeKind::Corner);
+        let (iters, dist) = bring_back(n, offset, None, 10);
+        println!("corner {n} offset {offset}: {iters} iterations, {dist:.2e}");
+        assert!(iters <= 3, "corner {n}: {iters} iterations, distance {dist}");
+    }
+}
+
+#[test]
+fn perturbed_row_nodes_return_to_the_grid() {
+    for (n, offset) in [
+        (id(1, 1, 2), DVec3::new(0.2, -0.15, 0.1)),
+        (id(1, 2, 2), DVec3::new(-0.1, 0.1, -0.2)),
+        (id(2, 1, 1), DVec3::new(0.15, 0.2, -0.2)),
+        (id(1, 3, 1), DVec3::new(0.1, 0.25, 0.15)),
+    ] {
+        assert_eq!(classify(&hex_front_grid(), n).unwrap(), NodeKind::Row);
+        let (iters, dist) = bring_back(n, offset, None, 20);
+        println!("row {n} offset {offset}: {iters} iterations, {dist:.2e}");
+        assert!(iters <= 8, "row {n}: {iters} iterations, distance {dist}");
+    }
+}
+
+#[test]
+fn a_corner_node_of_the_current_proto_hex_returns_with_new_edges_ignored() {
+    // The hex [1,2]x[2,3]x[1,2] was just made from the base front x = 1 (state 1: its bottom
+    // z = 1 existed). New: the projected x-edges off the bottom and the top-face (x = 2) edges
+    // off the bottom.
+    let new_edges = vec![
+        [id(1, 2, 2), id(2, 2, 2)],
+        [id(1, 3, 2), id(2, 3, 2)],
+        [id(2, 3, 1), id(2, 3, 2)],
+        [id(2, 3, 2), id(2, 2, 2)],
+        [id(2, 2, 2), id(2, 2, 1)],
+    ];
+    let proto = ProtoHex { new_edges, base_state: 1 };
+    let (iters, dist) = bring_back(id(2, 3, 2), DVec3::new(0.15, -0.1, 0.12), Some(&proto), 10);
+    assert!(iters <= 3, "{iters} iterations, distance {dist}");
+}
+
+#[test]
+fn new_edges_drop_out_of_eq_7() {
+    // Displace the top node (2,2,2) of the corner hex: with every edge counted its error leaks
+    // into the corner (2,3,2)'s target; with the edges at (2,2,2) flagged new (c_k = 0) the
+    // directions that used them average only old edges, and the target is the grid position.
+    let mut m = hex_front_grid();
+    let n = id(2, 3, 2);
+    m.set_pos(id(2, 2, 2), DVec3::new(2.2, 2.0, 2.1));
+    let s = surroundings(&m, n).unwrap();
+    let plain = target(&m, &s, None).unwrap();
+    assert!((plain - grid_pos(n)).length() > 0.05, "{plain}");
+    let proto = ProtoHex {
+        new_edges: vec![[id(2, 2, 2), id(1, 2, 2)], [id(2, 2, 2), id(2, 2, 1)], [id(2, 2, 2), id(2, 3, 2)]],
+        base_state: 1,
+    };
+    let flagged = target(&m, &s, Some(&proto)).unwrap();
+    // Direction y (from (2,2,2)) keeps only old edges but starts at the displaced node: V_J is
+    // (2.2, 3, 2.1). The x and z directions lose one edge each and are exact: P_i is
+    // ((2,3,2) + (2.2,3,2.1) + (2,3,2)) / 3.
+    let expect = (2.0 * grid_pos(n) + DVec3::new(2.2, 3.0, 2.1)) / 3.0;
+    assert!((flagged - expect).length() < 1e-12, "{flagged} vs {expect}");
+    // State 0: every c_k = 1 whatever the flags say.
+    let state0 = ProtoHex { base_state: 0, ..proto };
+    assert_eq!(target(&m, &s, Some(&state0)), Some(plain));
+}
+
+#[test]
+fn fixed_nodes_never_move_and_bad_input_is_an_error() {
+    let mut m = hex_front_grid();
+    let n = id(0, 1, 1);
+    let before = m.pos(n);
+    let mv = smooth_node(&mut m, n, None).unwrap();
+    assert_eq!(mv.outcome, Outcome::Refused(Refused::FixedNode));
+    assert_eq!(m.pos(n), before);
+    assert_eq!(smooth_node(&mut m, 9999, None), Err(SmoothError::NoSuchNode(9999)));
+    let lonely = m.add_node(DVec3::splat(9.0), hmorph_topo::NodeTag::Interior);
+    assert_eq!(smooth_node(&mut m, lonely, None), Err(SmoothError::EmptyStar(lonely)));
+    // Stale surroundings are refused instead of read.
+    let mut s = surroundings(&m, id(1, 1, 2)).unwrap();
+    s.hexes.push(77);
+    assert_eq!(smooth_with(&mut m, &s, None), Err(SmoothError::StaleSurroundings(id(1, 1, 2))));
+}
