@@ -150,3 +150,26 @@ fn fixed_nodes_never_move_and_bad_input_is_an_error() {
     s.hexes.push(77);
     assert_eq!(smooth_with(&mut m, &s, None), Err(SmoothError::StaleSurroundings(id(1, 1, 2))));
 }
+
+#[test]
+fn a_move_that_would_invert_a_tet_backs_off() {
+    // The tet node (2,3,3) above the corner (2,3,2) pulled down next to it, and the corner pushed
+    // off its grid point: the straight way back to the grid point (the corner target) leaves the
+    // region where every tet at the node stays positive, so node relocation stops short of it.
+    let mut m = hex_front_grid();
+    let n = id(2, 3, 2);
+    m.set_pos(id(2, 3, 3), DVec3::new(2.066264202105314, 3.2047955841675835, 2.1510328229970885));
+    m.set_pos(n, DVec3::new(1.6602383696408642, 3.099849637341265, 1.6475137353717975));
+    assert_eq!(violations(&m), vec![]);
+    let from = m.pos(n);
+    let mv = smooth_node(&mut m, n, None).unwrap();
+    assert_eq!(mv.outcome, Outcome::BackedOffInversion);
+    let goal = mv.target.unwrap();
+    assert!((goal - grid_pos(n)).length() < 1e-12, "the corner target is the grid point");
+    assert!(mv.fraction > 0.0 && mv.fraction < 1.0, "{}", mv.fraction);
+    assert!((mv.to - (from + (goal - from) * mv.fraction)).length() < 1e-12);
+    assert!(!hmorph_tetops::star_positive_at(&m, n, goal, &[]), "the full move inverts");
+    assert!(star_positive(&m, n));
+    assert_eq!(violations(&m), vec![]);
+    assert!(mv.worst_sj_after >= mv.worst_sj_before);
+}

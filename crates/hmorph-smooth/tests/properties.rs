@@ -128,7 +128,15 @@ fn several_perturbed_front_nodes_converge_together() {
     assert_eq!(violations(&m), vec![]);
     let front = front_nodes(&m);
     let before: f64 = nodes.iter().map(|&n| (m.pos(n) - grid_pos(n)).length()).fold(0.0, f64::max);
-    smooth_nodes(&mut m, &front, None, 45).unwrap();
+    let moves = smooth_nodes(&mut m, &front, None, 45).unwrap();
+    // The quality rule is exercised on the way: some moves are halved, some refused, and those
+    // change nothing, while no move lowers the worst hex scaled Jacobian at its node.
+    let halved = moves.iter().filter(|mv| mv.outcome == Outcome::BackedOffQuality).count();
+    let refused: Vec<&SmoothMove> =
+        moves.iter().filter(|mv| mv.outcome == Outcome::Refused(Refused::QualityWouldFall)).collect();
+    assert!(halved > 0 && !refused.is_empty(), "{halved} halved, {} refused", refused.len());
+    assert!(refused.iter().all(|mv| mv.to == mv.from && mv.fraction == 0.0));
+    assert!(moves.iter().all(|mv| mv.worst_sj_after >= mv.worst_sj_before));
     let after: f64 = front.iter().map(|&n| (m.pos(n) - grid_pos(n)).length()).fold(0.0, f64::max);
     println!("worst front node distance {before:.3} -> {after:.2e}");
     assert!(after < 1e-3, "worst distance {after}");
