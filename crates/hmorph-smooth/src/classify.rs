@@ -2,7 +2,7 @@
 
 use crate::error::SmoothError;
 use crate::frame::{hex_frame, local_join, NEIGHBOURS};
-use hmorph_topo::mesh::{ElemKind, HexId, NodeId, TetId, HEX_EDGES};
+use hmorph_topo::mesh::{ElemKind, ElemRef, HexId, NodeId, TetId, HEX_EDGES};
 use hmorph_topo::{Mesh, NodeTag};
 
 /// How a node is smoothed (paper 3.11).
@@ -46,8 +46,12 @@ pub struct Surroundings {
     pub all_hex_edges: Vec<AllHexEdge>,
 }
 
-/// The VTK corner at which hex `h` uses node `n` (`None` if it does not).
+/// The VTK corner at which hex `h` uses node `n` (`None` if it does not, or either is not live:
+/// the hex is looked up only once the star of `n` vouches for it).
 pub(crate) fn corner_of(mesh: &Mesh, h: HexId, n: NodeId) -> Option<usize> {
+    if !mesh.node_exists(n) || !mesh.star(n).contains(&ElemRef::hex(h)) {
+        return None;
+    }
     mesh.hex(h).v.iter().position(|&m| m == n)
 }
 

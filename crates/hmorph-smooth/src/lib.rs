@@ -15,6 +15,21 @@
 //!   inverts) and keeps a move only where the worst hex scaled Jacobian at the node does not fall
 //!   (else it is halved, then refused). It reports what it did in a [`SmoothMove`].
 //!
+//! ```
+//! use hmorph_smooth::{classify, smooth_node, NodeKind, Outcome};
+//! use hmorph_topo::mesh::build::kuhn_grid;
+//! use hmorph_topo::DVec3;
+//!
+//! // The centre node of a 2 x 2 x 2 Freudenthal grid is surrounded by tets only.
+//! let mut mesh = kuhn_grid(2);
+//! let centre = 1 + 3 + 9;
+//! assert_eq!(classify(&mesh, centre), Ok(NodeKind::TetLaplacian));
+//! mesh.set_pos(centre, DVec3::new(1.2, 0.9, 1.1));
+//! let mv = smooth_node(&mut mesh, centre, None).unwrap();
+//! assert_eq!(mv.outcome, Outcome::Kept);
+//! assert!((mesh.pos(centre) - DVec3::ONE).length() < 1e-12);
+//! ```
+//!
 //! Every equation group is a pure function over `DVec3` in [`corner`] and [`row`]; the readings
 //! of the garbled equations (12-13, 15, 18) are in `docs/smoothing.md`.
 

@@ -132,8 +132,12 @@ pub fn corner_target(mesh: &Mesh, s: &Surroundings, proto: Option<&ProtoHex>) ->
     mean(&contributions)
 }
 
-/// The eq. 9-18 data of the all-hex edge `n-m` around `hexes`.
+/// The eq. 9-18 data of the all-hex edge `n-m` around `hexes` (live hexes using `n`; `None` if one
+/// of them does not have `n-m` as an edge).
 pub fn edge_fan(mesh: &Mesh, n: NodeId, m: NodeId, hexes: &[u32]) -> Option<EdgeFan> {
+    if !mesh.node_exists(m) || !mesh.node_exists(n) {
+        return None;
+    }
     let mut fan = EdgeFan {
         pj: mesh.pos(m),
         hexes: Vec::with_capacity(hexes.len()),
