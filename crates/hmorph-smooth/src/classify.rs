@@ -49,7 +49,7 @@ pub struct Surroundings {
 /// The VTK corner at which hex `h` uses node `n` (`None` if it does not, or either is not live:
 /// the hex is looked up only once the star of `n` vouches for it).
 pub(crate) fn corner_of(mesh: &Mesh, h: HexId, n: NodeId) -> Option<usize> {
-    if !mesh.node_exists(n) || !mesh.star(n).contains(&ElemRef::hex(h)) {
+    if h > ElemRef::MAX_SLOT || !mesh.node_exists(n) || !mesh.star(n).contains(&ElemRef::hex(h)) {
         return None;
     }
     mesh.hex(h).v.iter().position(|&m| m == n)

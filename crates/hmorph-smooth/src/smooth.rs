@@ -90,9 +90,13 @@ pub struct SmoothMove {
     pub worst_sj_after: f64,
 }
 
-/// The worst hex scaled Jacobian of the hexes at `n`, with `n` at `p`.
+/// The worst Verdict scaled Jacobian of the hexes at `n`, with `n` at `p`: `+inf` without hexes
+/// (or for a node that does not exist), `-inf` if one is degenerate (Verdict's `1e30`) or NaN.
 pub fn worst_hex_sj_at(mesh: &Mesh, n: NodeId, p: DVec3) -> f64 {
     let mut worst = f64::INFINITY;
+    if !mesh.node_exists(n) {
+        return worst;
+    }
     for e in mesh.star(n) {
         if e.kind() != ElemKind::Hex {
             continue;
@@ -114,8 +118,12 @@ fn local_points(mesh: &Mesh, h: u32, n: NodeId) -> Option<([DVec3; 8], [NodeId; 
     Some((ids.map(|m| mesh.pos(m)), ids))
 }
 
-/// Eq. 5-7 for a corner node: the mean of the contributions of its hexes.
+/// Eq. 5-7 for a corner node: the mean of the contributions of its hexes (`None` if there are
+/// none, or the surroundings do not match the node's star).
 pub fn corner_target(mesh: &Mesh, s: &Surroundings, proto: Option<&ProtoHex>) -> Option<DVec3> {
+    if !matches_star(mesh, s) {
+        return None;
+    }
     let mut contributions = Vec::with_capacity(s.hexes.len());
     for &h in &s.hexes {
         let Some((local, ids)) = local_points(mesh, h, s.node) else { continue };
@@ -166,8 +174,12 @@ pub fn edge_fan(mesh: &Mesh, n: NodeId, m: NodeId, hexes: &[u32]) -> Option<Edge
     Some(fan)
 }
 
-/// Eq. 5 and 8-19 for a row node: the mean over its all-hex edges of `P_s + Delta_i`.
+/// Eq. 5 and 8-19 for a row node: the mean over its all-hex edges of `P_s + Delta_i` (`None` if
+/// no edge gives one, or the surroundings do not match the node's star).
 pub fn row_target(mesh: &Mesh, s: &Surroundings) -> Option<DVec3> {
+    if !matches_star(mesh, s) {
+        return None;
+    }
     let ps = mesh.pos(s.node);
     let contributions: Vec<DVec3> = s
         .all_hex_edges
@@ -178,9 +190,12 @@ pub fn row_target(mesh: &Mesh, s: &Surroundings) -> Option<DVec3> {
     mean(&contributions)
 }
 
-/// The position the equations of the node's kind give, without moving it (`None` for a fixed node
-/// or when every term is degenerate).
+/// The position the equations of the node's kind give, without moving it (`None` for a fixed node,
+/// when every term is degenerate, or when the surroundings do not match the node's star).
 pub fn target(mesh: &Mesh, s: &Surroundings, proto: Option<&ProtoHex>) -> Option<DVec3> {
+    if !matches_star(mesh, s) {
+        return None;
+    }
     match s.kind {
         NodeKind::Fixed => None,
         NodeKind::TetLaplacian | NodeKind::HexLaplacian => {
@@ -284,10 +299,14 @@ pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) 
 
 /// Whether every element the surroundings name is in the node's star, so reading them is safe.
 fn matches_star(mesh: &Mesh, s: &Surroundings) -> bool {
+    if !mesh.node_exists(s.node) {
+        return false;
+    }
     let star = mesh.star(s.node);
+    let max = hmorph_topo::mesh::ElemRef::MAX_SLOT;
     let has = |e: hmorph_topo::mesh::ElemRef| star.contains(&e);
-    s.hexes.iter().all(|&h| has(hmorph_topo::mesh::ElemRef::hex(h)))
-        && s.tets.iter().all(|&t| has(hmorph_topo::mesh::ElemRef::tet(t)))
+    s.hexes.iter().all(|&h| h <= max && has(hmorph_topo::mesh::ElemRef::hex(h)))
+        && s.tets.iter().all(|&t| t <= max && has(hmorph_topo::mesh::ElemRef::tet(t)))
         && s.all_hex_edges.iter().all(|e| e.hexes.iter().all(|h| s.hexes.contains(h)))
 }
 

@@ -41,10 +41,20 @@ fn classification_on_the_grid() {
     assert_eq!(classify(&m, 10_000), Err(SmoothError::NoSuchNode(10_000)));
 }
 
-/// Perturbs `n`, then smooths it until it is within `tol` of its grid position; returns the
+/// Perturbs `n`, then smooths it until it is within `1e-3` of its grid position; returns the
 /// number of iterations and the final distance.
 fn bring_back(n: u32, offset: DVec3, proto: Option<&ProtoHex>, max_iter: usize) -> (usize, f64) {
-    let mut m = hex_front_grid();
+    bring_back_in(hex_front_grid(), n, offset, proto, max_iter)
+}
+
+/// [`bring_back`] in a given mesh.
+fn bring_back_in(
+    mut m: hmorph_topo::Mesh,
+    n: u32,
+    offset: DVec3,
+    proto: Option<&ProtoHex>,
+    max_iter: usize,
+) -> (usize, f64) {
     let home = grid_pos(n);
     m.set_pos(n, home + offset);
     assert_eq!(violations(&m), vec![], "the perturbed mesh is valid");
@@ -88,6 +98,23 @@ fn perturbed_row_nodes_return_to_the_grid() {
         let (iters, dist) = bring_back(n, offset, None, 20);
         println!("row {n} offset {offset}: {iters} iterations, {dist:.2e}");
         assert!(iters <= 8, "row {n}: {iters} iterations, distance {dist}");
+    }
+}
+
+#[test]
+fn a_row_node_on_a_concave_front_edge_averages_its_two_all_hex_edges() {
+    let m = hex_front_grid_with(is_hex_l);
+    assert_eq!(violations(&m), vec![]);
+    let n = id(2, 1, 2);
+    let s = surroundings(&m, n).unwrap();
+    assert_eq!(s.kind, NodeKind::Row);
+    assert_eq!(s.hexes.len(), 6);
+    let others: Vec<u32> = s.all_hex_edges.iter().map(|e| e.other).collect();
+    assert_eq!(others, vec![id(2, 1, 1), id(1, 1, 2)]);
+    for offset in [DVec3::new(0.2, -0.15, 0.1), DVec3::new(-0.2, 0.2, -0.15)] {
+        let (iters, dist) = bring_back_in(m.clone(), n, offset, None, 20);
+        println!("concave row {n} offset {offset}: {iters} iterations, {dist:.2e}");
+        assert!(iters <= 8, "{iters} iterations, distance {dist}");
     }
 }
 
@@ -149,6 +176,24 @@ fn fixed_nodes_never_move_and_bad_input_is_an_error() {
     let mut s = surroundings(&m, id(1, 1, 2)).unwrap();
     s.hexes.push(77);
     assert_eq!(smooth_with(&mut m, &s, None), Err(SmoothError::StaleSurroundings(id(1, 1, 2))));
+    s.hexes.pop();
+    s.tets.push(u32::MAX);
+    assert_eq!(smooth_with(&mut m, &s, None), Err(SmoothError::StaleSurroundings(id(1, 1, 2))));
+    assert_eq!(target(&m, &s, None), None);
+    s.node = 123_456;
+    assert_eq!(target(&m, &s, None), None);
+    assert_eq!(smooth_with(&mut m, &s, None), Err(SmoothError::NoSuchNode(123_456)));
+    // Equation data for a hex or an edge that is not there is none, not a panic.
+    assert_eq!(edge_fan(&m, id(1, 1, 2), 99_999, &[3]), None);
+    assert_eq!(edge_fan(&m, id(1, 1, 2), id(1, 1, 1), &[u32::MAX]), None);
+    // A pyramid in the star is refused.
+    let mut p = hmorph_topo::Mesh::new();
+    let v: Vec<u32> = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (1.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.5, 0.5, 0.7)]
+        .iter()
+        .map(|&(x, y, z)| p.add_node(DVec3::new(x, y, z), hmorph_topo::NodeTag::Interior))
+        .collect();
+    p.add_pyramid([v[0], v[1], v[2], v[3], v[4]]).unwrap();
+    assert_eq!(smooth_node(&mut p, v[4], None), Err(SmoothError::PyramidInStar(v[4])));
 }
 
 #[test]

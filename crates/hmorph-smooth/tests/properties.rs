@@ -23,7 +23,8 @@ fn worst_sj(m: &Mesh, n: NodeId) -> f64 {
 /// The grid, every interior node jittered by up to `jitter`, then `count` front nodes pushed by
 /// up to `push`; `None` if that made an element non-positive.
 fn perturbed(seed: u64, jitter: f64, count: usize, push: f64) -> Option<Mesh> {
-    let mut m = hex_front_grid();
+    // Half the cases on the block (convex front), half on the L (a concave front edge too).
+    let mut m = if seed & 1 == 0 { hex_front_grid() } else { hex_front_grid_with(is_hex_l) };
     let mut rng = Rng(seed);
     let interior: Vec<NodeId> = m.node_ids().filter(|&n| m.node(n).tag == NodeTag::Interior).collect();
     for &n in &interior {

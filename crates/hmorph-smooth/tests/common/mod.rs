@@ -31,6 +31,17 @@ pub fn is_hex(x: usize, y: usize, z: usize) -> bool {
 /// The `N^3` grid on `[0, N]^3`: outer nodes fixed, hex cells where `is_hex`, the other cells
 /// split into their six Kuhn tets (conforming with each other and with the hexes' quads).
 pub fn hex_front_grid() -> Mesh {
+    hex_front_grid_with(is_hex)
+}
+
+/// Whether cell `(x, y, z)` is a hex in the L-shaped block `x < 2 or z < 2`: its front has a
+/// concave edge along `x = 2, z = 2`, where the nodes have two all-hex edges.
+pub fn is_hex_l(x: usize, _y: usize, z: usize) -> bool {
+    x < 2 || z < 2
+}
+
+/// The grid of [`hex_front_grid`] with the hex cells chosen by `hex`.
+pub fn hex_front_grid_with(hex: fn(usize, usize, usize) -> bool) -> Mesh {
     let mut m = Mesh::new();
     let k = N + 1;
     for z in 0..k {
@@ -46,7 +57,7 @@ pub fn hex_front_grid() -> Mesh {
         for y in 0..N {
             for x in 0..N {
                 let c: [NodeId; 8] = std::array::from_fn(|i| id(x + (i & 1), y + ((i >> 1) & 1), z + ((i >> 2) & 1)));
-                if is_hex(x, y, z) {
+                if hex(x, y, z) {
                     m.add_hex([c[0], c[1], c[3], c[2], c[4], c[5], c[7], c[6]], 0).unwrap();
                 } else {
                     for t in kuhn_tets(&m, c) {
