@@ -326,3 +326,21 @@ pub fn smooth_nodes(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn c_k_of_the_proto_hex() {
+        let p = ProtoHex { new_edges: vec![[3, 7], [9, 2]], base_state: 0b0001 };
+        assert_eq!(p.c(3, 7), 0.0);
+        assert_eq!(p.c(7, 3), 0.0, "either orientation");
+        assert_eq!(p.c(2, 9), 0.0);
+        assert_eq!(p.c(3, 9), 1.0);
+        // State 0: every c_k is 1.
+        let s0 = ProtoHex { base_state: 0, ..p };
+        assert_eq!(s0.c(3, 7), 1.0);
+        assert_eq!(ProtoHex::default().c(3, 7), 1.0);
+    }
+}
