@@ -241,13 +241,28 @@ pub fn split_surface_slivers(mesh: &mut Mesh, ops: &mut TetOps, threshold: f64) 
     added
 }
 
-/// The smallest dihedral angle (degrees) of the tets `star` at node `n` with `n` at `p`, with
-/// the worst scaled Jacobian; `None` if a tet would not be positive by the exact predicate.
+/// The cosine of the smallest dihedral angle of a tet: the largest of `-n_i . n_j` over its face
+/// pairs (outward unit normals). Ranks tets like the angle does, without the inverse trigonometry
+/// that would dominate a pattern search.
+fn min_dihedral_cos(p: &[hmorph_topo::DVec3; 4]) -> f64 {
+    let n = TET_FACES.map(|[a, b, c]| (p[b] - p[a]).cross(p[c] - p[a]).normalize_or_zero());
+    let mut worst = -1.0f64;
+    for i in 0..4 {
+        for j in i + 1..4 {
+            worst = worst.max(-n[i].dot(n[j]));
+        }
+    }
+    worst
+}
+
+/// The cosine of the smallest dihedral angle of the tets `star` at node `n` with `n` at `p` (see
+/// [`min_dihedral_cos`]; smaller is better), with their worst scaled Jacobian; `None` if a tet
+/// would not be positive by the exact predicate.
 fn star_angles_at(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3) -> Option<(f64, f64)> {
-    let (mut angle, mut sj) = (180.0f64, f64::INFINITY);
+    let (mut cos, mut sj) = (-1.0f64, f64::INFINITY);
     for &t in star {
         let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });
-        angle = angle.min(hmorph_topo::quality::tet_dihedral_angles(&q).0);
+        cos = cos.max(min_dihedral_cos(&q));
         sj = sj.min(tet_scaled_jacobian(&q));
     }
     for &t in star {
@@ -256,7 +271,7 @@ fn star_angles_at(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3)
             return None;
         }
     }
-    Some((angle, sj))
+    Some((cos, sj))
 }
 
 /// Moves the interior nodes of each tet whose smallest dihedral angle is below `min_angle`
@@ -304,9 +319,9 @@ pub fn polish_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_fl
             for step in [0.25, 0.1, 0.04] {
                 for &d in &dirs {
                     let p = old + d * (step * h);
-                    if let Some((angle, sj)) = star_angles_at(mesh, &star, n, p) {
-                        if angle > best.0 + 1e-9 && (sj >= sj_floor || sj >= now.1) {
-                            best = (angle, p);
+                    if let Some((cos, sj)) = star_angles_at(mesh, &star, n, p) {
+                        if cos < best.0 - 1e-12 && (sj >= sj_floor || sj >= now.1) {
+                            best = (cos, p);
                         }
                     }
                 }

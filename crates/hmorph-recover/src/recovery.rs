@@ -329,7 +329,14 @@ fn perturb_one(
 
 fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3) -> Result<NodeId, Refusal> {
     let hint = mesh.tet_ids().next().unwrap_or(0);
-    let (n, _) = Inserter::default().insert(mesh, p, hint)?;
+    // One kernel per thread, reused: a fresh one would zero a stamp per tet of the mesh on its
+    // first insertion, which for thousands of Steiner attempts on a large model is most of the
+    // stage. The kernel's buffers never change what it inserts.
+    thread_local! {
+        static KERNEL: std::cell::RefCell<Inserter> =
+            std::cell::RefCell::new(Inserter::default());
+    }
+    let (n, _) = KERNEL.with(|k| k.borrow_mut().insert(mesh, p, hint))?;
     ops.counters.insert += 1;
     Ok(n)
 }
