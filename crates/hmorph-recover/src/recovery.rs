@@ -331,10 +331,11 @@ fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3) -> Result<NodeId, Refusa
     let hint = mesh.tet_ids().next().unwrap_or(0);
     // One kernel per thread, reused: a fresh one would zero a stamp per tet of the mesh on its
     // first insertion, which for thousands of Steiner attempts on a large model is most of the
-    // stage. The kernel's buffers never change what it inserts.
+    // stage. The kernel's buffers never change what it inserts. Its cavity is not capped: a
+    // tet split instead of a large cavity was tried, and the slivers of warped quads on a sphere
+    // then could not be recovered, so quads had to take the other diagonal, over the volume budget.
     thread_local! {
-        static KERNEL: std::cell::RefCell<Inserter> =
-            std::cell::RefCell::new(Inserter::default());
+        static KERNEL: std::cell::RefCell<Inserter> = std::cell::RefCell::new(Inserter::default());
     }
     let (n, _) = KERNEL.with(|k| k.borrow_mut().insert(mesh, p, hint))?;
     ops.counters.insert += 1;

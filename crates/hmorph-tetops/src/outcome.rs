@@ -33,6 +33,9 @@ pub enum Refusal {
     /// The point to insert coincides with a node.
     #[error("point coincides with node {0}")]
     Duplicate(NodeId),
+    /// The insertion's cavity would hold more tets than the inserter allows.
+    #[error("the cavity would be larger than allowed")]
+    CavityTooLarge,
 }
 
 /// What an applied transformation changed.

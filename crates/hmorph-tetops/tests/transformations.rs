@@ -353,3 +353,19 @@ fn delaunay_cavities_keep_constrained_edges() {
     m.remove_constraint(0);
     assert_valid(&m);
 }
+
+#[test]
+fn a_capped_inserter_refuses_a_large_cavity_and_changes_nothing() {
+    // The six Kuhn tets share one circumsphere: a point at the centre has all six in its cavity.
+    let mut m = kuhn_cube();
+    let before = m.clone();
+    let t = m.tet_ids().next().unwrap();
+    let p = DVec3::new(0.5, 0.45, 0.55);
+    let mut capped = Inserter::default().with_max_cavity(5);
+    assert_eq!(capped.insert(&mut m, p, t).unwrap_err(), Refusal::CavityTooLarge);
+    assert!(m == before, "a refused insertion leaves the mesh as it was");
+    let mut roomy = Inserter::default().with_max_cavity(6);
+    let (n, _) = roomy.insert(&mut m, p, t).unwrap();
+    assert_eq!(m.tets_around(n).count(), 12, "the six tets' twelve boundary faces, fanned");
+    assert_valid(&m);
+}

@@ -191,9 +191,19 @@ pub struct Inserter {
     cavity: Vec<TetId>,
     boundary: Vec<([NodeId; 3], FaceRef)>,
     fan: Vec<([NodeId; 2], FaceRef)>,
+    max_cavity: Option<usize>,
 }
 
 impl Inserter {
+    /// An inserter that refuses, with [`Refusal::CavityTooLarge`] and the mesh unchanged, any
+    /// insertion whose cavity would hold more than `n` tets: for callers that want a local
+    /// change, such as a Steiner point during recovery, where tets spanning the whole model
+    /// (surface points nearly on a common sphere) would otherwise all be redone.
+    pub fn with_max_cavity(mut self, n: usize) -> Self {
+        self.max_cavity = Some(n);
+        self
+    }
+
     fn in_cavity(&self, t: TetId) -> bool {
         self.stamp.get(t as usize) == Some(&self.epoch)
     }
@@ -284,6 +294,10 @@ impl Inserter {
                     self.cavity.push(u);
                     self.mark(u, true);
                 }
+            }
+            // Nothing has changed yet; the stale marks die with the next epoch.
+            if self.max_cavity.is_some_and(|m| self.cavity.len() > m) {
+                return Err(Refusal::CavityTooLarge);
             }
         }
         // Star-shape from p (only constrained faces can break it), collecting the boundary.
