@@ -191,6 +191,7 @@ pub struct Inserter {
     cavity: Vec<TetId>,
     boundary: Vec<([NodeId; 3], FaceRef)>,
     fan: Vec<([NodeId; 2], FaceRef)>,
+    drops: Vec<TetId>,
     max_cavity: Option<usize>,
 }
 
@@ -300,11 +301,13 @@ impl Inserter {
                 return Err(Refusal::CavityTooLarge);
             }
         }
-        // Star-shape from p (only constrained faces can break it), collecting the boundary.
+        // Star-shape from p (only constrained faces can break it), collecting the boundary. Every
+        // tet with a boundary face that does not see p goes in one scan: one at a time, a large
+        // cavity (points nearly on a common sphere) cost a scan per dropped tet.
         loop {
             self.boundary.clear();
-            let mut drop = None;
-            'scan: for &t in &self.cavity {
+            self.drops.clear();
+            for &t in &self.cavity {
                 for f in 0..4u8 {
                     let beyond = mesh.tet(t).adj[f as usize];
                     if beyond.tet().is_some_and(|u| self.in_cavity(u)) {
@@ -313,27 +316,31 @@ impl Inserter {
                     let face = mesh.tet_face(t, f);
                     let tri = face.map(|n| mesh.pos(n));
                     if orient3d(tri[0], tri[1], tri[2], p) >= 0.0 {
-                        drop = Some(t);
-                        break 'scan;
+                        self.drops.push(t);
+                        break;
                     }
                     self.boundary.push((face, beyond));
                 }
             }
             // A constrained edge inside the cavity (on none of its boundary faces) would be lost:
             // give up a tet at it, so the edge stays on the boundary.
-            if drop.is_none() {
-                drop = self.tet_hiding_constrained_edge(mesh, t0);
-            }
-            match drop {
-                None => break,
-                Some(t) if t == t0 => {
-                    return Err(Refusal::NotApplicable("point lies on a constrained face or the boundary of the tets"));
-                }
-                Some(t) => {
-                    self.mark(t, false);
-                    self.cavity.retain(|&x| x != t);
+            if self.drops.is_empty() {
+                if let Some(t) = self.tet_hiding_constrained_edge(mesh, t0) {
+                    self.drops.push(t);
                 }
             }
+            if self.drops.is_empty() {
+                break;
+            }
+            if self.drops.contains(&t0) {
+                return Err(Refusal::NotApplicable("point lies on a constrained face or the boundary of the tets"));
+            }
+            for i in 0..self.drops.len() {
+                let t = self.drops[i];
+                self.mark(t, false);
+            }
+            let (stamp, epoch) = (&self.stamp, self.epoch);
+            self.cavity.retain(|&x| stamp.get(x as usize) == Some(&epoch));
         }
         let n = node.unwrap_or_else(|| mesh.add_node(p, NodeTag::Interior));
         for &t in &self.cavity {
