@@ -241,6 +241,55 @@ pub fn split_surface_slivers(mesh: &mut Mesh, ops: &mut TetOps, threshold: f64) 
     added
 }
 
+/// Offers every tet with a dihedral angle below `min_angle` (degrees) the flips of
+/// [`improve_by_flips`], ranked by the smallest dihedral angle instead of the scaled Jacobian: a
+/// flip is taken only where it raises the smallest dihedral angle of the tets it replaces and
+/// keeps their worst scaled Jacobian above `sj_floor` or not lower. Returns the flips applied.
+pub fn flip_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_floor: f64) -> usize {
+    let bar = (min_angle.to_radians()).cos();
+    let mut bad: Vec<(f64, TetId)> =
+        mesh.tet_ids().map(|t| (min_dihedral_cos(&mesh.tet_points(t)), t)).filter(|&(c, _)| c > bar).collect();
+    // Worst (largest cosine) first, ties by id.
+    bad.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let mut applied = 0;
+    for (_, t) in bad {
+        if !mesh.tet_exists(t) || min_dihedral_cos(&mesh.tet_points(t)) <= bar {
+            continue;
+        }
+        let v = mesh.tet(t).v;
+        let mut best: Option<(f64, Plan)> = None;
+        let mut consider = |mesh: &Mesh, p: Plan| {
+            let before_cos = p.remove.iter().map(|&r| min_dihedral_cos(&mesh.tet_points(r))).fold(-1.0, f64::max);
+            let before_sj = worst(mesh, &p.remove);
+            let after_cos = p.create.iter().map(|&c| min_dihedral_cos(&p.points(mesh, c))).fold(-1.0, f64::max);
+            let after_sj = p.worst_quality(mesh);
+            let ok = after_cos < before_cos - 1e-12 && (after_sj >= sj_floor || after_sj >= before_sj);
+            if ok && best.as_ref().is_none_or(|(b, _)| after_cos < *b) {
+                best = Some((after_cos, p));
+            }
+        };
+        for f in 0..4u8 {
+            if let Ok(p) = plan_swap23(mesh, t, f) {
+                consider(mesh, p);
+            }
+        }
+        for [i, j] in TET_EDGES {
+            if let Ok(p) = plan_edge_suppress(mesh, v[i], v[j]) {
+                consider(mesh, p);
+            }
+            if let Ok(p) = plan_swap22(mesh, v[i], v[j]) {
+                consider(mesh, p);
+            }
+        }
+        if let Some((_, p)) = best {
+            if ops.apply(mesh, &p).is_ok() {
+                applied += 1;
+            }
+        }
+    }
+    applied
+}
+
 /// The cosine of the smallest dihedral angle of a tet: the largest of `-n_i . n_j` over its face
 /// pairs (outward unit normals). Ranks tets like the angle does, without the inverse trigonometry
 /// that would dominate a pattern search.

@@ -139,6 +139,10 @@ fn refine_and_improve(mesh: &mut Mesh, surface: &SurfaceMesh, ops: &mut TetOps, 
             report.sliver_nodes += crate::improve::split_surface_slivers(mesh, ops, 0.2);
         }
     }
+    // Then the flat tets that are left, on their smallest dihedral angle itself: moves, flips
+    // (which give the moves new tets), moves again.
+    report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
+    report.improvement_flips += crate::improve::flip_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.seconds_improvement = t.elapsed().as_secs_f64();
 }
