@@ -5,7 +5,7 @@
 
 use hmorph_tetops::{plan_edge_suppress, plan_swap22, plan_swap23, Plan, TetOps};
 use hmorph_topo::mesh::*;
-use hmorph_topo::quality::tet_scaled_jacobian;
+use hmorph_topo::quality::{tet_scaled_jacobian, tet_scaled_jacobian_unscaled};
 use hmorph_topo::Mesh;
 
 /// Settings of the pass.
@@ -98,7 +98,7 @@ fn star_worst_above(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec
     for &t in star {
         let v = mesh.tet(t).v;
         let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
-        let sj = tet_scaled_jacobian(&q);
+        let sj = tet_scaled_jacobian_unscaled(&q);
         if sj <= bar {
             return None;
         }
@@ -144,7 +144,8 @@ pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usiz
             }
             let target = nb.iter().map(|&m| mesh.pos(m)).sum::<hmorph_topo::DVec3>() / nb.len() as f64;
             let old = mesh.pos(n);
-            let now = star.iter().map(|&t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
+            let now =
+                star.iter().map(|&t| tet_scaled_jacobian_unscaled(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
             let mut best = (now, old);
             for f in [1.0, 0.5, 0.25] {
                 let p = old.lerp(target, f);
@@ -312,7 +313,7 @@ fn star_angles_at(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3)
     for &t in star {
         let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });
         cos = cos.max(min_dihedral_cos(&q));
-        sj = sj.min(tet_scaled_jacobian(&q));
+        sj = sj.min(tet_scaled_jacobian_unscaled(&q));
     }
     for &t in star {
         let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });

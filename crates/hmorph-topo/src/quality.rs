@@ -155,6 +155,30 @@ pub fn tet_scaled_jacobian(p: &[DVec3; 4]) -> f64 {
     std::f64::consts::SQRT_2 * jacobi / length_product
 }
 
+/// [`tet_scaled_jacobian`] without Verdict's rescaling to a unit bounding box: the same value up
+/// to rounding (a few ulps) for every tet whose edges are not all tiny (`1e-100` or so) and
+/// none collapsed, and `0.0` for a tet with a collapsed edge at every node (Verdict returns
+/// `VERDICT_DBL_MAX` there). The measure is scale-invariant, so the rescaling only matters at the
+/// edges of the floating-point range; without it, this is the one to evaluate many candidate
+/// positions with (smoothing), and Verdict's the one to report.
+#[inline]
+pub fn tet_scaled_jacobian_unscaled(p: &[DVec3; 4]) -> f64 {
+    let e0 = p[1] - p[0];
+    let e1 = p[2] - p[1];
+    let e2 = p[0] - p[2];
+    let e3 = p[3] - p[0];
+    let e4 = p[3] - p[1];
+    let e5 = p[3] - p[2];
+    let jacobi = dot(e3, cross(e2, e0));
+    let (l0, l1, l2, l3, l4, l5) = (len_sq(e0), len_sq(e1), len_sq(e2), len_sq(e3), len_sq(e4), len_sq(e5));
+    let largest = (l0 * l2 * l3).max(l0 * l1 * l4).max(l1 * l2 * l5).max(l3 * l4 * l5);
+    let length_product = largest.sqrt().max(jacobi.abs());
+    if length_product == 0.0 {
+        return 0.0;
+    }
+    std::f64::consts::SQRT_2 * jacobi / length_product
+}
+
 /// The minimum and maximum dihedral angle of a tet, in degrees (the true ones: the angle between
 /// the two faces at each of the six edges, measured inside the tet).
 ///
