@@ -1,3 +1,20 @@
-//! Pyramids between hexes and tets (paper 3.15).
+//! Pyramids between hexes and tets (paper 3.15; Owen, Canann & Saigal 1997): every quad that still
+//! faces tets, a hex face or a boundary quad where no hex formed, becomes the base of a pyramid,
+//! so the final mesh of hexes, pyramids and tets conforms with standard elements (no quad face
+//! touches triangles).
 //!
-//! This crate is filled by the pyramid issue; it is empty until then.
+//! For each such quad ([`site`]): if its two tets share their fourth node, they merge into the
+//! pyramid; else transformations of the tets at the quad (swap23, edge suppress, which covers
+//! swap32 and swap44) are tried until they do; else an apex node is placed inside, above the
+//! quad's centroid, and the region of the tets at the quad is fanned from it. Among the ways that
+//! work, the one whose pyramid and neighbouring tets have the best worst scaled Jacobian is kept.
+//! Each quad is worked on inside a mesh checkpoint: it becomes a pyramid whole, or the mesh is as
+//! it was. See `docs/pyramid.md`.
+
+pub mod error;
+pub mod form;
+pub mod site;
+
+pub use error::PyramidError;
+pub use form::{form_pyramid, form_pyramids, PyramidOutcome, PyramidReport, Way};
+pub use site::{quads_facing_tets, site, QuadSite};

@@ -1,0 +1,290 @@
+//! Forming the pyramid on one quad, or on every quad that faces tets.
+
+use crate::error::PyramidError;
+use crate::site::{site, QuadSite};
+use hmorph_tetops::{plan_edge_suppress, plan_swap23, Plan, TetOps};
+use hmorph_topo::mesh::*;
+use hmorph_topo::quality::{pyramid_scaled_jacobian, tet_scaled_jacobian};
+use hmorph_topo::{DVec3, Mesh};
+use serde::Serialize;
+
+/// How a pyramid was formed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Way {
+    /// The quad's two tets already shared their fourth node.
+    Merged,
+    /// A transformation of the tets at the quad made them share it.
+    Transformed,
+    /// An apex node was added inside and the tets at the quad fanned from it.
+    Apex,
+}
+
+/// What [`form_pyramid`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PyramidOutcome {
+    /// The pyramid formed.
+    pub pyramid: PyramidId,
+    /// How.
+    pub way: Way,
+    /// The worst Verdict scaled Jacobian of the pyramid and of the tets at its five nodes.
+    pub worst: f64,
+}
+
+/// Counts and quality of a [`form_pyramids`] run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct PyramidReport {
+    /// Quads that faced tets at the start.
+    pub quads: usize,
+    /// Pyramids formed by merging the quad's two tets as they were.
+    pub merged: usize,
+    /// Pyramids formed after a transformation of the tets.
+    pub transformed: usize,
+    /// Pyramids formed on a new apex node.
+    pub apex: usize,
+    /// Quads left facing tets (no way worked).
+    pub failed: usize,
+    /// Smallest scaled Jacobian of the pyramids formed (`0` with none).
+    pub min_sj: f64,
+    /// Mean scaled Jacobian of the pyramids formed (`0` with none).
+    pub mean_sj: f64,
+}
+
+/// Where an apex node may go: this fraction of the quad's mean edge length above its centroid.
+const APEX_HEIGHTS: [f64; 4] = [0.35, 0.25, 0.5, 0.15];
+
+/// The pyramid of a mergeable site (its quad is then a pyramid base, no longer a constraint).
+///
+/// A warped boundary quad whose tets stood on its other diagonal (the tet stage may take it, and
+/// records the volume that changes) is back on its own `0-2` split as a pyramid base (the
+/// pyramid's volume is measured on that split, as the input surface's enclosed volume is), so the
+/// recorded volume moves back by the difference.
+fn merge(mesh: &mut Mesh, s: &QuadSite) -> Option<PyramidId> {
+    let [a, b, c, d] = s.base;
+    // A side face that is a constrained triangle (half of a neighbouring quad, when the shared
+    // node is that quad's) would glue the pyramid to that quad's half and leave the quad split.
+    for i in 0..4 {
+        if mesh.constraint_of_triangle([s.base[i], s.base[(i + 1) % 4], s.apex[0]]).is_some() {
+            return None;
+        }
+    }
+    let before: f64 = s.tets.iter().map(|&t| hmorph_topo::quality::tet_volume(&mesh.tet_points(t))).sum();
+    let boundary = mesh.constraint(s.constraint).kind == ConstraintKind::Boundary;
+    for t in s.tets {
+        mesh.remove_tet(t).ok()?;
+    }
+    let p = mesh.add_pyramid([a, b, c, d, s.apex[0]]).ok()?;
+    mesh.remove_constraint(s.constraint);
+    if boundary {
+        let after = hmorph_topo::quality::pyramid_volume(&mesh.pyramid(p).v.map(|n| mesh.pos(n)));
+        if after != before {
+            mesh.add_enclosed_volume(after - before);
+        }
+    }
+    Some(p)
+}
+
+/// The worst scaled Jacobian of pyramid `p` and of the tets at its nodes.
+fn worst_at(mesh: &Mesh, p: PyramidId) -> f64 {
+    let v = mesh.pyramid(p).v;
+    let pts = v.map(|n| mesh.pos(n));
+    let mut w = pyramid_scaled_jacobian(&pts);
+    for &n in &v {
+        for t in mesh.tets_around(n) {
+            w = w.min(tet_scaled_jacobian(&mesh.tet_points(t)));
+        }
+    }
+    w
+}
+
+/// The transformations and apex fans worth trying on a site whose tets do not share a node.
+fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
+    let mut out = Vec::new();
+    for t in s.tets {
+        for f in 0..4u8 {
+            if let Ok(p) = plan_swap23(mesh, t, f) {
+                out.push((Way::Transformed, p));
+            }
+        }
+        let v = mesh.tet(t).v;
+        for [i, j] in TET_EDGES {
+            if let Ok(p) = plan_edge_suppress(mesh, v[i], v[j]) {
+                out.push((Way::Transformed, p));
+            }
+        }
+    }
+    // The apex: above the centroid, into the tets (the base's right-hand normal points there).
+    let q = s.base.map(|n| mesh.pos(n));
+    let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
+    // Newell normal of the base: (diagonal 0-2 cross diagonal 1-3), any warp averaged out.
+    let normal = (q[2] - q[0]).cross(q[3] - q[1]).normalize_or_zero();
+    let h = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).sum::<f64>() / 4.0;
+    if normal == DVec3::ZERO || h <= 0.0 {
+        return out;
+    }
+    // The two tets alone, or with their neighbours across the faces off the quad, which gives the
+    // apex room when the two are thin.
+    // (One tet when the quad's four nodes are a tet: a sliver behind a warped quad.)
+    let mut small = s.tets.to_vec();
+    small.dedup();
+    let mut large = small.clone();
+    for t in s.tets {
+        for f in 0..4u8 {
+            if let Some(n) = mesh.tet(t).adj[f as usize].tet() {
+                if !large.contains(&n) {
+                    large.push(n);
+                }
+            }
+        }
+    }
+    // And every tet at the quad's nodes: star-shaped from just above the centroid unless the
+    // tets there are folded, at the cost of more tets redone.
+    let mut stars: Vec<TetId> = s.base.iter().flat_map(|&n| mesh.tets_around(n)).collect();
+    stars.sort_unstable();
+    stars.dedup();
+    // Heights: fractions of the quad's size, and of the height of the lower of the two tets'
+    // fourth nodes over the quad (a node close to the quad leaves room only below it).
+    let low = s.apex.iter().map(|&a| (mesh.pos(a) - centroid).dot(normal)).fold(f64::INFINITY, f64::min);
+    let mut heights: Vec<f64> = APEX_HEIGHTS.iter().map(|k| k * h).collect();
+    if low > 0.0 {
+        heights.extend([0.6, 0.4, 0.2].map(|k| k * low));
+    }
+    // Just off the diagonal's middle, where the diagonal's shell is always star-shaped from.
+    let near = if low > 0.0 { h.min(low) } else { h };
+    heights.extend([0.08, 0.04, 0.02].map(|k| k * near));
+    heights.retain(|&z| z > 0.0);
+    // A warped quad's centroid is off both diagonals, inside the sliver between them when the
+    // quad's four nodes are a tet: the apex can go there.
+    heights.push(0.0);
+    // The tets around the quad's diagonal: the two on its triangles and those between them (they
+    // share only the diagonal when their fourth nodes differ), a region star-shaped from points
+    // near the diagonal's middle.
+    let c = *mesh.constraint(s.constraint);
+    let diagonal = match (c.face, c.diagonal) {
+        (hmorph_topo::surface::Face::Quad(q), hmorph_topo::geom::Diagonal::D02) => [q[0], q[2]],
+        (hmorph_topo::surface::Face::Quad(q), hmorph_topo::geom::Diagonal::D13) => [q[1], q[3]],
+        _ => return out,
+    };
+    let shell = mesh.shell(diagonal[0], diagonal[1]).map(|sh| sh.tets).unwrap_or_default();
+    let mut regions = vec![small, large, stars];
+    if shell.len() > 2 {
+        let mut grown = shell.clone();
+        for &t in &shell {
+            for f in 0..4u8 {
+                if let Some(n) = mesh.tet(t).adj[f as usize].tet() {
+                    if !grown.contains(&n) {
+                        grown.push(n);
+                    }
+                }
+            }
+        }
+        regions.insert(0, grown);
+        regions.insert(0, shell);
+    }
+    for region in regions {
+        for &z in &heights {
+            if let Ok(p) = Plan::fan(mesh, &region, centroid + normal * z) {
+                out.push((Way::Apex, p));
+            }
+        }
+    }
+    out
+}
+
+/// Forms the pyramid on quad constraint `id`: merged if its two tets share their fourth node,
+/// else by the best (worst scaled Jacobian of the pyramid and the tets at its nodes) of the
+/// transformations and apex fans that make them share one. On failure the mesh is exactly as it
+/// was.
+pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Result<PyramidOutcome, PyramidError> {
+    let s = site(mesh, id)?;
+    if s.mergeable() {
+        let cp = mesh.checkpoint();
+        match merge(mesh, &s) {
+            Some(p) if pyramid_is_valid(mesh, p) => {
+                mesh.commit(cp);
+                return Ok(PyramidOutcome { pyramid: p, way: Way::Merged, worst: worst_at(mesh, p) });
+            }
+            // The shared node is over the quad's current triangles but not over the other two
+            // (a corner of the pyramid would invert): the other ways may still work.
+            _ => mesh.rollback(cp),
+        }
+    }
+    // Each way is tried in a checkpoint and measured; the best is redone (the plans are for the
+    // state the rollback restores exactly).
+    let ways = candidates(mesh, &s);
+    let mut best: Option<(f64, usize)> = None;
+    for (k, (_, plan)) in ways.iter().enumerate() {
+        let cp = mesh.checkpoint();
+        if let Some(p) = try_way(mesh, plan, id) {
+            let w = worst_at(mesh, p);
+            if best.is_none_or(|(b, _)| w > b) {
+                best = Some((w, k));
+            }
+        }
+        mesh.rollback(cp);
+    }
+    let (worst, k) = best.ok_or(PyramidError::NoWay(id))?;
+    let (way, plan) = &ways[k];
+    let cp = mesh.checkpoint();
+    let counters = ops.counters;
+    match try_way(mesh, plan, id) {
+        Some(p) => {
+            ops.counters.record(plan.kind);
+            mesh.commit(cp);
+            Ok(PyramidOutcome { pyramid: p, way: *way, worst })
+        }
+        None => {
+            mesh.rollback(cp);
+            ops.counters = counters;
+            Err(PyramidError::NoWay(id))
+        }
+    }
+}
+
+/// Applies `plan` and merges the quad's tets if they now share their fourth node.
+fn try_way(mesh: &mut Mesh, plan: &Plan, id: ConstraintId) -> Option<PyramidId> {
+    plan.apply(mesh).ok()?;
+    let s = site(mesh, id).ok().filter(QuadSite::mergeable)?;
+    merge(mesh, &s).filter(|&p| pyramid_is_valid(mesh, p))
+}
+
+/// Every corner of the pyramid positive by the exact predicate (the validator's test), and its
+/// scaled Jacobian positive.
+fn pyramid_is_valid(mesh: &Mesh, p: PyramidId) -> bool {
+    let v = mesh.pyramid(p).v;
+    let pts = v.map(|n| mesh.pos(n));
+    PYRAMID_CORNERS.iter().all(|c| {
+        let [a, b, cc, d] = c.map(|i| pts[i]);
+        hmorph_topo::geom::is_positive(a, b, cc, d)
+    }) && pyramid_scaled_jacobian(&pts) > 0.0
+}
+
+/// Forms a pyramid on every quad constraint that faces tets, in constraint order. Quads where no
+/// way works are left facing their tets (the mesh stays valid) and counted.
+pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
+    let ids = crate::site::quads_facing_tets(mesh);
+    let mut r = PyramidReport { quads: ids.len(), ..PyramidReport::default() };
+    let mut sum = 0.0;
+    let mut min = f64::INFINITY;
+    for id in ids {
+        match form_pyramid(mesh, ops, id) {
+            Ok(o) => {
+                match o.way {
+                    Way::Merged => r.merged += 1,
+                    Way::Transformed => r.transformed += 1,
+                    Way::Apex => r.apex += 1,
+                }
+                let pts = mesh.pyramid(o.pyramid).v.map(|n| mesh.pos(n));
+                let sj = pyramid_scaled_jacobian(&pts);
+                sum += sj;
+                min = min.min(sj);
+            }
+            Err(_) => r.failed += 1,
+        }
+    }
+    let formed = r.merged + r.transformed + r.apex;
+    if formed > 0 {
+        r.min_sj = min;
+        r.mean_sj = sum / formed as f64;
+    }
+    r
+}
