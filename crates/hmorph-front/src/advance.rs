@@ -1,0 +1,437 @@
+//! The main loop (step 6 of the paper): pick a front by priority, build a proto-hex on the best
+//! base, form the hex, smooth, reclassify; give the proto-hex up cleanly (rollback) on failure.
+
+use crate::closure::Lambda;
+use crate::edge::{determine, EdgeInputs, EdgeWork};
+use crate::error::{FailReason, FrontError};
+use crate::faces::{diagonal_matters, recover_quad};
+use crate::front::{rotate, Front, FrontId, FrontStatus};
+use crate::hexform::{corners_positive, flood, quality, replace};
+use crate::params::FrontOptions;
+use crate::proto::{diagonal_edge, side_diagonal, ProtoHex, BASE_DIAGONAL, TOP_DIAGONAL};
+use crate::report::{counters_since, FrontReport};
+use crate::state::{adjacent, classify_all, state_of, STATE_ANGLE};
+use crate::store::{is_front_constraint, Fronts};
+use hmorph_recover::recovery::RecoveryStats;
+use hmorph_tetops::{Counters, TetOps};
+use hmorph_topo::geom::Diagonal;
+use hmorph_topo::mesh::{HexId, NodeId};
+use hmorph_topo::Mesh;
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// A hex was formed on base front `base` (picked through front `picked`).
+    Hex {
+        /// The new hex.
+        hex: HexId,
+        /// The front that was picked by priority.
+        picked: FrontId,
+        /// The base the proto-hex was built on (the largest-area front of the proto-hex).
+        base: FrontId,
+    },
+    /// The proto-hex on the picked front was given up; the mesh is exactly as before.
+    Failed {
+        /// The front that was picked and is now marked failed.
+        front: FrontId,
+        /// Why.
+        reason: FailReason,
+    },
+}
+
+/// The advancing front over one mesh: the fronts, the options and the counters so far.
+#[derive(Clone, Debug)]
+pub struct Advancer {
+    fronts: Fronts,
+    opts: FrontOptions,
+    report: FrontReport,
+    start: Counters,
+}
+
+/// A hex formed inside the checkpoint, before the front store is updated.
+struct Formed {
+    hex: HexId,
+    proto: ProtoHex,
+    /// Recovered faces: (quad oriented towards its tets, constraint).
+    new_faces: Vec<([NodeId; 4], u32)>,
+    /// Existing fronts that became faces of the hex.
+    consumed: Vec<FrontId>,
+    work: EdgeWork,
+    recovery: RecoveryStats,
+    removed_nodes: u64,
+}
+
+impl Advancer {
+    /// The initial front (3.4) of a boundary-constrained tet mesh, classified (3.5). The mesh is
+    /// not changed.
+    pub fn new(mesh: &Mesh, ops: &TetOps, opts: FrontOptions) -> Result<Advancer, FrontError> {
+        let mut fronts = Fronts::from_boundary(mesh)?;
+        classify_all(mesh, &mut fronts);
+        Ok(Advancer { fronts, opts, report: FrontReport::default(), start: ops.counters })
+    }
+
+    /// The fronts.
+    pub fn fronts(&self) -> &Fronts {
+        &self.fronts
+    }
+
+    /// The counters so far (transformations since [`Advancer::new`]).
+    pub fn report(&self, ops: &TetOps) -> FrontReport {
+        let mut r = self.report.clone();
+        r.transformations = counters_since(&self.start, &ops.counters);
+        r.fronts_left = self.fronts.all().iter().filter(|f| f.is_live()).count() as u64;
+        r
+    }
+
+    /// Takes the next front by priority and tries one proto-hex on it. `None` when every front
+    /// is processed or failed (or `max_hexes` is reached). After every step the mesh is valid:
+    /// a formed hex is committed whole, a failed one rolled back whole.
+    pub fn step(&mut self, mesh: &mut Mesh, ops: &mut TetOps) -> Option<Step> {
+        if self.report.hexes as usize >= self.opts.max_hexes {
+            return None;
+        }
+        let picked = self.fronts.pop()?;
+        self.report.attempts += 1;
+        let cp = mesh.checkpoint();
+        let counters = ops.counters;
+        match self.attempt(mesh, ops, picked) {
+            Ok(formed) => {
+                mesh.commit(cp);
+                let base = formed.proto.base;
+                let hex = formed.hex;
+                self.finish(mesh, ops, formed);
+                Some(Step::Hex { hex, picked, base })
+            }
+            Err(reason) => {
+                mesh.rollback(cp);
+                ops.counters = counters;
+                self.report.fail(reason);
+                if let Some(f) = self.fronts.get_mut(picked) {
+                    f.status = FrontStatus::Failed(reason);
+                    f.failures += 1;
+                }
+                Some(Step::Failed { front: picked, reason })
+            }
+        }
+    }
+
+    /// Runs [`Advancer::step`] until it returns `None`.
+    pub fn run(&mut self, mesh: &mut Mesh, ops: &mut TetOps) {
+        while self.step(mesh, ops).is_some() {}
+    }
+
+    /// Base selection (3.6, size): the largest-area front among the picked one and the fronts
+    /// that are faces of its proto-hex (the adjacent fronts at alpha below `3 pi / 4`).
+    fn choose_base(&self, mesh: &Mesh, picked: FrontId) -> FrontId {
+        let mut best = picked;
+        let mut best_area = self.fronts.get(picked).map_or(0.0, |f| f.area(mesh));
+        for i in 0..4 {
+            if let Some((g, alpha)) = adjacent(mesh, &self.fronts, picked, i) {
+                let area = self.fronts.get(g).map_or(0.0, |f| f.area(mesh));
+                if alpha < STATE_ANGLE && area > best_area {
+                    best = g;
+                    best_area = area;
+                }
+            }
+        }
+        best
+    }
+
+    /// The proto-hex on `base`: rotated so that the base's diagonal is `1-3` (the hex's own
+    /// split), with the top nodes its existing side fronts give. Step 6b is done here: the side
+    /// fronts must agree on the top nodes and the nodes must be distinct.
+    fn proto_on(&self, mesh: &Mesh, base: FrontId) -> Result<ProtoHex, FailReason> {
+        let front = self.fronts.get(base).ok_or(FailReason::Topology)?;
+        let d = front.diagonal(mesh).ok_or(FailReason::Topology)?;
+        let r = if d == Diagonal::D02 { 1 } else { 0 };
+        let mut proto = ProtoHex::new(base, front.level, rotate(front.quad, r));
+        for k in 0..4 {
+            let i = (k + r) % 4;
+            let Some((g, alpha)) = adjacent(mesh, &self.fronts, base, i) else { continue };
+            if alpha >= STATE_ANGLE {
+                continue;
+            }
+            let side = self.fronts.get(g).ok_or(FailReason::Topology)?;
+            let (bk, bk1) = (proto.b(k), proto.b(k + 1));
+            let j =
+                (0..4).find(|&j| side.quad[j] == bk1 && side.quad[(j + 1) % 4] == bk).ok_or(FailReason::Topology)?;
+            let tk = side.quad[(j + 2) % 4];
+            let tk1 = side.quad[(j + 3) % 4];
+            for (slot, n) in [(k, tk), ((k + 1) % 4, tk1)] {
+                match proto.t(slot) {
+                    Some(x) if x != n => return Err(FailReason::Topology),
+                    _ => proto.nodes[4 + slot] = n,
+                }
+            }
+            proto.side_fronts[k] = Some(g);
+            proto.base_state |= 1 << k;
+        }
+        let known: Vec<NodeId> = (0..4).filter_map(|k| proto.t(k)).collect();
+        for (i, &n) in known.iter().enumerate() {
+            if proto.base_quad().contains(&n) || known[..i].contains(&n) {
+                return Err(FailReason::Topology);
+            }
+        }
+        Ok(proto)
+    }
+
+    /// One proto-hex, inside the caller's checkpoint.
+    fn attempt(&self, mesh: &mut Mesh, ops: &mut TetOps, picked: FrontId) -> Result<Formed, FailReason> {
+        let base = self.choose_base(mesh, picked);
+        let mut proto = self.proto_on(mesh, base)?;
+        let mut work = EdgeWork::default();
+        // 3.8.1 / 3.8.2: the missing side edges, those next to known top nodes first (their
+        // beta then measures a real quad).
+        if (0..4).any(|k| proto.t(k).is_none()) {
+            let lambda = Lambda::from_base(mesh, &self.fronts, base);
+            while let Some(k) = next_unknown(&proto) {
+                let inp = EdgeInputs { fronts: &self.fronts, proto: &proto, lambda: &lambda, opts: &self.opts };
+                let m = determine(mesh, ops, &inp, k, &mut work)?;
+                if proto.nodes.contains(&m) {
+                    return Err(FailReason::Topology);
+                }
+                proto.nodes[4 + k] = m;
+                proto.new_edges.push([proto.b(k), m]);
+            }
+        }
+        if !proto.nodes_distinct() {
+            return Err(FailReason::Topology);
+        }
+        // Existing fronts on the side and top quads (closure from another direction, 3.9).
+        for k in 0..4 {
+            if proto.side_fronts[k].is_none() {
+                let q = proto.side_quad(k).ok_or(FailReason::Topology)?;
+                proto.side_fronts[k] = self.matching_front(q);
+            }
+        }
+        proto.top_front = self.matching_front(proto.top_quad().ok_or(FailReason::Topology)?);
+        // The hex's own split must be the one its reused faces have (see `proto::side_diagonal`).
+        if !self.split_agrees(mesh, &proto) {
+            let turned = proto.rotated();
+            if !self.split_agrees(mesh, &turned) {
+                return Err(FailReason::DiagonalMismatch);
+            }
+            proto = turned;
+        }
+        let mut consumed: Vec<FrontId> = vec![base];
+        let mut new_faces = Vec::new();
+        let mut recovery = RecoveryStats::default();
+        // Outward triangles of the hex's faces, base first (the flood fill starts there).
+        let mut tris: Vec<[NodeId; 3]> = Vec::with_capacity(12);
+        push_reversed(&mut tris, mesh, self.fronts.get(base))?;
+        for k in 0..4 {
+            let q = proto.side_quad(k).ok_or(FailReason::Topology)?;
+            if let Some(g) = proto.side_fronts[k] {
+                if !consumed.contains(&g) {
+                    consumed.push(g);
+                }
+                push_reversed(&mut tris, mesh, self.fronts.get(g))?;
+                continue;
+            }
+            let other = !diagonal_matters(mesh, q);
+            let c =
+                recover_quad(mesh, ops, q, side_diagonal(k), other, &mut recovery).ok_or(FailReason::SideRecovery)?;
+            proto.side_faces[k] = Some(c);
+            new_faces.push((q, c));
+        }
+        // 3.9: the top, unless a front from the other side is already there.
+        let top = proto.top_quad().ok_or(FailReason::Topology)?;
+        if let Some(g) = proto.top_front {
+            consumed.push(g);
+            push_reversed(&mut tris, mesh, self.fronts.get(g))?;
+        } else {
+            let other = !diagonal_matters(mesh, top);
+            let c = recover_quad(mesh, ops, top, TOP_DIAGONAL, other, &mut recovery).ok_or(FailReason::TopRecovery)?;
+            proto.top_face = Some(c);
+            new_faces.push((top, c));
+        }
+        for &(_, c) in &new_faces {
+            let (a, b) = mesh.constraint(c).triangles();
+            tris.push(a);
+            tris.extend(b);
+        }
+        // Every face recovered must still be there once all are (a later recovery could only
+        // have flipped a triangle that was not yet constrained, but check rather than assume).
+        let tris: [[NodeId; 3]; 12] = tris.try_into().map_err(|_| FailReason::Topology)?;
+        if tris.iter().any(|&t| !mesh.triangle_exists(t)) {
+            return Err(FailReason::SideRecovery);
+        }
+        let v = proto.nodes;
+        if !corners_positive(mesh, v) || quality(mesh, v) < self.opts.min_hex_quality {
+            return Err(FailReason::HexQuality);
+        }
+        let region = flood(mesh, &tris, 0, self.opts.max_region_tets)?;
+        let before_nodes = mesh.node_count();
+        let hex = replace(mesh, &region, v, proto.level)?;
+        let removed_nodes = (before_nodes - mesh.node_count()) as u64;
+        // Each new face must face tets, or it cannot be a front.
+        for &(_, c) in &new_faces {
+            let (a, b) = mesh.constraint(c).triangles();
+            if std::iter::once(a).chain(b).any(|t| mesh.tet_in_front_of(t).is_none()) {
+                return Err(FailReason::NoTetBeyond);
+            }
+        }
+        // Consumed fronts face no tets any more; their front constraints go (an input face keeps
+        // its boundary constraint), so the constraints are exactly the current front quads and
+        // the input surface.
+        for &g in &consumed {
+            if let Some(c) = self.fronts.get(g).map(|f| f.constraint) {
+                if is_front_constraint(mesh, c) {
+                    mesh.remove_constraint(c);
+                }
+            }
+        }
+        Ok(Formed { hex, proto, new_faces, consumed, work, recovery, removed_nodes })
+    }
+
+    /// Whether every reused face of the proto-hex (base, side and top fronts) whose diagonal
+    /// matters splits its quad as the validator's five-tet split of the hex in this numbering does.
+    fn split_agrees(&self, mesh: &Mesh, proto: &ProtoHex) -> bool {
+        let mut faces: Vec<(FrontId, [NodeId; 4], Diagonal)> = vec![(proto.base, proto.base_quad(), BASE_DIAGONAL)];
+        for k in 0..4 {
+            if let (Some(g), Some(q)) = (proto.side_fronts[k], proto.side_quad(k)) {
+                faces.push((g, q, side_diagonal(k)));
+            }
+        }
+        if let (Some(g), Some(q)) = (proto.top_front, proto.top_quad()) {
+            faces.push((g, q, TOP_DIAGONAL));
+        }
+        faces.iter().all(|&(g, q, d)| {
+            let Some(front) = self.fronts.get(g) else { return false };
+            let Some(fd) = front.diagonal(mesh) else { return false };
+            !diagonal_matters(mesh, q) || diagonal_edge(front.quad, fd) == diagonal_edge(q, d)
+        })
+    }
+
+    /// A live front on the nodes of `q`, oriented the other way (its tets are the hex's side).
+    fn matching_front(&self, q: [NodeId; 4]) -> Option<FrontId> {
+        let g = self.fronts.with_nodes(q)?;
+        let f = self.fronts.get(g)?;
+        let rev = [q[0], q[3], q[2], q[1]];
+        (0..4).any(|r| rotate(f.quad, r) == rev).then_some(g)
+    }
+
+    /// After a committed hex: retire the consumed fronts, add the new ones, smooth (3.11) and
+    /// reclassify (3.13).
+    fn finish(&mut self, mesh: &mut Mesh, ops: &mut TetOps, formed: Formed) {
+        let Formed { proto, new_faces, consumed, work, recovery, removed_nodes, .. } = formed;
+        self.report.hexes += 1;
+        self.report.closures += u64::from(work.closures);
+        self.report.relocations += u64::from(work.relocations);
+        self.report.nodes_added += u64::from(work.nodes_added);
+        self.report.nodes_removed += removed_nodes;
+        self.report.recovery += recovery;
+        self.report.recovered_faces += new_faces.len() as u64;
+        self.report.reused_faces += (consumed.len() - 1) as u64;
+        for &g in &consumed {
+            self.fronts.retire(g);
+        }
+        let level = proto.level + 1;
+        self.report.max_level = self.report.max_level.max(level);
+        let mut new_ids = Vec::with_capacity(new_faces.len());
+        for (quad, c) in new_faces {
+            let id = self.fronts.insert(Front {
+                quad,
+                constraint: c,
+                level,
+                state: 0,
+                status: FrontStatus::Active,
+                failures: 0,
+                stamp: 0,
+            });
+            new_ids.push(id);
+        }
+        // 3.11: the hex's nodes, with the proto-hex's new edges (eq. 7's c_k).
+        let mut moved: Vec<NodeId> = Vec::new();
+        let sp = proto.for_smoothing();
+        let before = ops.counters;
+        for _ in 0..self.opts.smoothing_passes {
+            for &n in &proto.nodes {
+                if let Ok(m) = hmorph_smooth::smooth_node(mesh, n, Some(&sp)) {
+                    if m.to != m.from {
+                        self.report.smoothing_moves += 1;
+                        moved.push(n);
+                    }
+                }
+            }
+        }
+        // Smoothing relocates through its own plans; they are not counted by `ops`.
+        ops.counters = before;
+        self.reclassify(mesh, &proto.nodes, &moved, &new_ids);
+    }
+
+    /// 3.13: the fronts at the hex's nodes and at moved nodes, and their neighbours, get their
+    /// state again; those whose state changed go on top of their new list (a failed one gets
+    /// another try, up to `max_attempts`). The new fronts go on top last, to be next.
+    fn reclassify(&mut self, mesh: &Mesh, hex_nodes: &[NodeId; 8], moved: &[NodeId], new_ids: &[FrontId]) {
+        let mut near: Vec<FrontId> = Vec::new();
+        for &n in hex_nodes.iter().chain(moved) {
+            near.extend_from_slice(self.fronts.at_node(n));
+        }
+        near.sort_unstable();
+        near.dedup();
+        // One ring further: a neighbour's normal changes when any of its nodes moved.
+        let mut ring: Vec<FrontId> = near.clone();
+        for &f in &near {
+            if let Some(front) = self.fronts.get(f) {
+                for n in front.quad {
+                    ring.extend_from_slice(self.fronts.at_node(n));
+                }
+            }
+        }
+        ring.sort_unstable();
+        ring.dedup();
+        for &f in &ring {
+            if new_ids.contains(&f) {
+                continue;
+            }
+            let s = state_of(mesh, &self.fronts, f);
+            let Some(front) = self.fronts.get_mut(f) else { continue };
+            if front.state == s {
+                continue;
+            }
+            front.state = s;
+            let again = match front.status {
+                FrontStatus::Active => true,
+                FrontStatus::Failed(_) => front.failures < self.opts.max_attempts,
+                FrontStatus::Done => false,
+            };
+            if again {
+                self.report.reclassified += 1;
+                self.fronts.push(f);
+            }
+        }
+        for &f in new_ids {
+            let s = state_of(mesh, &self.fronts, f);
+            if let Some(front) = self.fronts.get_mut(f) {
+                front.state = s;
+            }
+            self.fronts.push(f);
+        }
+    }
+}
+
+/// The unknown top slot with the most known neighbours (lowest index among equals).
+fn next_unknown(proto: &ProtoHex) -> Option<usize> {
+    (0..4)
+        .filter(|&k| proto.t(k).is_none())
+        .max_by_key(|&k| (usize::from(proto.t(k + 3).is_some()) + usize::from(proto.t(k + 1).is_some()), 3 - k))
+}
+
+/// The triangles of front `f`, reversed: oriented out of the hex that is built on its tet side.
+fn push_reversed(out: &mut Vec<[NodeId; 3]>, mesh: &Mesh, f: Option<&Front>) -> Result<(), FailReason> {
+    let tris = f.and_then(|f| f.triangles(mesh)).ok_or(FailReason::Topology)?;
+    for t in tris {
+        out.push([t[0], t[2], t[1]]);
+    }
+    Ok(())
+}
+
+/// Runs the advancing front to the end on a boundary-constrained tet mesh (boundary quads as
+/// constraints of kind `Boundary`, as `hmorph_recover::tetmesh` makes it). The mesh stays valid
+/// throughout; hexes replace tets where a proto-hex succeeds.
+pub fn advance(mesh: &mut Mesh, ops: &mut TetOps, opts: &FrontOptions) -> Result<FrontReport, FrontError> {
+    let mut adv = Advancer::new(mesh, ops, *opts)?;
+    adv.run(mesh, ops);
+    Ok(adv.report(ops))
+}

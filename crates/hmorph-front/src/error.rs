@@ -1,0 +1,43 @@
+//! Errors of the front (bad input) and the reasons a single proto-hex gives up (not errors: the
+//! front is marked failed and the mesh is as before).
+
+use hmorph_topo::mesh::ConstraintId;
+use serde::Serialize;
+
+/// Input the advancing front cannot start from. Nothing is changed when one is returned.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FrontError {
+    /// A boundary constraint is not a quad: H-Morph's initial front is all quads (3.4).
+    #[error("boundary constraint {0} is not a quad")]
+    NotAQuad(ConstraintId),
+    /// A boundary quad's triangle has no tet on its inner side.
+    #[error("boundary quad {0} has no tet inside it")]
+    NoInnerTet(ConstraintId),
+    /// The mesh has no boundary quads at all.
+    #[error("the mesh has no boundary quads to start a front from")]
+    NoFront,
+}
+
+/// Why a proto-hex was given up (the front is then marked failed with this reason).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+pub enum FailReason {
+    /// Step 6b: the fronts around the base cannot bound one hex (inconsistent or repeated nodes).
+    Topology,
+    /// 3.8.1: no edge could be selected or formed for a side of the proto-hex.
+    EdgeDetermination,
+    /// The faces the hex reuses split their quads on diagonals that no split of one hex has, so
+    /// the hex's volume would not match the elements around it once the faces warp.
+    DiagonalMismatch,
+    /// 3.8.3: a side face's edges or triangles could not be recovered.
+    SideRecovery,
+    /// 3.9: the top face could not be recovered.
+    TopRecovery,
+    /// 3.10: the tets inside the proto-hex's faces do not form a closed region of the hex alone.
+    Enclosure,
+    /// 3.10: the hex would be inverted or below the quality threshold.
+    HexQuality,
+    /// A face of the new hex has no tet beyond it, so it cannot become a front.
+    NoTetBeyond,
+    /// The store refused an element or a node removal.
+    Store,
+}

@@ -1,0 +1,89 @@
+//! The paper's constants and their level schedules (eq. 2 and eq. 4), and the options of a run.
+
+use std::f64::consts::PI;
+
+/// Options of the advancing front. The defaults are the paper's values where it gives one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrontOptions {
+    /// `epsilon` of 3.8.1: the largest angle between `V_k` and an edge selected as is (`pi/6`).
+    pub epsilon: f64,
+    /// `epsilon_b` of eq. 2 (`pi/6`).
+    pub epsilon_b: f64,
+    /// `epsilon_i` of eq. 2 (`pi/3`).
+    pub epsilon_i: f64,
+    /// `beta_b` of eq. 4 (0.25).
+    pub beta_b: f64,
+    /// `beta_i` of eq. 4 (-0.5).
+    pub beta_i: f64,
+    /// An edge longer than this many `h` is shortened (1.5, 3.8.1).
+    pub max_length_ratio: f64,
+    /// Smallest Verdict scaled Jacobian a new hex may have (not in the paper, which asks for
+    /// "valid hexahedra"; 0 would accept any positive hex).
+    pub min_hex_quality: f64,
+    /// Most proto-hexes tried on one front before it stays failed.
+    pub max_attempts: u32,
+    /// Most tets the flood fill of 3.10 may collect before the region counts as open.
+    pub max_region_tets: usize,
+    /// Smoothing passes over the proto-hex's nodes after a hex is formed (3.11).
+    pub smoothing_passes: usize,
+    /// Most hexes to form (`usize::MAX`: no limit); for stepping through a run in tests.
+    pub max_hexes: usize,
+}
+
+impl Default for FrontOptions {
+    fn default() -> Self {
+        FrontOptions {
+            epsilon: PI / 6.0,
+            epsilon_b: PI / 6.0,
+            epsilon_i: PI / 3.0,
+            beta_b: 0.25,
+            beta_i: -0.5,
+            max_length_ratio: 1.5,
+            min_hex_quality: 0.2,
+            max_attempts: 3,
+            max_region_tets: 4096,
+            smoothing_passes: 1,
+            max_hexes: usize::MAX,
+        }
+    }
+}
+
+impl FrontOptions {
+    /// Eq. 2: the relaxed `epsilon` for closure edges (categories 1 and 2) at base level `l`.
+    pub fn closure_epsilon(&self, l: u32) -> f64 {
+        if l <= 4 {
+            self.epsilon_b + (self.epsilon_i - self.epsilon_b) * l as f64 / 4.0
+        } else {
+            // Printed as epsilon_b; read as epsilon_i, like eq. 4, since the text says the
+            // relaxation is for edges away from the boundary (see docs/front.md).
+            self.epsilon_i
+        }
+    }
+
+    /// Eq. 4: the least `beta` a closure edge may have at base level `l`.
+    pub fn beta_threshold(&self, l: u32) -> f64 {
+        if l <= 4 {
+            self.beta_b + (self.beta_i - self.beta_b) * l as f64 / 4.0
+        } else {
+            self.beta_i
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedules_of_eq_2_and_eq_4() {
+        let o = FrontOptions::default();
+        assert!((o.closure_epsilon(0) - PI / 6.0).abs() < 1e-15);
+        assert!((o.closure_epsilon(2) - PI / 4.0).abs() < 1e-15);
+        assert!((o.closure_epsilon(4) - PI / 3.0).abs() < 1e-15);
+        assert!((o.closure_epsilon(5) - PI / 3.0).abs() < 1e-15);
+        assert!((o.beta_threshold(0) - 0.25).abs() < 1e-15);
+        assert!((o.beta_threshold(2) + 0.125).abs() < 1e-15);
+        assert!((o.beta_threshold(4) + 0.5).abs() < 1e-15);
+        assert!((o.beta_threshold(9) + 0.5).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,74 @@
+//! What a run of the advancing front did: hexes formed, fronts failed by reason, what edge
+//! determination and recovery did, and every transformation applied.
+
+use crate::error::FailReason;
+use hmorph_recover::recovery::RecoveryStats;
+use hmorph_tetops::Counters;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Counters of a run (or of the steps taken so far).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct FrontReport {
+    /// Hexes formed.
+    pub hexes: u64,
+    /// Proto-hexes attempted (formed or failed).
+    pub attempts: u64,
+    /// Proto-hexes given up, by reason (a front may fail more than once).
+    pub failures: BTreeMap<FailReason, u64>,
+    /// Seam operations performed (3.12).
+    pub seams: u64,
+    /// Side edges taken by closure resolution (categories 1 and 2 of 3.8.2).
+    pub closures: u64,
+    /// Existing fronts reused as side or top faces of a hex.
+    pub reused_faces: u64,
+    /// Faces recovered from the tets (3.8.3, 3.9).
+    pub recovered_faces: u64,
+    /// Nodes relocated by edge determination to shorten an edge (3.8.1).
+    pub relocations: u64,
+    /// Nodes added by edge determination (edge split, face split).
+    pub nodes_added: u64,
+    /// Interior nodes removed with the tets inside a hex.
+    pub nodes_removed: u64,
+    /// What the recoveries of kept hexes did (flips, perturbations).
+    pub recovery: RecoveryStats,
+    /// Smoothing moves made (whole or backed off) after hex formation (3.11).
+    pub smoothing_moves: u64,
+    /// Fronts reclassified after a hex (3.13) whose state changed.
+    pub reclassified: u64,
+    /// Every transformation applied and kept during the run (tetops' counters, run only).
+    pub transformations: Counters,
+    /// Live fronts at the end (still facing tets: failed, or never reached).
+    pub fronts_left: u64,
+    /// Highest front level reached.
+    pub max_level: u32,
+}
+
+impl FrontReport {
+    /// Counts one failure for `reason`.
+    pub fn fail(&mut self, reason: FailReason) {
+        *self.failures.entry(reason).or_insert(0) += 1;
+    }
+
+    /// Total failures over all reasons.
+    pub fn total_failures(&self) -> u64 {
+        self.failures.values().sum()
+    }
+}
+
+/// `after - before`, field by field (the transformations of one run).
+pub fn counters_since(before: &Counters, after: &Counters) -> Counters {
+    Counters {
+        swap23: after.swap23 - before.swap23.min(after.swap23),
+        swap32: after.swap32 - before.swap32.min(after.swap32),
+        swap44: after.swap44 - before.swap44.min(after.swap44),
+        swap22: after.swap22 - before.swap22.min(after.swap22),
+        face_split: after.face_split - before.face_split.min(after.face_split),
+        edge_split: after.edge_split - before.edge_split.min(after.edge_split),
+        tet_split: after.tet_split - before.tet_split.min(after.tet_split),
+        edge_collapse: after.edge_collapse - before.edge_collapse.min(after.edge_collapse),
+        edge_suppress: after.edge_suppress - before.edge_suppress.min(after.edge_suppress),
+        relocate: after.relocate - before.relocate.min(after.relocate),
+        insert: after.insert - before.insert.min(after.insert),
+    }
+}

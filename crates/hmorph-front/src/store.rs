@@ -1,0 +1,183 @@
+//! The fronts and their state lists (3.5, 3.6): per level, one list per state, each a stack so
+//! that the most recently classified front of the lowest level and highest state comes first.
+
+use crate::error::FrontError;
+use crate::front::{Front, FrontId, FrontStatus};
+use hmorph_topo::mesh::{ConstrainedFace, ConstraintId, ConstraintKind, NodeId};
+use hmorph_topo::surface::Face;
+use hmorph_topo::Mesh;
+use std::collections::BTreeMap;
+
+/// Every front ever made (done ones stay, so ids are stable), the live fronts at each node, and
+/// the state lists.
+#[derive(Clone, Debug, Default)]
+pub struct Fronts {
+    fronts: Vec<Front>,
+    /// Live fronts using each node, by node id (ascending front id).
+    at_node: Vec<Vec<FrontId>>,
+    /// level -> the five state lists (index = number of edges with alpha < 3pi/4), each a stack
+    /// of (front, stamp); an entry whose stamp is not the front's current one is stale.
+    lists: BTreeMap<u32, [Vec<(FrontId, u32)>; 5]>,
+}
+
+impl Fronts {
+    /// The initial front (3.4): one per boundary quad constraint, oriented into the volume, at
+    /// level 0. States are not classified yet (see [`crate::state::classify_all`]).
+    pub fn from_boundary(mesh: &Mesh) -> Result<Fronts, FrontError> {
+        let mut fronts = Fronts::default();
+        for c in mesh.constraint_ids() {
+            let cf = mesh.constraint(c);
+            if cf.kind != ConstraintKind::Boundary {
+                continue;
+            }
+            let Face::Quad(q) = cf.face else {
+                return Err(FrontError::NotAQuad(c));
+            };
+            // Boundary faces are outward; a front looks into the tets. Reversing keeps the
+            // diagonal's index (0-2 stays 0-2, 1-3 stays 1-3).
+            let quad = [q[0], q[3], q[2], q[1]];
+            let front =
+                Front { quad, constraint: c, level: 0, state: 0, status: FrontStatus::Active, failures: 0, stamp: 0 };
+            let tris = front.triangles(mesh).ok_or(FrontError::NoInnerTet(c))?;
+            if tris.iter().any(|&t| mesh.tet_in_front_of(t).is_none()) {
+                return Err(FrontError::NoInnerTet(c));
+            }
+            fronts.insert(front);
+        }
+        if fronts.fronts.is_empty() {
+            return Err(FrontError::NoFront);
+        }
+        Ok(fronts)
+    }
+
+    /// Adds a front (live) and indexes it at its nodes; returns its id.
+    pub fn insert(&mut self, front: Front) -> FrontId {
+        let id = self.fronts.len() as FrontId;
+        for &n in &front.quad {
+            let n = n as usize;
+            if self.at_node.len() <= n {
+                self.at_node.resize(n + 1, Vec::new());
+            }
+            self.at_node[n].push(id);
+        }
+        self.fronts.push(front);
+        id
+    }
+
+    /// Marks front `f` done and drops it from the node index.
+    pub fn retire(&mut self, f: FrontId) {
+        let Some(front) = self.fronts.get_mut(f as usize) else {
+            return;
+        };
+        front.status = FrontStatus::Done;
+        for n in front.quad {
+            if let Some(list) = self.at_node.get_mut(n as usize) {
+                list.retain(|&x| x != f);
+            }
+        }
+    }
+
+    /// Front `f`, if it exists.
+    pub fn get(&self, f: FrontId) -> Option<&Front> {
+        self.fronts.get(f as usize)
+    }
+
+    /// Front `f`, mutably.
+    pub fn get_mut(&mut self, f: FrontId) -> Option<&mut Front> {
+        self.fronts.get_mut(f as usize)
+    }
+
+    /// Number of fronts ever made (live or done).
+    pub fn len(&self) -> usize {
+        self.fronts.len()
+    }
+
+    /// Whether no front was ever made.
+    pub fn is_empty(&self) -> bool {
+        self.fronts.is_empty()
+    }
+
+    /// All fronts, by id.
+    pub fn all(&self) -> &[Front] {
+        &self.fronts
+    }
+
+    /// The live fronts using node `n` (ascending id).
+    pub fn at_node(&self, n: NodeId) -> &[FrontId] {
+        self.at_node.get(n as usize).map_or(&[], |v| v.as_slice())
+    }
+
+    /// Whether node `n` is on a live front.
+    pub fn node_on_front(&self, n: NodeId) -> bool {
+        !self.at_node(n).is_empty()
+    }
+
+    /// The live fronts having `a-b` as one of their four edges (ascending id).
+    pub fn with_edge(&self, a: NodeId, b: NodeId) -> Vec<FrontId> {
+        self.at_node(a).iter().copied().filter(|&f| self.fronts[f as usize].has_edge(a, b)).collect()
+    }
+
+    /// The live front on the four nodes of `q` in any order, if any.
+    pub fn with_nodes(&self, q: [NodeId; 4]) -> Option<FrontId> {
+        let mut key = q;
+        key.sort_unstable();
+        self.at_node(q[0]).iter().copied().find(|&f| {
+            let mut k = self.fronts[f as usize].quad;
+            k.sort_unstable();
+            k == key
+        })
+    }
+
+    /// Puts front `f` on top of the list of its level and state (3.13: most recent first).
+    pub fn push(&mut self, f: FrontId) {
+        let Some(front) = self.fronts.get_mut(f as usize) else {
+            return;
+        };
+        front.stamp = front.stamp.wrapping_add(1);
+        front.status = FrontStatus::Active;
+        let rank = front.rank().min(4);
+        let entry = (f, front.stamp);
+        self.lists.entry(front.level).or_default()[rank].push(entry);
+    }
+
+    /// Takes the next front by priority (3.6): lowest level, then highest state, then the most
+    /// recently pushed. Stale entries (front re-pushed since, failed or done) are dropped.
+    pub fn pop(&mut self) -> Option<FrontId> {
+        loop {
+            let (&level, lists) = self.lists.iter_mut().next()?;
+            let mut found = None;
+            for rank in (0..5).rev() {
+                while let Some((f, stamp)) = lists[rank].pop() {
+                    let fr = &self.fronts[f as usize];
+                    if fr.stamp == stamp && fr.status == FrontStatus::Active {
+                        found = Some(f);
+                        break;
+                    }
+                }
+                if found.is_some() {
+                    break;
+                }
+            }
+            if found.is_some() {
+                return found;
+            }
+            self.lists.remove(&level);
+        }
+    }
+
+    /// The lowest level that still has entries (possibly stale), for the start-of-level work.
+    pub fn next_level(&self) -> Option<u32> {
+        self.lists.keys().next().copied()
+    }
+}
+
+/// A front constraint for a quad oriented into the tets it faces, on `diagonal`.
+pub fn front_constraint(quad: [NodeId; 4], diagonal: hmorph_topo::geom::Diagonal) -> ConstrainedFace {
+    ConstrainedFace { face: Face::Quad(quad), diagonal, kind: ConstraintKind::Front }
+}
+
+/// Whether constraint `c` is a front constraint (one the front may remove when its quad stops
+/// facing tets), as opposed to the input surface's.
+pub fn is_front_constraint(mesh: &Mesh, c: ConstraintId) -> bool {
+    mesh.constraint_exists(c) && mesh.constraint(c).kind == ConstraintKind::Front
+}

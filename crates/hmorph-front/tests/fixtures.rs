@@ -1,0 +1,68 @@
+//! The advancing front on the fixtures: the mesh validates after every single hex formation, the
+//! hexes are positive, and the volume of hexes and tets is the enclosed volume.
+
+use hmorph_front::{Advancer, FrontOptions, Step};
+use hmorph_recover::tetmesh;
+use hmorph_tetops::TetOps;
+use hmorph_topo::quality::{hex_scaled_jacobian, hex_volume, tet_volume};
+use hmorph_topo::surface::{prepare_surface, CheckOptions};
+use hmorph_topo::{validate, Mesh};
+use std::path::Path;
+
+fn tet_mesh(name: &str) -> (Mesh, TetOps, f64) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
+    let s = hmorph_io::read_surface(&path).unwrap();
+    let p = prepare_surface(s, &CheckOptions::default()).unwrap();
+    let mut ops = TetOps::default();
+    let (mesh, report) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+    (mesh, ops, p.report.enclosed_volume + report.volume_change)
+}
+
+/// Volumes of hexes and of tets, summed independently of the validator.
+fn volumes(mesh: &Mesh) -> (f64, f64) {
+    let hex: f64 = mesh.hex_ids().map(|h| hex_volume(&mesh.hex(h).v.map(|n| mesh.pos(n)))).sum();
+    let tet: f64 = mesh.tet_ids().map(|t| tet_volume(&mesh.tet_points(t))).sum();
+    (hex, tet)
+}
+
+/// Steps through the front, validating after every hex; returns (hexes, hex share by volume).
+fn run_checked(name: &str) -> (usize, f64) {
+    let (mut mesh, mut ops, enclosed) = tet_mesh(name);
+    assert!(validate(&mesh).is_empty());
+    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
+    let mut formed = 0usize;
+    while let Some(step) = adv.step(&mut mesh, &mut ops) {
+        if let Step::Hex { hex, .. } = step {
+            formed += 1;
+            let v = validate(&mesh);
+            assert!(v.is_empty(), "{name}: after hex {formed} ({hex}): {:?}", &v[..v.len().min(5)]);
+            let sj = hex_scaled_jacobian(&mesh.hex(hex).v.map(|n| mesh.pos(n)));
+            assert!(sj > 0.0, "{name}: hex {hex} has scaled Jacobian {sj}");
+        }
+    }
+    let report = adv.report(&ops);
+    assert_eq!(formed as u64, report.hexes);
+    assert_eq!(mesh.hex_count(), formed, "{name}: hexes are never removed");
+    // Every hex still positive after the smoothing of later hexes.
+    for h in mesh.hex_ids() {
+        let sj = hex_scaled_jacobian(&mesh.hex(h).v.map(|n| mesh.pos(n)));
+        assert!(sj > 0.0, "{name}: hex {h} ends with scaled Jacobian {sj}");
+    }
+    let (hv, tv) = volumes(&mesh);
+    assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
+    (formed, hv / enclosed)
+}
+
+#[test]
+fn cube_validates_after_every_hex() {
+    let (hexes, share) = run_checked("cube.obj");
+    eprintln!("cube: {hexes} hexes, {:.2}% by volume", 100.0 * share);
+    assert!(hexes > 0, "cube: no hex formed");
+}
+
+#[test]
+fn penta_validates_after_every_hex() {
+    let (hexes, share) = run_checked("penta.obj");
+    eprintln!("penta: {hexes} hexes, {:.2}% by volume", 100.0 * share);
+    assert!(hexes > 0, "penta: no hex formed");
+}
