@@ -229,8 +229,8 @@ impl Advancer {
                 continue;
             }
             let other = !diagonal_matters(mesh, q);
-            let c =
-                recover_quad(mesh, ops, q, side_diagonal(k), other, &mut recovery).ok_or(FailReason::SideRecovery)?;
+            let c = recover_quad(mesh, ops, q, side_diagonal(k), other, inward_of(mesh, &proto, q), &mut recovery)
+                .ok_or(FailReason::SideRecovery)?;
             proto.side_faces[k] = Some(c);
             new_faces.push((q, c));
         }
@@ -241,7 +241,8 @@ impl Advancer {
             push_reversed(&mut tris, mesh, self.fronts.get(g))?;
         } else {
             let other = !diagonal_matters(mesh, top);
-            let c = recover_quad(mesh, ops, top, TOP_DIAGONAL, other, &mut recovery).ok_or(FailReason::TopRecovery)?;
+            let c = recover_quad(mesh, ops, top, TOP_DIAGONAL, other, inward_of(mesh, &proto, top), &mut recovery)
+                .ok_or(FailReason::TopRecovery)?;
             proto.top_face = Some(c);
             new_faces.push((top, c));
         }
@@ -409,6 +410,13 @@ impl Advancer {
             self.fronts.push(f);
         }
     }
+}
+
+/// From the centre of face `q` towards the centre of the proto-hex.
+fn inward_of(mesh: &Mesh, proto: &ProtoHex, q: [NodeId; 4]) -> hmorph_topo::DVec3 {
+    let centre = proto.nodes.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / 8.0;
+    let face = q.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / 4.0;
+    (centre - face).normalize_or_zero()
 }
 
 /// The unknown top slot with the most known neighbours (lowest index among equals).

@@ -10,15 +10,19 @@ use hmorph_topo::geom::Diagonal;
 use hmorph_topo::mesh::{ConstraintId, NodeId};
 use hmorph_topo::{DVec3, Mesh};
 
-/// Recovery inside the front: flips and perturbations only. A Steiner point inside the
-/// proto-hex would be deleted with its tets, and one outside is not wanted (3.8.3: H-Morph
-/// perturbs nodes instead of inserting points).
+/// Recovery inside the front: flips, perturbations, and only then a few Steiner points towards
+/// the inside of the proto-hex (3.8.3 prefers perturbation; a point that lands inside the hex is
+/// deleted with its tets in 3.10, one beyond it stays an interior node of the tets).
 pub fn recovery_options() -> RecoveryOptions {
-    RecoveryOptions { max_steps: 200, allow_perturbation: true, max_steiner: 0, steiner_hint: None }
+    RecoveryOptions { max_steps: 200, allow_perturbation: true, max_steiner: MAX_STEINER, steiner_hint: None }
 }
 
+/// Most Steiner points one edge or triangle recovery of the front may add.
+pub const MAX_STEINER: u32 = 3;
+
 /// Recovers quad `q` (oriented towards the tets it will face) on `preferred`, or else, if
-/// `allow_other`, on the other diagonal, and constrains it. All or nothing: on failure the mesh
+/// `allow_other`, on the other diagonal, and constrains it. `inward` points into the proto-hex
+/// (where Steiner points go). All or nothing: on failure the mesh
 /// is as before.
 pub fn recover_quad(
     mesh: &mut Mesh,
@@ -26,13 +30,14 @@ pub fn recover_quad(
     q: [NodeId; 4],
     preferred: Diagonal,
     allow_other: bool,
+    inward: DVec3,
     stats: &mut RecoveryStats,
 ) -> Option<ConstraintId> {
     let choices: &[Diagonal] = if allow_other { &[preferred, preferred.flipped()] } else { &[preferred] };
     for &d in choices {
         let cp = mesh.checkpoint();
         let counters = ops.counters;
-        match try_diagonal(mesh, ops, q, d) {
+        match try_diagonal(mesh, ops, q, d, inward) {
             Some(s) => {
                 mesh.commit(cp);
                 *stats += s;
@@ -56,7 +61,13 @@ pub fn diagonal_matters(mesh: &Mesh, q: [NodeId; 4]) -> bool {
     !(fixed && hmorph_topo::geom::orient3d(p[0], p[1], p[2], p[3]) == 0.0)
 }
 
-fn try_diagonal(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], d: Diagonal) -> Option<RecoveryStats> {
+fn try_diagonal(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    q: [NodeId; 4],
+    d: Diagonal,
+    inward: DVec3,
+) -> Option<RecoveryStats> {
     let opts = recovery_options();
     let mut stats = RecoveryStats::default();
     let tris = d.triangles(q);
@@ -70,10 +81,10 @@ fn try_diagonal(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], d: Diagonal) 
     };
     let edges = [(q[0], q[1]), (q[1], q[2]), (q[2], q[3]), (q[3], q[0]), (a, b)];
     for &(u, v) in &edges {
-        stats += recover_edge(mesh, ops, u, v, DVec3::ZERO, &opts).ok()?;
+        stats += recover_edge(mesh, ops, u, v, inward, &opts).ok()?;
     }
     for &t in &tris {
-        stats += recover_triangle(mesh, ops, t, DVec3::ZERO, &opts).ok()?;
+        stats += recover_triangle(mesh, ops, t, inward, &opts).ok()?;
     }
     // A later step of this recovery may have undone an earlier one.
     let ok = edges.iter().all(|&(u, v)| mesh.tet_edge_exists(u, v)) && tris.iter().all(|&t| mesh.triangle_exists(t));

@@ -12,9 +12,11 @@ pub const STATE_ANGLE: f64 = 3.0 * PI / 4.0;
 
 /// The adjacent front of `f` across its edge `i` (`quad[i]-quad[i+1]`) and the angle alpha to it.
 ///
-/// Where more than one other live front has that edge (the tets meet the edge in more than one
-/// wedge), the one with the smallest alpha is taken: turning from `f` through the tets, it is the
-/// first front met, so the one that bounds the same wedge of tets as `f`.
+/// Only fronts that run along the edge the other way (`b -> a`) qualify: the fronts round one
+/// region of tets are oriented consistently, so a front with the edge the same way bounds
+/// another wedge of tets at a non-manifold edge. Where more than one qualifies (the tets meet
+/// the edge in more than one wedge), the one with the smallest alpha is taken: turning from `f`
+/// through the tets, it is the first front met, so the one that bounds the same wedge as `f`.
 pub fn adjacent(mesh: &Mesh, fronts: &Fronts, f: FrontId, i: usize) -> Option<(FrontId, f64)> {
     let front = fronts.get(f)?;
     let (a, b) = (front.quad[i % 4], front.quad[(i + 1) % 4]);
@@ -27,6 +29,9 @@ pub fn adjacent(mesh: &Mesh, fronts: &Fronts, f: FrontId, i: usize) -> Option<(F
             continue;
         }
         let Some(other) = fronts.get(g) else { continue };
+        if !(0..4).any(|j| other.quad[j] == b && other.quad[(j + 1) % 4] == a) {
+            continue;
+        }
         let alpha = front_alpha(n, other.normal(mesh), e);
         if best.is_none_or(|(_, b)| alpha < b) {
             best = Some((g, alpha));

@@ -25,8 +25,9 @@ fn volumes(mesh: &Mesh) -> (f64, f64) {
     (hex, tet)
 }
 
-/// Steps through the front, validating after every hex; returns (hexes, hex share by volume).
-fn run_checked(name: &str) -> (usize, f64) {
+/// Steps through the front, validating after every hex; returns (hexes, hex share by volume,
+/// tets left).
+fn run_checked(name: &str) -> (usize, f64, usize) {
     let (mut mesh, mut ops, enclosed) = tet_mesh(name);
     assert!(validate(&mesh).is_empty());
     let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
@@ -50,19 +51,23 @@ fn run_checked(name: &str) -> (usize, f64) {
     }
     let (hv, tv) = volumes(&mesh);
     assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
-    (formed, hv / enclosed)
+    (formed, hv / enclosed, mesh.tet_count())
 }
 
 #[test]
 fn cube_validates_after_every_hex() {
-    let (hexes, share) = run_checked("cube.obj");
+    let (hexes, share, _) = run_checked("cube.obj");
     eprintln!("cube: {hexes} hexes, {:.2}% by volume", 100.0 * share);
-    assert!(hexes > 0, "cube: no hex formed");
+    // 4 x 4 quads a side: 64 hexes is all-hex; 61 is what this front makes today.
+    assert!((61..=64).contains(&hexes), "cube: {hexes} hexes");
 }
 
 #[test]
 fn penta_validates_after_every_hex() {
-    let (hexes, share) = run_checked("penta.obj");
+    let (hexes, share, tets) = run_checked("penta.obj");
     eprintln!("penta: {hexes} hexes, {:.2}% by volume", 100.0 * share);
-    assert!(hexes > 0, "penta: no hex formed");
+    // The paper's Penta (Figure 10): the sweepable mesh of exactly 80 hexes, no tet left.
+    assert_eq!(hexes, 80, "penta");
+    assert_eq!(tets, 0, "penta");
+    assert!((share - 1.0).abs() < 1e-9, "penta: {share}");
 }
