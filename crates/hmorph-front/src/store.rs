@@ -181,3 +181,53 @@ pub fn front_constraint(quad: [NodeId; 4], diagonal: hmorph_topo::geom::Diagonal
 pub fn is_front_constraint(mesh: &Mesh, c: ConstraintId) -> bool {
     mesh.constraint_exists(c) && mesh.constraint(c).kind == ConstraintKind::Front
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn front(quad: [NodeId; 4], level: u32, state: u8) -> Front {
+        Front { quad, constraint: 0, level, state, status: FrontStatus::Active, failures: 0, stamp: 0 }
+    }
+
+    #[test]
+    fn priority_is_lowest_level_then_highest_state_then_most_recent() {
+        let mut fs = Fronts::default();
+        let a = fs.insert(front([0, 1, 2, 3], 1, 0b1111)); // level 1: after every level-0 front
+        let b = fs.insert(front([4, 5, 6, 7], 0, 0b0001)); // state 1
+        let c = fs.insert(front([8, 9, 10, 11], 0, 0b0011)); // state 2
+        let d = fs.insert(front([12, 13, 14, 15], 0, 0b0100)); // state 1, pushed after b
+        for f in [a, b, c, d] {
+            fs.push(f);
+        }
+        assert_eq!(fs.pop(), Some(c), "highest state of the lowest level");
+        assert_eq!(fs.pop(), Some(d), "most recent of state 1");
+        assert_eq!(fs.pop(), Some(b));
+        assert_eq!(fs.pop(), Some(a), "the next level only when level 0 is empty");
+        assert_eq!(fs.pop(), None);
+    }
+
+    #[test]
+    fn stale_failed_and_done_entries_are_skipped() {
+        let mut fs = Fronts::default();
+        let a = fs.insert(front([0, 1, 2, 3], 0, 0));
+        let b = fs.insert(front([1, 2, 3, 4], 0, 0));
+        let c = fs.insert(front([2, 3, 4, 5], 0, 0));
+        for f in [a, b, c] {
+            fs.push(f);
+        }
+        // a is re-pushed with a higher state: its old entry is stale, the new one comes first.
+        if let Some(f) = fs.get_mut(a) {
+            f.state = 0b0011;
+        }
+        fs.push(a);
+        fs.retire(c);
+        if let Some(f) = fs.get_mut(b) {
+            f.status = FrontStatus::Failed(crate::FailReason::Topology);
+        }
+        assert_eq!(fs.pop(), Some(a));
+        assert_eq!(fs.pop(), None, "a's stale entry, failed b and done c are not returned");
+        assert!(fs.at_node(5).is_empty(), "a retired front leaves the node index");
+        assert_eq!(fs.with_edge(1, 2), vec![a, b]);
+    }
+}
