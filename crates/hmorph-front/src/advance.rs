@@ -1,7 +1,6 @@
 //! The main loop (step 6 of the paper): pick a front by priority, build a proto-hex on the best
 //! base, form the hex, smooth, reclassify; give the proto-hex up cleanly (rollback) on failure.
 
-use crate::closure::Lambda;
 use crate::edge::{determine, EdgeInputs, EdgeWork};
 use crate::error::{FailReason, FrontError};
 use crate::faces::{diagonal_matters, recover_quad};
@@ -46,6 +45,8 @@ pub struct Advancer {
     opts: FrontOptions,
     report: FrontReport,
     start: Counters,
+    /// The level whose start-of-level cleanup ran last (`None` before the first).
+    level: Option<u32>,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -67,7 +68,7 @@ impl Advancer {
     pub fn new(mesh: &Mesh, ops: &TetOps, opts: FrontOptions) -> Result<Advancer, FrontError> {
         let mut fronts = Fronts::from_boundary(mesh)?;
         classify_all(mesh, &mut fronts);
-        Ok(Advancer { fronts, opts, report: FrontReport::default(), start: ops.counters })
+        Ok(Advancer { fronts, opts, report: FrontReport::default(), start: ops.counters, level: None })
     }
 
     /// The fronts.
@@ -90,7 +91,25 @@ impl Advancer {
         if self.report.hexes as usize >= self.opts.max_hexes {
             return None;
         }
+        // 6c: a new level starts with a cleanup of all remaining tets. Level 0 starts from the
+        // tet mesh as the tet stage left it (already improved there).
+        if let Some(l) = self.fronts.next_level() {
+            if self.level.is_some_and(|done| l > done) && self.opts.level_cleanup {
+                let (flips, moves) = crate::cleanup::improve_all(mesh, ops);
+                self.report.cleanup_flips += flips as u64;
+                self.report.cleanup_moves += moves as u64;
+                self.report.levels_started += 1;
+            }
+            if self.level.is_none_or(|done| l > done) {
+                self.level = Some(l);
+            }
+        }
         let picked = self.fronts.pop()?;
+        // 6c: a front that failed before gets the tets near it improved first.
+        if self.opts.cleanup && self.fronts.get(picked).is_some_and(|f| f.failures > 0) {
+            let nodes = self.fronts.get(picked).map(|f| f.quad).unwrap_or_default();
+            self.report.cleanup_flips += crate::cleanup::improve_near(mesh, ops, &nodes) as u64;
+        }
         self.report.attempts += 1;
         let cp = mesh.checkpoint();
         let counters = ops.counters;
@@ -183,7 +202,7 @@ impl Advancer {
         // 3.8.1 / 3.8.2: the missing side edges, those next to known top nodes first (their
         // beta then measures a real quad).
         if (0..4).any(|k| proto.t(k).is_none()) {
-            let lambda = Lambda::from_base(mesh, &self.fronts, base);
+            let lambda = std::cell::OnceCell::new();
             while let Some(k) = next_unknown(&proto) {
                 let inp = EdgeInputs { fronts: &self.fronts, proto: &proto, lambda: &lambda, opts: &self.opts };
                 let m = determine(mesh, ops, &inp, k, &mut work)?;

@@ -7,6 +7,7 @@ use crate::store::Fronts;
 use hmorph_topo::mesh::NodeId;
 use hmorph_topo::quality::quad_beta;
 use hmorph_topo::{DVec3, Mesh};
+use rustc_hash::FxHashMap;
 use std::collections::VecDeque;
 
 /// The three conditions of a candidate edge `N_k - N_m` (3.8.2).
@@ -31,26 +32,29 @@ pub fn category(fronts: &Fronts, k: NodeId, m: NodeId) -> Category {
     }
 }
 
-/// Most fronts the lambda traversal visits: it only needs the fronts near the base.
-pub const LAMBDA_VISITS: usize = 512;
+/// Most fronts the lambda traversal visits: it only needs the fronts near the base (the values
+/// are read at the fronts of a candidate `N_m`, an edge away from the base).
+pub const LAMBDA_VISITS: usize = 256;
 
 /// The lambda values of 3.8.2 from the base: 0 for the fronts reached from the base across
 /// edges where alpha is at least `3 pi / 4` (the same topological plane), one more across each
 /// edge where alpha is below it, up to 2. Fronts not reached hold `u8::MAX` (at least 2).
 #[derive(Clone, Debug, Default)]
 pub struct Lambda {
-    values: Vec<(FrontId, u8)>,
+    /// Looked up only, never iterated, so the hash order cannot reach any output.
+    values: FxHashMap<FrontId, u8>,
 }
 
 impl Lambda {
     /// Runs the traversal from `base` (a 0-1 breadth-first search, at most [`LAMBDA_VISITS`]
     /// fronts).
     pub fn from_base(mesh: &Mesh, fronts: &Fronts, base: FrontId) -> Lambda {
-        let mut lam: Vec<(FrontId, u8)> = vec![(base, 0)];
+        let mut lam: FxHashMap<FrontId, u8> = FxHashMap::default();
+        lam.insert(base, 0);
         let mut queue = VecDeque::from([(base, 0u8)]);
         let mut visits = 0;
         while let Some((f, l)) = queue.pop_front() {
-            if lookup(&lam, f).is_some_and(|x| x < l) {
+            if lam.get(&f).is_some_and(|&x| x < l) {
                 continue;
             }
             visits += 1;
@@ -61,13 +65,10 @@ impl Lambda {
                 let Some((g, alpha)) = adjacent(mesh, fronts, f, i) else { continue };
                 let w = u8::from(alpha < STATE_ANGLE);
                 let nl = l + w;
-                if nl > 2 || lookup(&lam, g).is_some_and(|x| x <= nl) {
+                if nl > 2 || lam.get(&g).is_some_and(|&x| x <= nl) {
                     continue;
                 }
-                match lam.iter_mut().find(|e| e.0 == g) {
-                    Some(e) => e.1 = nl,
-                    None => lam.push((g, nl)),
-                }
+                lam.insert(g, nl);
                 if w == 0 {
                     queue.push_front((g, nl));
                 } else {
@@ -80,12 +81,8 @@ impl Lambda {
 
     /// Lambda of front `f` (`u8::MAX` if not reached).
     pub fn of(&self, f: FrontId) -> u8 {
-        lookup(&self.values, f).unwrap_or(u8::MAX)
+        self.values.get(&f).copied().unwrap_or(u8::MAX)
     }
-}
-
-fn lookup(v: &[(FrontId, u8)], f: FrontId) -> Option<u8> {
-    v.iter().find(|e| e.0 == f).map(|e| e.1)
 }
 
 /// The modifier chi of 3.8.2 for candidate edge `k-m` of the given category.

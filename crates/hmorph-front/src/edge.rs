@@ -107,8 +107,8 @@ pub struct EdgeInputs<'a> {
     pub fronts: &'a Fronts,
     /// The proto-hex so far.
     pub proto: &'a ProtoHex,
-    /// Lambda from its base (3.8.2).
-    pub lambda: &'a Lambda,
+    /// Lambda from its base (3.8.2), computed on first use: only closure candidates need it.
+    pub lambda: &'a std::cell::OnceCell<Lambda>,
     /// The options.
     pub opts: &'a FrontOptions,
 }
@@ -151,7 +151,8 @@ pub fn determine(
                 if theta >= eps_closure {
                     continue;
                 }
-                let b = beta(&quads_with(mesh, proto, k, m)) - chi(fronts, lambda, cat, nk, m);
+                let lam = lambda.get_or_init(|| Lambda::from_base(mesh, fronts, proto.base));
+                let b = beta(&quads_with(mesh, proto, k, m)) - chi(fronts, lam, cat, nk, m);
                 if b < beta_t {
                     continue;
                 }

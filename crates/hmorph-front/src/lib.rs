@@ -8,6 +8,7 @@
 //! mesh is valid after every step. See `docs/front.md`.
 
 pub mod advance;
+pub mod cleanup;
 pub mod closure;
 pub mod edge;
 pub mod error;

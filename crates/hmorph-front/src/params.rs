@@ -26,6 +26,11 @@ pub struct FrontOptions {
     pub max_region_tets: usize,
     /// Smoothing passes over the proto-hex's nodes after a hex is formed (3.11).
     pub smoothing_passes: usize,
+    /// Whether to run the local cleanup of step 6c: flips near a front that failed before.
+    pub cleanup: bool,
+    /// Whether to run the start-of-level cleanup of step 6c: flips of all remaining tets and a
+    /// sweep of smoothing of the tet-only nodes.
+    pub level_cleanup: bool,
     /// Most hexes to form (`usize::MAX`: no limit); for stepping through a run in tests.
     pub max_hexes: usize,
 }
@@ -43,6 +48,8 @@ impl Default for FrontOptions {
             max_attempts: 3,
             max_region_tets: 4096,
             smoothing_passes: 1,
+            cleanup: false,
+            level_cleanup: true,
             max_hexes: usize::MAX,
         }
     }

@@ -36,6 +36,12 @@ pub struct FrontReport {
     pub smoothing_moves: u64,
     /// Fronts reclassified after a hex (3.13) whose state changed.
     pub reclassified: u64,
+    /// Flips kept by cleanup (6c), near fronts that failed before and at the start of levels.
+    pub cleanup_flips: u64,
+    /// Tet-only nodes moved by the start-of-level smoothing (6c).
+    pub cleanup_moves: u64,
+    /// Levels started (each with a cleanup of all remaining tets).
+    pub levels_started: u64,
     /// Every transformation applied and kept during the run (tetops' counters, run only).
     pub transformations: Counters,
     /// Live fronts at the end (still facing tets: failed, or never reached).
