@@ -1,0 +1,92 @@
+//! Invariants of the front store against the mesh, counted independently: a failed proto-hex
+//! leaves the mesh exactly as it was, the live fronts are exactly the faces between the tets and
+//! the rest, and the front constraints are exactly the live fronts' quads.
+
+use hmorph_front::{Advancer, FrontOptions, Step};
+use hmorph_recover::tetmesh;
+use hmorph_tetops::TetOps;
+use hmorph_topo::mesh::{tri_key, ConstraintKind};
+use hmorph_topo::surface::{prepare_surface, CheckOptions};
+use hmorph_topo::{validate, Mesh};
+use std::path::Path;
+
+fn tet_mesh(name: &str) -> (Mesh, TetOps) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
+    let s = hmorph_io::read_surface(&path).unwrap();
+    let p = prepare_surface(s, &CheckOptions::default()).unwrap();
+    let mut ops = TetOps::default();
+    let (mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+    (mesh, ops)
+}
+
+/// The tet faces with no tet beyond, as sorted triangles (the boundary of the tet region).
+fn open_tet_faces(mesh: &Mesh) -> Vec<[u32; 3]> {
+    let mut out: Vec<[u32; 3]> = mesh
+        .tet_ids()
+        .flat_map(|t| (0..4u8).filter(move |&f| mesh.tet(t).adj[f as usize].is_none()).map(move |f| (t, f)))
+        .map(|(t, f)| tri_key(mesh.tet_face(t, f)))
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+#[test]
+fn a_failed_proto_hex_leaves_the_mesh_exactly_as_it_was() {
+    let (mut mesh, mut ops) = tet_mesh("cube.obj");
+    // Without the start-of-level cleanup a step is one proto-hex and nothing else.
+    let opts = FrontOptions { level_cleanup: false, cleanup: false, ..FrontOptions::default() };
+    let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+    let mut failed = 0;
+    loop {
+        let before = mesh.clone();
+        let counters = ops.counters;
+        let Some(step) = adv.step(&mut mesh, &mut ops) else { break };
+        if let Step::Failed { .. } = step {
+            failed += 1;
+            assert!(mesh == before, "a failed proto-hex changed the mesh");
+            assert_eq!(ops.counters, counters, "a failed proto-hex left counts behind");
+        }
+    }
+    assert!(failed > 0, "the cube has failures to check (else this test checks nothing)");
+}
+
+#[test]
+fn live_fronts_are_exactly_the_open_faces_of_the_tets() {
+    for name in ["cube.obj", "penta.obj"] {
+        let (mut mesh, mut ops) = tet_mesh(name);
+        let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
+        let mut steps = 0;
+        while adv.step(&mut mesh, &mut ops).is_some() {
+            steps += 1;
+            // Checked every few steps: the whole check is linear in the mesh.
+            if steps % 7 != 0 {
+                continue;
+            }
+            check(&mesh, &adv, name);
+        }
+        check(&mesh, &adv, name);
+        assert!(validate(&mesh).is_empty(), "{name}");
+    }
+}
+
+fn check(mesh: &Mesh, adv: &Advancer, name: &str) {
+    let live: Vec<_> = adv.fronts().all().iter().filter(|f| f.is_live()).collect();
+    let mut front_tris: Vec<[u32; 3]> = Vec::new();
+    for f in &live {
+        let tris = f.triangles(mesh).expect("a live front's constraint exists");
+        for t in tris {
+            assert!(mesh.tet_in_front_of(t).is_some(), "{name}: front triangle {t:?} faces no tet");
+            front_tris.push(tri_key(t));
+        }
+    }
+    front_tris.sort_unstable();
+    assert_eq!(front_tris, open_tet_faces(mesh), "{name}: fronts and the tet region's boundary differ");
+    // Front constraints are exactly the live fronts that are not input faces.
+    let mut front_constraints: Vec<u32> =
+        mesh.constraint_ids().filter(|&c| mesh.constraint(c).kind == ConstraintKind::Front).collect();
+    front_constraints.sort_unstable();
+    let mut live_front_kind: Vec<u32> =
+        live.iter().map(|f| f.constraint).filter(|&c| mesh.constraint(c).kind == ConstraintKind::Front).collect();
+    live_front_kind.sort_unstable();
+    assert_eq!(front_constraints, live_front_kind, "{name}: stale front constraints");
+}
