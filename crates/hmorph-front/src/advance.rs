@@ -101,6 +101,9 @@ impl Advancer {
                 self.report.levels_started += 1;
             }
             if self.level.is_none_or(|done| l > done) {
+                if self.level.is_some() && self.opts.retry_failed {
+                    self.retry_failed(l);
+                }
                 self.level = Some(l);
             }
         }
@@ -137,6 +140,23 @@ impl Advancer {
     /// Runs [`Advancer::step`] until it returns `None`.
     pub fn run(&mut self, mesh: &mut Mesh, ops: &mut TetOps) {
         while self.step(mesh, ops).is_some() {}
+    }
+
+    /// Before level `l` starts, the failed fronts of lower levels that have tries left go back on
+    /// their lists (after the cleanup, their tets may now admit a hex). Each try counts, so this
+    /// ends.
+    fn retry_failed(&mut self, l: u32) {
+        let again: Vec<FrontId> = (0..self.fronts.len() as FrontId)
+            .filter(|&f| {
+                self.fronts.get(f).is_some_and(|fr| {
+                    matches!(fr.status, FrontStatus::Failed(_)) && fr.level < l && fr.failures < self.opts.max_attempts
+                })
+            })
+            .collect();
+        for f in again {
+            self.report.retried += 1;
+            self.fronts.push(f);
+        }
     }
 
     /// Base selection (3.6, size): the largest-area front among the picked one and the fronts

@@ -31,6 +31,9 @@ pub struct FrontOptions {
     /// Whether to run the start-of-level cleanup of step 6c: flips of all remaining tets and a
     /// sweep of smoothing of the tet-only nodes.
     pub level_cleanup: bool,
+    /// Whether failed fronts of lower levels are tried again (up to `max_attempts`) when a new
+    /// level starts, after its cleanup.
+    pub retry_failed: bool,
     /// Most hexes to form (`usize::MAX`: no limit); for stepping through a run in tests.
     pub max_hexes: usize,
 }
@@ -50,6 +53,7 @@ impl Default for FrontOptions {
             smoothing_passes: 1,
             cleanup: false,
             level_cleanup: true,
+            retry_failed: true,
             max_hexes: usize::MAX,
         }
     }

@@ -40,6 +40,8 @@ pub struct FrontReport {
     pub cleanup_flips: u64,
     /// Tet-only nodes moved by the start-of-level smoothing (6c).
     pub cleanup_moves: u64,
+    /// Failed fronts put back on their lists at the start of a level.
+    pub retried: u64,
     /// Levels started (each with a cleanup of all remaining tets).
     pub levels_started: u64,
     /// Every transformation applied and kept during the run (tetops' counters, run only).
