@@ -58,6 +58,17 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Mesh a closed quad surface: the tet mesh, then the advancing front that forms hexes.
+    Mesh {
+        /// The surface.
+        surface: PathBuf,
+        /// The mesh to write (.vtu, .msh, .vtk).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Also write the whole summary as JSON to this file.
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
     /// Write one of the generated fixture surfaces.
     Generate {
         /// Which surface.
@@ -75,6 +86,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Quality { mesh, json } => commands::quality::run(&mesh, json),
         Command::Convert { input, output } => commands::convert::run(&input, &output),
         Command::Tetmesh { surface, output, json } => commands::tetmesh::run(&surface, &output, json),
+        Command::Mesh { surface, output, report } => commands::mesh::run(&surface, &output, report.as_deref()),
         Command::Generate { shape, output } => commands::generate::run(&shape, &output),
     }
 }

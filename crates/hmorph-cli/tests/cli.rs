@@ -225,3 +225,64 @@ fn tetmesh_output_is_byte_identical_run_to_run() {
     }
     assert!(bytes[0] == bytes[1], "two runs on the same input differ");
 }
+
+#[test]
+fn mesh_forms_hexes_and_reports_them_like_table_2() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["penta.obj", "cube.obj"] {
+        let out_path = dir.path().join(name.replace(".obj", ".vtu"));
+        let report_path = dir.path().join(name.replace(".obj", ".json"));
+        let out = hmorph(&[
+            "mesh",
+            &fixture(name),
+            "-o",
+            out_path.to_str().unwrap(),
+            "--report",
+            report_path.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report_path).unwrap()).unwrap();
+        // The report's counts are the written mesh's, as `quality` reads it back.
+        let q = json(&hmorph(&["quality", "--json", out_path.to_str().unwrap()]));
+        assert_eq!(q["kinds"]["hex"]["count"], r["kinds"]["hex"]["count"], "{name}");
+        assert_eq!(r["front"]["hexes"], r["kinds"]["hex"]["count"], "{name}: every hex formed is in the mesh");
+        assert!(r["kinds"]["hex"]["min_sj"].as_f64().unwrap() > 0.0, "{name}");
+        let shares: f64 =
+            ["hex", "pyramid", "tet"].iter().filter_map(|k| r["kinds"][k]["share_volume_pct"].as_f64()).sum();
+        assert!((shares - 100.0).abs() < 1e-9, "{name}: shares {shares}");
+        let (v, want) = (q["volume"].as_f64().unwrap(), r["enclosed_volume"].as_f64().unwrap());
+        assert!((v - want).abs() <= 1e-9 * want, "{name}: volume {v} vs {want}");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains("hex") && stdout.contains("% volume"), "{name}: {stdout}");
+    }
+    // A bad surface: one line, exit 1, neither mesh nor report written.
+    let bad = dir.path().join("open.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n").unwrap();
+    let (out_path, report_path) = (dir.path().join("open.vtu"), dir.path().join("open.json"));
+    let out = hmorph(&[
+        "mesh",
+        bad.to_str().unwrap(),
+        "-o",
+        out_path.to_str().unwrap(),
+        "--report",
+        report_path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("open.obj"), "{stderr}");
+    assert!(!out_path.exists() && !report_path.exists());
+}
+
+#[test]
+fn mesh_output_is_byte_identical_run_to_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut bytes = Vec::new();
+    for i in 0..2 {
+        let out_path = dir.path().join(format!("run{i}.vtu"));
+        let out = hmorph(&["mesh", &fixture("penta.obj"), "-o", out_path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        bytes.push(std::fs::read(&out_path).unwrap());
+    }
+    assert!(bytes[0] == bytes[1], "two runs on the same input differ");
+}

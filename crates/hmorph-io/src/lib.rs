@@ -117,6 +117,12 @@ pub fn write_volume(path: &Path, mesh: &VolumeMesh, cell_data: &[CellData]) -> R
     }
 }
 
+/// Writes `text` to `path` atomically: on any error the destination is left as it was, never
+/// a partial file (reports next to a mesh, say).
+pub fn write_text(path: &Path, text: &str) -> Result<(), IoError> {
+    atomic::write_atomic(path, |w| w.write_all(text.as_bytes()).map_err(|e| ErrorKind::write(&e)))
+}
+
 /// Writes a surface atomically; the format is chosen by extension: .obj (1-based, round-trip
 /// exact coordinates), .msh (4.1 ASCII), .vtk (legacy ASCII), .vtu (binary, appended raw).
 pub fn write_surface(path: &Path, mesh: &SurfaceMesh) -> Result<(), IoError> {

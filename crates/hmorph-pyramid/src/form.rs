@@ -57,7 +57,8 @@ const APEX_HEIGHTS: [f64; 4] = [0.35, 0.25, 0.5, 0.15];
 /// A warped boundary quad whose tets stood on its other diagonal (the tet stage may take it, and
 /// records the volume that changes) is back on its own `0-2` split as a pyramid base (the
 /// pyramid's volume is measured on that split, as the input surface's enclosed volume is), so the
-/// recorded volume moves back by the difference.
+/// recorded volume moves back by the difference. Any other quad's base starts at its current
+/// diagonal (see [`crate::site`]), so its pyramid has exactly the volume of the two tets.
 fn merge(mesh: &mut Mesh, s: &QuadSite) -> Option<PyramidId> {
     let [a, b, c, d] = s.base;
     // A side face that is a constrained triangle (half of a neighbouring quad, when the shared

@@ -66,6 +66,19 @@ pub fn site(mesh: &Mesh, id: ConstraintId) -> Result<QuadSite, PyramidError> {
     }
     // A tet whose outward face is the triangle itself lies behind it, against the quad's normal:
     // the base is then the quad reversed.
-    let base = if behind[0] { [q[0], q[3], q[2], q[1]] } else { q };
+    let mut base = if behind[0] { [q[0], q[3], q[2], q[1]] } else { q };
+    // A pyramid's volume is measured on its base's 0-2 split. A boundary quad keeps its own 0-2
+    // (the split the enclosed volume is defined on); any other quad (a hex face) starts the base
+    // at its current diagonal, the split the hex on its other side is measured on, so a warped
+    // interface is the same surface seen from both sides.
+    if c.kind != ConstraintKind::Boundary {
+        let d = match c.diagonal {
+            hmorph_topo::geom::Diagonal::D02 => q[0],
+            hmorph_topo::geom::Diagonal::D13 => q[1],
+        };
+        if let Some(k) = base.iter().position(|&n| n == d) {
+            base.rotate_left(k);
+        }
+    }
     Ok(QuadSite { constraint: id, base, tets, apex })
 }

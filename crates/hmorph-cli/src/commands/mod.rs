@@ -10,6 +10,7 @@ macro_rules! out {
 pub mod check;
 pub mod convert;
 pub mod generate;
+pub mod mesh;
 pub mod quality;
 pub mod tetmesh;
 
