@@ -152,6 +152,12 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
     // Just off the diagonal's middle, where the diagonal's shell is always star-shaped from.
     let near = if low > 0.0 { h.min(low) } else { h };
     heights.extend([0.08, 0.04, 0.02].map(|k| k * near));
+    // A warped base: the apex must be above both of its splits, half the warp over the centroid
+    // (which is midway between the diagonals' middles), plus room.
+    let warp = ((q[0] + q[2]) * 0.5 - (q[1] + q[3]) * 0.5).dot(normal).abs();
+    if warp > 0.0 {
+        heights.extend([0.02, 0.05, 0.1, 0.2].map(|k| 0.5 * warp + k * h));
+    }
     heights.retain(|&z| z > 0.0);
     // A warped quad's centroid is off both diagonals, inside the sliver between them when the
     // quad's four nodes are a tet: the apex can go there.
