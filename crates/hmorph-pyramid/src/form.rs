@@ -247,11 +247,38 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
     }
 }
 
-/// Applies `plan` and merges the quad's tets if they now share their fourth node.
+/// Applies `plan` and merges the quad's tets if they now share their fourth node. A new apex node
+/// whose pyramid would invert (below one of a warped base's splits: the fan was only valid from
+/// low down) is lifted by node relocation, which keeps its tets positive, and the merge tried
+/// again.
 fn try_way(mesh: &mut Mesh, plan: &Plan, id: ConstraintId) -> Option<PyramidId> {
-    plan.apply(mesh).ok()?;
+    let change = plan.apply(mesh).ok()?;
     let s = site(mesh, id).ok().filter(QuadSite::mergeable)?;
-    merge(mesh, &s).filter(|&p| pyramid_is_valid(mesh, p))
+    let cp = mesh.checkpoint();
+    if let Some(p) = merge(mesh, &s).filter(|&p| pyramid_is_valid(mesh, p)) {
+        mesh.commit(cp);
+        return Some(p);
+    }
+    mesh.rollback(cp);
+    let n = change.new_node.filter(|&n| n == s.apex[0])?;
+    let q = s.base.map(|b| mesh.pos(b));
+    let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
+    let normal = (q[2] - q[0]).cross(q[3] - q[1]).normalize_or_zero();
+    let h = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).sum::<f64>() / 4.0;
+    let warp = ((q[0] + q[2]) * 0.5 - (q[1] + q[3]) * 0.5).dot(normal).abs();
+    for k in [0.1, 0.25, 0.4] {
+        let cp = mesh.checkpoint();
+        if let Ok((lift, _)) = hmorph_tetops::plan_relocate(mesh, n, centroid + normal * (0.5 * warp + k * h)) {
+            if lift.apply(mesh).is_ok() {
+                if let Some(p) = merge(mesh, &s).filter(|&p| pyramid_is_valid(mesh, p)) {
+                    mesh.commit(cp);
+                    return Some(p);
+                }
+            }
+        }
+        mesh.rollback(cp);
+    }
+    None
 }
 
 /// Every corner of the pyramid positive by the exact predicate (the validator's test), and its
