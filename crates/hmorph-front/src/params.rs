@@ -53,7 +53,7 @@ impl Default for FrontOptions {
             smoothing_passes: 1,
             cleanup: false,
             level_cleanup: true,
-            retry_failed: true,
+            retry_failed: false,
             max_hexes: usize::MAX,
         }
     }

@@ -71,3 +71,24 @@ fn penta_validates_after_every_hex() {
     assert_eq!(tets, 0, "penta");
     assert!((share - 1.0).abs() < 1e-9, "penta: {share}");
 }
+
+/// The larger fixtures, checked once at the end (validating after each of their hexes would take
+/// minutes): valid, every hex positive, volume conserved, and some hexes made.
+#[test]
+fn larger_fixtures_end_valid_and_conserve_volume() {
+    for name in ["blocky.obj", "cutblock.obj", "cube_cyls.obj"] {
+        let (mut mesh, mut ops, enclosed) = tet_mesh(name);
+        let report = hmorph_front::advance(&mut mesh, &mut ops, &FrontOptions::default()).unwrap();
+        let v = validate(&mesh);
+        assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(5)]);
+        assert_eq!(report.hexes as usize, mesh.hex_count(), "{name}");
+        assert!(mesh.hex_count() > 0, "{name}: no hex");
+        for h in mesh.hex_ids() {
+            let sj = hex_scaled_jacobian(&mesh.hex(h).v.map(|n| mesh.pos(n)));
+            assert!(sj > 0.0, "{name}: hex {h} has scaled Jacobian {sj}");
+        }
+        let (hv, tv) = volumes(&mesh);
+        assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
+        eprintln!("{name}: {} hexes, {:.2}% by volume", mesh.hex_count(), 100.0 * hv / enclosed);
+    }
+}
