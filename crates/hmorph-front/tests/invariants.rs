@@ -90,3 +90,17 @@ fn check(mesh: &Mesh, adv: &Advancer, name: &str) {
     live_front_kind.sort_unstable();
     assert_eq!(front_constraints, live_front_kind, "{name}: stale front constraints");
 }
+
+#[test]
+fn runs_are_deterministic() {
+    let run = || {
+        let (mut mesh, mut ops) = tet_mesh("cube.obj");
+        let report = hmorph_front::advance(&mut mesh, &mut ops, &FrontOptions::default()).unwrap();
+        let hexes: Vec<[u32; 8]> = mesh.hex_ids().map(|h| mesh.hex(h).v).collect();
+        let points: Vec<[u64; 3]> = mesh.node_ids().map(|n| mesh.pos(n).to_array().map(f64::to_bits)).collect();
+        (report, hexes, points)
+    };
+    let (a, b) = (run(), run());
+    assert!(!a.1.is_empty());
+    assert_eq!(a, b, "two runs on the same input differ");
+}
