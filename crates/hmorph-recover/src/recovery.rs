@@ -158,7 +158,7 @@ pub(crate) fn edge_steps(
                         (4, Some(h)) => h,
                         _ => base + inward.normalize() * ([0.2, 0.5, 1.0, 1.5, 2.0][k.min(4)] * len),
                     };
-                    if steiner(mesh, ops, p).is_ok() {
+                    if steiner(mesh, ops, p, a).is_ok() {
                         stats.steiner_points += 1;
                         continue;
                     }
@@ -327,8 +327,12 @@ fn perturb_one(
     Err(Refusal::NotApplicable("no interior node to move"))
 }
 
-fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3) -> Result<NodeId, Refusal> {
-    let hint = mesh.tet_ids().next().unwrap_or(0);
+/// Adds an interior node at `p`, Delaunay-style within the constraints. The walk that finds the
+/// tet holding `p` starts at a tet of `near` (a node of the segment or face being recovered, so
+/// next to `p`): from the mesh's first tet it crossed the whole model, and once hexes stand in
+/// the way it fell back to scanning every tet.
+fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3, near: NodeId) -> Result<NodeId, Refusal> {
+    let hint = mesh.tets_around(near).next().or_else(|| mesh.tet_ids().next()).unwrap_or(0);
     // One kernel per thread, reused: a fresh one would zero a stamp per tet of the mesh on its
     // first insertion, which for thousands of Steiner attempts on a large model is most of the
     // stage. The kernel's buffers never change what it inserts. Its cavity is not capped: a
@@ -395,7 +399,7 @@ pub(crate) fn triangle_steps(
             let centroid = (mesh.pos(a) + mesh.pos(b) + mesh.pos(c)) / 3.0;
             let size = mesh.pos(a).distance(mesh.pos(b)).max(mesh.pos(b).distance(mesh.pos(c)));
             let p = centroid + inward.normalize() * (0.2 * size * (1.0 + stats.steiner_points as f64));
-            if steiner(mesh, ops, p).is_ok() {
+            if steiner(mesh, ops, p, a).is_ok() {
                 stats.steiner_points += 1;
                 continue;
             }
@@ -506,7 +510,7 @@ pub fn recover_quad_diagonal(
         if ok {
             break;
         }
-        let Ok(_) = steiner(mesh, ops, centre + side * (scale * size)) else {
+        let Ok(_) = steiner(mesh, ops, centre + side * (scale * size), a) else {
             continue;
         };
         stats.steiner_points += 1;
