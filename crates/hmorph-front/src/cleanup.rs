@@ -5,8 +5,8 @@
 //! it raises the worst scaled Jacobian of the tets it replaces. swap22 is left out on purpose: on
 //! a front quad it would flip the diagonal that the hex behind the quad splits its volume on.
 
-use hmorph_tetops::{plan_edge_suppress, plan_swap23, Plan, TetOps};
-use hmorph_topo::mesh::{NodeId, TetId, TET_EDGES};
+use hmorph_tetops::{Plan, TetOps};
+use hmorph_topo::mesh::{NodeId, TetId};
 use hmorph_topo::quality::tet_scaled_jacobian;
 use hmorph_topo::Mesh;
 
@@ -19,22 +19,11 @@ fn worst(mesh: &Mesh, tets: &[TetId]) -> f64 {
 
 /// The best improving flip of tet `t`, applied; whether one was.
 fn improve_tet(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
-    let v = mesh.tet(t).v;
     let mut best: Option<(f64, Plan)> = None;
-    let mut consider = |mesh: &Mesh, p: Plan| {
+    for p in hmorph_recover::improve::flips_of(mesh, t, false) {
         let q = p.worst_quality(mesh);
         if q > worst(mesh, &p.remove) && best.as_ref().is_none_or(|(b, _)| q > *b) {
             best = Some((q, p));
-        }
-    };
-    for f in 0..4u8 {
-        if let Ok(p) = plan_swap23(mesh, t, f) {
-            consider(mesh, p);
-        }
-    }
-    for [i, j] in TET_EDGES {
-        if let Ok(p) = plan_edge_suppress(mesh, v[i], v[j]) {
-            consider(mesh, p);
         }
     }
     best.is_some_and(|(_, p)| ops.apply(mesh, &p).is_ok())

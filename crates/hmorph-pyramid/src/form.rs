@@ -2,7 +2,7 @@
 
 use crate::error::PyramidError;
 use crate::site::{site, QuadSite};
-use hmorph_tetops::{plan_edge_suppress, plan_swap23, Plan, TetOps};
+use hmorph_tetops::{Plan, TetOps};
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{pyramid_scaled_jacobian, tet_scaled_jacobian};
 use hmorph_topo::{DVec3, Mesh};
@@ -99,20 +99,12 @@ fn worst_at(mesh: &Mesh, p: PyramidId) -> f64 {
 
 /// The transformations and apex fans worth trying on a site whose tets do not share a node.
 fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
-    let mut out = Vec::new();
-    for t in s.tets {
-        for f in 0..4u8 {
-            if let Ok(p) = plan_swap23(mesh, t, f) {
-                out.push((Way::Transformed, p));
-            }
-        }
-        let v = mesh.tet(t).v;
-        for [i, j] in TET_EDGES {
-            if let Ok(p) = plan_edge_suppress(mesh, v[i], v[j]) {
-                out.push((Way::Transformed, p));
-            }
-        }
-    }
+    let mut out: Vec<(Way, Plan)> = s
+        .tets
+        .iter()
+        .flat_map(|&t| hmorph_recover::improve::flips_of(mesh, t, false))
+        .map(|p| (Way::Transformed, p))
+        .collect();
     // The apex: above the centroid, into the tets (the base's right-hand normal points there).
     let q = s.base.map(|n| mesh.pos(n));
     let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;

@@ -60,28 +60,30 @@ pub fn improve_by_flips(mesh: &mut Mesh, ops: &mut TetOps, opts: &ImproveOptions
     applied
 }
 
-fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
+/// The flips around tet `t`, in a fixed order: swap23 on each of its faces, then for each of its
+/// edges edge suppress (which covers swap32 and swap44) and, with `swap22`, swap22 (a planar
+/// constrained quad's diagonal). Only those the transformations accept (checked plans); what each
+/// caller keeps is its own measure.
+pub fn flips_of(mesh: &Mesh, t: TetId, swap22: bool) -> Vec<Plan> {
     let v = mesh.tet(t).v;
+    let mut out: Vec<Plan> = (0..4u8).filter_map(|f| plan_swap23(mesh, t, f).ok()).collect();
+    for [i, j] in TET_EDGES {
+        out.extend(plan_edge_suppress(mesh, v[i], v[j]).ok());
+        if swap22 {
+            out.extend(plan_swap22(mesh, v[i], v[j]).ok());
+        }
+    }
+    out
+}
+
+fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
     let mut best: Option<(f64, Plan)> = None;
-    let mut consider = |mesh: &Mesh, p: Plan| {
+    for p in flips_of(mesh, t, true) {
         if improves(mesh, &p) {
             let q = p.worst_quality(mesh);
             if best.as_ref().is_none_or(|(b, _)| q > *b) {
                 best = Some((q, p));
             }
-        }
-    };
-    for f in 0..4u8 {
-        if let Ok(p) = plan_swap23(mesh, t, f) {
-            consider(mesh, p);
-        }
-    }
-    for [i, j] in TET_EDGES {
-        if let Ok(p) = plan_edge_suppress(mesh, v[i], v[j]) {
-            consider(mesh, p);
-        }
-        if let Ok(p) = plan_swap22(mesh, v[i], v[j]) {
-            consider(mesh, p);
         }
     }
     match best {
@@ -257,9 +259,8 @@ pub fn flip_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_floo
         if !mesh.tet_exists(t) || min_dihedral_cos(&mesh.tet_points(t)) <= bar {
             continue;
         }
-        let v = mesh.tet(t).v;
         let mut best: Option<(f64, Plan)> = None;
-        let mut consider = |mesh: &Mesh, p: Plan| {
+        for p in flips_of(mesh, t, true) {
             let before_cos = p.remove.iter().map(|&r| min_dihedral_cos(&mesh.tet_points(r))).fold(-1.0, f64::max);
             let before_sj = worst(mesh, &p.remove);
             let after_cos = p.create.iter().map(|&c| min_dihedral_cos(&p.points(mesh, c))).fold(-1.0, f64::max);
@@ -267,19 +268,6 @@ pub fn flip_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_floo
             let ok = after_cos < before_cos - 1e-12 && (after_sj >= sj_floor || after_sj >= before_sj);
             if ok && best.as_ref().is_none_or(|(b, _)| after_cos < *b) {
                 best = Some((after_cos, p));
-            }
-        };
-        for f in 0..4u8 {
-            if let Ok(p) = plan_swap23(mesh, t, f) {
-                consider(mesh, p);
-            }
-        }
-        for [i, j] in TET_EDGES {
-            if let Ok(p) = plan_edge_suppress(mesh, v[i], v[j]) {
-                consider(mesh, p);
-            }
-            if let Ok(p) = plan_swap22(mesh, v[i], v[j]) {
-                consider(mesh, p);
             }
         }
         if let Some((_, p)) = best {

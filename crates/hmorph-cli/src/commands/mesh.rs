@@ -124,18 +124,7 @@ pub fn run(surface: &Path, output: &Path, report: Option<&Path>) -> Result<ExitC
 
 fn print(s: &MeshSummary) -> Result<(), CliError> {
     out!("{} -> {}: {} elements, {} nodes", s.surface, s.output, s.elements, s.nodes);
-    out!("  {:<8} {:>9} {:>9} {:>9} {:>8} {:>8}", "kind", "count", "% count", "% volume", "SJ min", "SJ mean");
-    for (name, k) in &s.kinds {
-        out!(
-            "  {:<8} {:>9} {:>9.2} {:>9.2} {:>8.4} {:>8.4}",
-            name,
-            k.count,
-            k.share_count_pct,
-            k.share_volume_pct,
-            k.min_sj,
-            k.mean_sj
-        );
-    }
+    super::quality::print_kinds(&s.kinds, "  ")?;
     let f = &s.front;
     out!(
         "  front: {} hexes, {} attempts, {} failed, {} fronts left, {} levels",

@@ -74,6 +74,24 @@ pub fn report(mesh: &VolumeMesh) -> QualityReport {
     r
 }
 
+/// Prints the per-kind table (count, shares by count and by volume, scaled Jacobian), each line
+/// after `indent`: the one table `quality` and `mesh` both print.
+pub fn print_kinds(kinds: &BTreeMap<&'static str, KindStats>, indent: &str) -> Result<(), CliError> {
+    out!("{indent}{:<8} {:>9} {:>9} {:>9} {:>8} {:>8}", "kind", "count", "% count", "% volume", "SJ min", "SJ mean");
+    for (name, k) in kinds {
+        out!(
+            "{indent}{:<8} {:>9} {:>9.2} {:>9.2} {:>8.4} {:>8.4}",
+            name,
+            k.count,
+            k.share_count_pct,
+            k.share_volume_pct,
+            k.min_sj,
+            k.mean_sj
+        );
+    }
+    Ok(())
+}
+
 /// Reads the mesh and prints its report.
 pub fn run(path: &Path, json: bool) -> Result<ExitCode, CliError> {
     let mesh = hmorph_io::read_volume(path)?;
@@ -86,18 +104,7 @@ pub fn run(path: &Path, json: bool) -> Result<ExitCode, CliError> {
         return Ok(ExitCode::SUCCESS);
     }
     out!("{}: {} nodes, {} elements, volume {}", path.display(), r.nodes, r.elements, r.volume);
-    out!("{:<8} {:>9} {:>8} {:>8} {:>10} {:>10}", "kind", "count", "% count", "% vol", "min SJ", "mean SJ");
-    for (name, k) in &r.kinds {
-        out!(
-            "{:<8} {:>9} {:>8.2} {:>8.2} {:>10.4} {:>10.4}",
-            name,
-            k.count,
-            k.share_count_pct,
-            k.share_volume_pct,
-            k.min_sj,
-            k.mean_sj
-        );
-    }
+    print_kinds(&r.kinds, "")?;
     for (name, k) in &r.kinds {
         let bins: Vec<String> = k.histogram.iter().map(|n| n.to_string()).collect();
         out!("{name} scaled Jacobian histogram (<=0, then tenths up to 1): {}", bins.join(" "));
