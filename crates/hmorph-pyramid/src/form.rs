@@ -97,6 +97,29 @@ fn worst_at(mesh: &Mesh, p: PyramidId) -> f64 {
     w
 }
 
+/// Where an apex can go over a site's base.
+struct BaseFrame {
+    centroid: DVec3,
+    /// The Newell normal (diagonal 0-2 cross diagonal 1-3, any warp averaged out), unit, into the
+    /// tets; zero for a degenerate base.
+    normal: DVec3,
+    /// The mean edge length.
+    h: f64,
+    /// How far apart the two diagonals' middles are along the normal.
+    warp: f64,
+}
+
+impl BaseFrame {
+    fn of(mesh: &Mesh, s: &QuadSite) -> Self {
+        let q = s.base.map(|n| mesh.pos(n));
+        let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
+        let normal = (q[2] - q[0]).cross(q[3] - q[1]).normalize_or_zero();
+        let h = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).sum::<f64>() / 4.0;
+        let warp = ((q[0] + q[2]) * 0.5 - (q[1] + q[3]) * 0.5).dot(normal).abs();
+        BaseFrame { centroid, normal, h, warp }
+    }
+}
+
 /// The transformations and apex fans worth trying on a site whose tets do not share a node.
 fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
     let mut out: Vec<(Way, Plan)> = s
@@ -106,11 +129,7 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
         .map(|p| (Way::Transformed, p))
         .collect();
     // The apex: above the centroid, into the tets (the base's right-hand normal points there).
-    let q = s.base.map(|n| mesh.pos(n));
-    let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
-    // Newell normal of the base: (diagonal 0-2 cross diagonal 1-3), any warp averaged out.
-    let normal = (q[2] - q[0]).cross(q[3] - q[1]).normalize_or_zero();
-    let h = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).sum::<f64>() / 4.0;
+    let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, s);
     if normal == DVec3::ZERO || h <= 0.0 {
         return out;
     }
@@ -146,7 +165,6 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
     heights.extend([0.08, 0.04, 0.02].map(|k| k * near));
     // A warped base: the apex must be above both of its splits, half the warp over the centroid
     // (which is midway between the diagonals' middles), plus room.
-    let warp = ((q[0] + q[2]) * 0.5 - (q[1] + q[3]) * 0.5).dot(normal).abs();
     if warp > 0.0 {
         heights.extend([0.02, 0.05, 0.1, 0.2].map(|k| 0.5 * warp + k * h));
     }
@@ -253,11 +271,7 @@ fn try_way(mesh: &mut Mesh, plan: &Plan, id: ConstraintId) -> Option<PyramidId> 
     }
     mesh.rollback(cp);
     let n = change.new_node.filter(|&n| n == s.apex[0])?;
-    let q = s.base.map(|b| mesh.pos(b));
-    let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
-    let normal = (q[2] - q[0]).cross(q[3] - q[1]).normalize_or_zero();
-    let h = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).sum::<f64>() / 4.0;
-    let warp = ((q[0] + q[2]) * 0.5 - (q[1] + q[3]) * 0.5).dot(normal).abs();
+    let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, &s);
     for k in [0.1, 0.25, 0.4] {
         let cp = mesh.checkpoint();
         if let Ok((lift, _)) = hmorph_tetops::plan_relocate(mesh, n, centroid + normal * (0.5 * warp + k * h)) {
