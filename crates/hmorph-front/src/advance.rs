@@ -297,6 +297,14 @@ impl Advancer {
             return Err(FailReason::SideRecovery);
         }
         let v = proto.nodes;
+        let size = self.fronts.get(proto.base).map_or(0.0, |f| f.size);
+        let shortest = hmorph_topo::mesh::HEX_EDGES
+            .iter()
+            .map(|&[i, j]| mesh.pos(v[i]).distance(mesh.pos(v[j])))
+            .fold(f64::INFINITY, f64::min);
+        if shortest < self.opts.min_edge_ratio * size {
+            return Err(FailReason::TooSmall);
+        }
         if !corners_positive(mesh, v) || quality(mesh, v) < self.opts.min_hex_quality {
             return Err(FailReason::HexQuality);
         }
@@ -367,6 +375,7 @@ impl Advancer {
             self.fronts.retire(g);
         }
         let level = proto.level + 1;
+        let size = self.fronts.get(proto.base).map_or(0.0, |f| f.size);
         self.report.max_level = self.report.max_level.max(level);
         let mut new_ids = Vec::with_capacity(new_faces.len());
         for (quad, c) in new_faces {
@@ -378,6 +387,7 @@ impl Advancer {
                 status: FrontStatus::Active,
                 failures: 0,
                 stamp: 0,
+                size,
             });
             new_ids.push(id);
         }

@@ -36,6 +36,9 @@ pub enum FailReason {
     Enclosure,
     /// 3.10: the hex would be inverted or below the quality threshold.
     HexQuality,
+    /// The hex would have an edge shorter than `FrontOptions::min_edge_ratio` times the size of
+    /// the surface quad its layers grew from: the front is converging into ever smaller hexes.
+    TooSmall,
     /// A face of the new hex has no tet beyond it, so it cannot become a front.
     NoTetBeyond,
     /// The store refused an element or a node removal.

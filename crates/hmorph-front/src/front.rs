@@ -43,6 +43,10 @@ pub struct Front {
     pub failures: u32,
     /// Bumped at every push on a state list, so that older entries of the same front are stale.
     pub stamp: u32,
+    /// The size its hexes should keep: for a surface quad its mean edge length, for a hex face
+    /// the size of the base the hex was built on, so it is the size of the surface quad the
+    /// layers grew from.
+    pub size: f64,
 }
 
 impl Front {

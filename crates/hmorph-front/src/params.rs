@@ -20,6 +20,10 @@ pub struct FrontOptions {
     /// Smallest Verdict scaled Jacobian a new hex may have (not in the paper, which asks for
     /// "valid hexahedra"; 0 would accept any positive hex).
     pub min_hex_quality: f64,
+    /// Smallest edge a hex may have, as a fraction of the size of the surface quad its layers grew
+    /// from (`Front::size`). Not in the paper; without it a front converging into a narrowing
+    /// region (or into a cluster of small tets) keeps making smaller hexes and never ends.
+    pub min_edge_ratio: f64,
     /// Most proto-hexes tried on one front before it stays failed.
     pub max_attempts: u32,
     /// Most tets the flood fill of 3.10 may collect before the region counts as open.
@@ -48,6 +52,7 @@ impl Default for FrontOptions {
             beta_i: -0.5,
             max_length_ratio: 1.5,
             min_hex_quality: 0.2,
+            min_edge_ratio: 0.1,
             max_attempts: 3,
             max_region_tets: 4096,
             smoothing_passes: 1,

@@ -36,8 +36,18 @@ impl Fronts {
             // Boundary faces are outward; a front looks into the tets. Reversing keeps the
             // diagonal's index (0-2 stays 0-2, 1-3 stays 1-3).
             let quad = [q[0], q[3], q[2], q[1]];
-            let front =
-                Front { quad, constraint: c, level: 0, state: 0, status: FrontStatus::Active, failures: 0, stamp: 0 };
+            let p = quad.map(|n| mesh.pos(n));
+            let size = (0..4).map(|i| p[i].distance(p[(i + 1) % 4])).sum::<f64>() / 4.0;
+            let front = Front {
+                quad,
+                constraint: c,
+                level: 0,
+                state: 0,
+                status: FrontStatus::Active,
+                failures: 0,
+                stamp: 0,
+                size,
+            };
             let tris = front.triangles(mesh).ok_or(FrontError::NoInnerTet(c))?;
             if tris.iter().any(|&t| mesh.tet_in_front_of(t).is_none()) {
                 return Err(FrontError::NoInnerTet(c));
@@ -187,7 +197,7 @@ mod tests {
     use super::*;
 
     fn front(quad: [NodeId; 4], level: u32, state: u8) -> Front {
-        Front { quad, constraint: 0, level, state, status: FrontStatus::Active, failures: 0, stamp: 0 }
+        Front { quad, constraint: 0, level, state, status: FrontStatus::Active, failures: 0, stamp: 0, size: 1.0 }
     }
 
     #[test]

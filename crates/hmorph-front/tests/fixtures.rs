@@ -83,9 +83,28 @@ fn larger_fixtures_end_valid_and_conserve_volume() {
         assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(5)]);
         assert_eq!(report.hexes as usize, mesh.hex_count(), "{name}");
         assert!(mesh.hex_count() > 0, "{name}: no hex");
+        // No front converges into ever smaller hexes: every hex edge is at least the size floor
+        // times the smallest surface quad (each hex's own bound is its surface quad's size).
+        let smallest_quad = mesh
+            .boundary()
+            .unwrap()
+            .faces
+            .iter()
+            .filter_map(|f| match f {
+                hmorph_topo::surface::Face::Quad(q) => {
+                    Some((0..4).map(|i| mesh.pos(q[i]).distance(mesh.pos(q[(i + 1) % 4]))).sum::<f64>() / 4.0)
+                }
+                _ => None,
+            })
+            .fold(f64::INFINITY, f64::min);
+        let floor = FrontOptions::default().min_edge_ratio * smallest_quad;
         for h in mesh.hex_ids() {
-            let sj = hex_scaled_jacobian(&mesh.hex(h).v.map(|n| mesh.pos(n)));
+            let p = mesh.hex(h).v.map(|n| mesh.pos(n));
+            let sj = hex_scaled_jacobian(&p);
             assert!(sj > 0.0, "{name}: hex {h} has scaled Jacobian {sj}");
+            for [i, j] in hmorph_topo::mesh::HEX_EDGES {
+                assert!(p[i].distance(p[j]) >= floor, "{name}: hex {h} has an edge under {floor}");
+            }
         }
         let (hv, tv) = volumes(&mesh);
         assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");

@@ -324,11 +324,23 @@ pub fn polish_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_fl
         .tet_ids()
         .filter(|&t| hmorph_topo::quality::tet_dihedral_angles(&mesh.tet_points(t)).0 < min_angle)
         .flat_map(|t| mesh.tet(t).v)
-        .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
-        .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
+        .filter(|&n| movable(mesh, n))
         .collect();
     nodes.sort_unstable();
     nodes.dedup();
+    let dirs = lattice_directions();
+    let mut star: Vec<TetId> = Vec::new();
+    nodes.into_iter().map(|n| polish_node(mesh, ops, n, Aim::Angle { sj_floor }, &dirs, &mut star)).sum()
+}
+
+/// Whether the quality pass may move node `n`: an interior node among tets only (nodes next to a
+/// hex or pyramid are the front's to smooth).
+fn movable(mesh: &Mesh, n: NodeId) -> bool {
+    mesh.node(n).tag == hmorph_topo::NodeTag::Interior && mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet)
+}
+
+/// The 26 unit directions to the neighbours of a point in the cubic lattice.
+fn lattice_directions() -> Vec<hmorph_topo::DVec3> {
     let mut dirs = Vec::with_capacity(26);
     for x in -1..=1 {
         for y in -1..=1 {
@@ -339,41 +351,228 @@ pub fn polish_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_fl
             }
         }
     }
+    dirs
+}
+
+/// What a pattern search of [`polish_node`] raises.
+#[derive(Clone, Copy, Debug)]
+enum Aim {
+    /// The smallest dihedral angle of the node's tets, while their worst scaled Jacobian stays
+    /// above the floor or does not fall.
+    Angle { sj_floor: f64 },
+    /// The smaller of the smallest dihedral angle over `angle` (degrees) and the worst scaled
+    /// Jacobian over `sj`: both measures at once, each against its own goal.
+    Balanced { angle: f64, sj: f64 },
+}
+
+impl Aim {
+    /// The score of (largest min-dihedral cosine, worst scaled Jacobian); larger is better.
+    fn score(self, (cos, sj): (f64, f64)) -> f64 {
+        match self {
+            Aim::Angle { .. } => -cos,
+            Aim::Balanced { angle, sj: goal } => (cos.clamp(-1.0, 1.0).acos().to_degrees() / angle).min(sj / goal),
+        }
+    }
+
+    /// Whether `cand` may replace the current position `now` at all.
+    fn allows(self, now: (f64, f64), cand: (f64, f64)) -> bool {
+        match self {
+            Aim::Angle { sj_floor } => cand.1 >= sj_floor || cand.1 >= now.1,
+            Aim::Balanced { .. } => true,
+        }
+    }
+}
+
+/// The pattern search of [`polish_flat_tets`] on one node: up to eight moves, each the best of
+/// `dirs` at three step lengths for `aim`. Returns the moves made.
+fn polish_node(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    n: NodeId,
+    aim: Aim,
+    dirs: &[hmorph_topo::DVec3],
+    star: &mut Vec<TetId>,
+) -> usize {
     let mut moves = 0;
-    let mut star: Vec<TetId> = Vec::new();
-    for n in nodes {
-        for _ in 0..8 {
-            star.clear();
-            star.extend(mesh.tets_around(n));
-            let old = mesh.pos(n);
-            let Some(now) = star_angles_at(mesh, &star, n, old) else { break };
-            let h = star
-                .iter()
-                .flat_map(|&t| mesh.tet(t).v)
-                .filter(|&m| m != n)
-                .map(|m| mesh.pos(m).distance(old))
-                .fold(f64::INFINITY, f64::min);
-            let mut best = (now.0, old);
-            for step in [0.25, 0.1, 0.04] {
-                for &d in &dirs {
-                    let p = old + d * (step * h);
-                    if let Some((cos, sj)) = star_angles_at(mesh, &star, n, p) {
-                        if cos < best.0 - 1e-12 && (sj >= sj_floor || sj >= now.1) {
-                            best = (cos, p);
-                        }
+    for _ in 0..8 {
+        star.clear();
+        star.extend(mesh.tets_around(n));
+        let old = mesh.pos(n);
+        let Some(now) = star_angles_at(mesh, star, n, old) else { break };
+        let h = star
+            .iter()
+            .flat_map(|&t| mesh.tet(t).v)
+            .filter(|&m| m != n)
+            .map(|m| mesh.pos(m).distance(old))
+            .fold(f64::INFINITY, f64::min);
+        let mut best = (aim.score(now), old);
+        for step in [0.25, 0.1, 0.04] {
+            for &d in dirs {
+                let p = old + d * (step * h);
+                if let Some(cand) = star_angles_at(mesh, star, n, p) {
+                    let score = aim.score(cand);
+                    if score > best.0 + 1e-12 && aim.allows(now, cand) {
+                        best = (score, p);
                     }
                 }
             }
-            if best.1 == old {
-                break;
-            }
-            match hmorph_tetops::plan_relocate(mesh, n, best.1) {
-                Ok((plan, _)) if ops.apply(mesh, &plan).is_ok() => moves += 1,
-                _ => break,
-            }
+        }
+        if best.1 == old {
+            break;
+        }
+        match hmorph_tetops::plan_relocate(mesh, n, best.1) {
+            Ok((plan, _)) if ops.apply(mesh, &plan).is_ok() => moves += 1,
+            _ => break,
         }
     }
     moves
+}
+
+/// The largest [`min_dihedral_cos`] and the smallest scaled Jacobian of `tets`.
+fn angles_of(mesh: &Mesh, tets: impl IntoIterator<Item = TetId>) -> (f64, f64) {
+    tets.into_iter().fold((-1.0f64, f64::INFINITY), |(c, s), t| {
+        let p = mesh.tet_points(t);
+        (c.max(min_dihedral_cos(&p)), s.min(tet_scaled_jacobian_unscaled(&p)))
+    })
+}
+
+/// The centre of the sphere through a tet's four corners, if the tet is not flat.
+fn circumcentre(p: &[hmorph_topo::DVec3; 4]) -> Option<hmorph_topo::DVec3> {
+    let (a, b, c) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+    let d = 2.0 * a.dot(b.cross(c));
+    if d.abs() < 1e-300 {
+        return None;
+    }
+    let x = (b.cross(c) * a.length_squared() + c.cross(a) * b.length_squared() + a.cross(b) * c.length_squared()) / d;
+    let centre = p[0] + x;
+    centre.is_finite().then_some(centre)
+}
+
+/// Where a new node might fatten flat tet `t`: its centroid, its circumcentre (when near), and
+/// for each face the apex of the regular tet on that face, on either side.
+fn flat_tet_candidates(p: &[hmorph_topo::DVec3; 4]) -> Vec<hmorph_topo::DVec3> {
+    let centroid = (p[0] + p[1] + p[2] + p[3]) / 4.0;
+    let mut out = vec![centroid];
+    out.extend(circumcentre(p).filter(|c| c.distance(centroid) < 2.0 * p[0].distance(centroid).max(1e-300)));
+    for [a, b, c] in TET_FACES {
+        let (a, b, c) = (p[a], p[b], p[c]);
+        let normal = hmorph_topo::geom::triangle_normal(a, b, c);
+        if normal == hmorph_topo::DVec3::ZERO {
+            continue;
+        }
+        let edge = (a.distance(b) + b.distance(c) + c.distance(a)) / 3.0;
+        let mid = (a + b + c) / 3.0;
+        let height = edge * (2.0f64 / 3.0).sqrt();
+        out.push(mid - normal * height);
+        out.push(mid + normal * height);
+    }
+    out
+}
+
+/// Tries, for each tet with a dihedral angle still below `min_angle` (degrees) after the polish,
+/// a new interior node at each of [`flat_tet_candidates`], inserted Delaunay-style within the
+/// constraints and then polished together with the tet's own interior nodes. The polish alone
+/// stops where a flat tet's apex is held by its other tets (a chord triangle of three surface
+/// nodes and one interior node); a node next to it gives the apex new tets to move against. Each
+/// try runs inside a checkpoint and is measured on every tet it touched (the cavity and the stars
+/// of the moved nodes, before and after) by the smaller of (smallest dihedral angle / `min_angle`)
+/// and (worst scaled Jacobian / `sj_goal`): the best try that raises it is kept, every other is
+/// rolled back exactly, counters included. Returns the nodes added.
+pub fn insert_at_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_goal: f64) -> usize {
+    let bar = min_angle.to_radians().cos();
+    let mut bad: Vec<(f64, TetId)> =
+        mesh.tet_ids().map(|t| (min_dihedral_cos(&mesh.tet_points(t)), t)).filter(|&(c, _)| c > bar).collect();
+    bad.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let dirs = lattice_directions();
+    let aim = Aim::Balanced { angle: min_angle, sj: sj_goal };
+    let mut star: Vec<TetId> = Vec::new();
+    let mut added = 0;
+    for (_, t) in bad {
+        if !mesh.tet_exists(t) || min_dihedral_cos(&mesh.tet_points(t)) <= bar {
+            continue;
+        }
+        let own: Vec<NodeId> = mesh.tet(t).v.into_iter().filter(|&n| movable(mesh, n)).collect();
+        let mut best: Option<(f64, usize)> = None;
+        let candidates = flat_tet_candidates(&mesh.tet_points(t));
+        for (k, &c) in candidates.iter().enumerate() {
+            if let Some(score) = try_flat_tet_node(mesh, ops, t, c, &own, aim, &dirs, &mut star, false) {
+                if best.is_none_or(|(b, _)| score > b) {
+                    best = Some((score, k));
+                }
+            }
+        }
+        if let Some((_, k)) = best {
+            if try_flat_tet_node(mesh, ops, t, candidates[k], &own, aim, &dirs, &mut star, true).is_some() {
+                added += 1;
+            }
+        }
+    }
+    added
+}
+
+/// One try of [`insert_at_flat_tets`]: the new node at `c`, then the polish of it and of `own`.
+/// Returns the touched tets' largest [`min_dihedral_cos`] if the try is an improvement; kept only
+/// with `keep`, otherwise (and whenever it is no improvement) rolled back, counters included.
+#[allow(clippy::too_many_arguments)]
+fn try_flat_tet_node(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    t: TetId,
+    c: hmorph_topo::DVec3,
+    own: &[NodeId],
+    aim: Aim,
+    dirs: &[hmorph_topo::DVec3],
+    star: &mut Vec<TetId>,
+    keep: bool,
+) -> Option<f64> {
+    let hint = match hmorph_tetops::locate_by_walk(mesh, c, t).ok()? {
+        hmorph_tetops::Location::Tet(u) => u,
+        hmorph_tetops::Location::Node(_) => return None,
+    };
+    let plan = hmorph_tetops::plan_insert(mesh, c, hint).ok()?;
+    if own.is_empty() && !plan.remove.contains(&t) {
+        return None;
+    }
+    let mut region: Vec<TetId> = plan.remove.clone();
+    for &n in own {
+        region.extend(mesh.tets_around(n));
+    }
+    region.sort_unstable();
+    region.dedup();
+    let before = angles_of(mesh, region.iter().copied());
+    let counters = ops.counters;
+    let cp = mesh.checkpoint();
+    let Ok(change) = ops.apply(mesh, &plan) else {
+        mesh.rollback(cp);
+        ops.counters = counters;
+        return None;
+    };
+    let Some(new) = change.new_node else {
+        mesh.rollback(cp);
+        ops.counters = counters;
+        return None;
+    };
+    for _ in 0..2 {
+        polish_node(mesh, ops, new, aim, dirs, star);
+        for &n in own {
+            polish_node(mesh, ops, n, aim, dirs, star);
+        }
+    }
+    let mut after: Vec<TetId> = mesh.tets_around(new).collect();
+    for &n in own {
+        after.extend(mesh.tets_around(n));
+    }
+    after.sort_unstable();
+    after.dedup();
+    let now = angles_of(mesh, after.iter().copied());
+    let better = aim.score(now) > aim.score(before) + 1e-9;
+    if better && keep {
+        mesh.commit(cp);
+    } else {
+        mesh.rollback(cp);
+        ops.counters = counters;
+    }
+    better.then_some(aim.score(now))
 }
 
 /// The best improving fan, from a new node, of the shell of sliver `t`'s edge that lies on none of

@@ -59,6 +59,9 @@ pub struct TetMeshReport {
     pub improvement_flips: usize,
     /// Interior nodes added next to slivers made of surface nodes only.
     pub sliver_nodes: usize,
+    /// Interior nodes added next to flat tets the polish could not fatten.
+    #[serde(default)]
+    pub flat_tet_nodes: usize,
     /// Interior node moves made by smoothing.
     pub smoothing_moves: usize,
     /// Seconds for the quality pass.
@@ -144,12 +147,20 @@ fn refine_and_improve(mesh: &mut Mesh, surface: &SurfaceMesh, ops: &mut TetOps, 
     report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.improvement_flips += crate::improve::flip_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
+    report.flat_tet_nodes = crate::improve::insert_at_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, FLAT_TET_SJ_GOAL);
     report.seconds_improvement = t.elapsed().as_secs_f64();
 }
 
 /// Tets with a dihedral angle below this (degrees) have their interior nodes moved by a pattern
 /// search on the angle itself (see [`crate::improve::polish_flat_tets`]).
 pub const POLISH_BELOW_DEGREES: f64 = 12.0;
+
+/// The scaled Jacobian that counts as good enough when a node is added next to a flat tet: the
+/// tries there are ranked by the smaller of (smallest dihedral angle / [`POLISH_BELOW_DEGREES`])
+/// and (worst scaled Jacobian / this), so a try may trade scaled Jacobian above this for angle,
+/// never below it. On cube_cyls 0.08 gives a smallest angle of 13.1 degrees for a worst scaled
+/// Jacobian of 0.088; 0.2 (the floor elsewhere) lets the angle fall to 8.6.
+pub const FLAT_TET_SJ_GOAL: f64 = 0.08;
 
 /// A warped quad whose two splits differ in volume by at most this fraction of the enclosed
 /// volume may take the diagonal the Delaunay tets offer (see `docs/tetmesh.md`).
