@@ -245,7 +245,13 @@ fn mesh_forms_hexes_and_reports_them_like_table_2() {
         // The report's counts are the written mesh's, as `quality` reads it back.
         let q = json(&hmorph(&["quality", "--json", out_path.to_str().unwrap()]));
         assert_eq!(q["kinds"]["hex"]["count"], r["kinds"]["hex"]["count"], "{name}");
-        assert_eq!(r["front"]["hexes"], r["kinds"]["hex"]["count"], "{name}: every hex formed is in the mesh");
+        let kept = r["front"]["hexes"].as_u64().unwrap() - r["pyramids"]["hexes_dissolved"].as_u64().unwrap();
+        assert_eq!(
+            kept,
+            r["kinds"]["hex"]["count"].as_u64().unwrap(),
+            "{name}: every hex formed and kept is in the mesh"
+        );
+        assert_eq!(r["pyramids"]["quads_left"], 0, "{name}: the mesh conforms");
         assert!(r["kinds"]["hex"]["min_sj"].as_f64().unwrap() > 0.0, "{name}");
         let shares: f64 =
             ["hex", "pyramid", "tet"].iter().filter_map(|k| r["kinds"][k]["share_volume_pct"].as_f64()).sum();

@@ -18,4 +18,8 @@ pub enum PyramidError {
     /// No merge, transformation or apex node gave a valid pyramid.
     #[error("no way to form a pyramid on quad {0}")]
     NoWay(ConstraintId),
+    /// The hex could not go back to tets (one would not be positive, or a neighbour splits a
+    /// shared face on the other diagonal).
+    #[error("hex {0} cannot be split back into tets")]
+    CannotDissolve(hmorph_topo::mesh::HexId),
 }

@@ -41,11 +41,17 @@ pub struct PyramidReport {
     pub transformed: usize,
     /// Pyramids formed on a new apex node.
     pub apex: usize,
-    /// Quads left facing tets (no way worked).
+    /// Quads of the last round where no way worked.
     pub failed: usize,
-    /// Smallest scaled Jacobian of the pyramids formed (`0` with none).
+    /// Hexes split back into tets because a face of theirs could not become a pyramid base.
+    pub hexes_dissolved: usize,
+    /// Pyramids on those hexes' faces that went back to tets.
+    pub pyramids_undone: usize,
+    /// Quads still facing tets at the end (0: the mesh conforms).
+    pub quads_left: usize,
+    /// Smallest scaled Jacobian of the pyramids in the mesh at the end (`0` with none).
     pub min_sj: f64,
-    /// Mean scaled Jacobian of the pyramids formed (`0` with none).
+    /// Mean scaled Jacobian of the pyramids in the mesh at the end (`0` with none).
     pub mean_sj: f64,
 }
 
@@ -298,33 +304,71 @@ fn pyramid_is_valid(mesh: &Mesh, p: PyramidId) -> bool {
     }) && pyramid_scaled_jacobian(&pts) > 0.0
 }
 
-/// Forms a pyramid on every quad constraint that faces tets, in constraint order. Quads where no
-/// way works are left facing their tets (the mesh stays valid) and counted.
+/// Forms a pyramid on every quad constraint that faces tets, in constraint order. Where no way
+/// works on a hex face, the hex goes back to tets ([`crate::dissolve_hex`]) and the quads that
+/// opens (its faces shared with other hexes) get pyramids in turn, round after round until no
+/// quad fails or no failed quad has a hex that can go; each round dissolves at least one hex, so
+/// this ends. Quads left (an input quad with tets behind, or a hex that cannot go) face their
+/// tets, the mesh still valid, and are counted.
 pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
-    let ids = crate::site::quads_facing_tets(mesh);
+    let mut ids = crate::site::quads_facing_tets(mesh);
     let mut r = PyramidReport { quads: ids.len(), ..PyramidReport::default() };
-    let mut sum = 0.0;
-    let mut min = f64::INFINITY;
-    for id in ids {
-        match form_pyramid(mesh, ops, id) {
-            Ok(o) => {
-                match o.way {
+    loop {
+        let mut failed = Vec::new();
+        for id in ids {
+            match form_pyramid(mesh, ops, id) {
+                Ok(o) => match o.way {
                     Way::Merged => r.merged += 1,
                     Way::Transformed => r.transformed += 1,
                     Way::Apex => r.apex += 1,
-                }
-                let pts = mesh.pyramid(o.pyramid).v.map(|n| mesh.pos(n));
-                let sj = pyramid_scaled_jacobian(&pts);
-                sum += sj;
-                min = min.min(sj);
+                },
+                Err(_) => failed.push(id),
             }
-            Err(_) => r.failed += 1,
         }
+        let mut dissolved = 0;
+        for &id in &failed {
+            let Some(h) = hex_behind(mesh, id) else { continue };
+            if let Ok(d) = crate::dissolve_hex(mesh, h) {
+                dissolved += 1;
+                r.pyramids_undone += d.pyramids;
+            }
+        }
+        r.hexes_dissolved += dissolved;
+        if dissolved == 0 {
+            r.failed = failed.len();
+            break;
+        }
+        // The next round: the quads the dissolved hexes opened (the failed quads themselves went
+        // with their hexes: their constraints are gone, tets run through).
+        ids = crate::site::quads_facing_tets(mesh);
     }
-    let formed = r.merged + r.transformed + r.apex;
-    if formed > 0 {
+    r.quads_left = crate::site::quads_facing_tets(mesh).len();
+    let mut sum = 0.0;
+    let mut min = f64::INFINITY;
+    let mut n = 0usize;
+    for p in mesh.pyramid_ids() {
+        let pts = mesh.pyramid(p).v.map(|n| mesh.pos(n));
+        let sj = pyramid_scaled_jacobian(&pts);
+        sum += sj;
+        min = min.min(sj);
+        n += 1;
+    }
+    if n > 0 {
         r.min_sj = min;
-        r.mean_sj = sum / formed as f64;
+        r.mean_sj = sum / n as f64;
     }
     r
+}
+
+/// The hex on the other side of quad constraint `id` from its tets, if there is one.
+fn hex_behind(mesh: &Mesh, id: ConstraintId) -> Option<hmorph_topo::mesh::HexId> {
+    if !mesh.constraint_exists(id) {
+        return None;
+    }
+    let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face else { return None };
+    let key = hmorph_topo::mesh::quad_key(q);
+    mesh.star(q[0]).iter().filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Hex).map(|e| e.slot()).find(|&h| {
+        let v = mesh.hex(h).v;
+        hmorph_topo::mesh::HEX_FACES.iter().any(|f| hmorph_topo::mesh::quad_key(f.map(|i| v[i])) == key)
+    })
 }

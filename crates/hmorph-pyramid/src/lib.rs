@@ -11,10 +11,12 @@
 //! Each quad is worked on inside a mesh checkpoint: it becomes a pyramid whole, or the mesh is as
 //! it was. See `docs/pyramid.md`.
 
+pub mod dissolve;
 pub mod error;
 pub mod form;
 pub mod site;
 
+pub use dissolve::{dissolve_hex, Dissolved};
 pub use error::PyramidError;
 pub use form::{form_pyramid, form_pyramids, PyramidOutcome, PyramidReport, Way};
 pub use site::{quads_facing_tets, site, QuadSite};

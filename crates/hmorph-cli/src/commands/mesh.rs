@@ -136,12 +136,15 @@ fn print(s: &MeshSummary) -> Result<(), CliError> {
     );
     let p = &s.pyramids;
     out!(
-        "  pyramids: {} quads facing tets: {} merged, {} after a transformation, {} on a new apex, {} left",
+        "  pyramids: {} quads facing tets: {} merged, {} after a transformation, {} on a new apex; \
+         {} hexes back to tets (with {} pyramids) where no pyramid fit; {} quads left",
         p.quads,
         p.merged,
         p.transformed,
         p.apex,
-        p.failed
+        p.hexes_dissolved,
+        p.pyramids_undone,
+        p.quads_left
     );
     let t = &s.seconds;
     out!(

@@ -1,0 +1,189 @@
+//! A hex back to tets, where one of its faces cannot become a pyramid base.
+//!
+//! A quad face of a hex that touches two tet triangles is not a conforming interface, and the
+//! final mesh must conform. When no pyramid can be formed on such a face (no merge, no
+//! transformation, no apex works), the hex behind it is split back into the five tets its volume
+//! is measured on ([`HEX_VOLUME_TETS`]). The front gives every hex face the diagonal of that very
+//! split (docs/front.md, "Volume bookkeeping"), so the five tets meet the elements around the hex
+//! triangle for triangle, and their volumes are exactly the hex's: the mesh stays valid and
+//! conforming wherever it was, and the volume is conserved to the last bit. Pyramids on the hex's
+//! faces go back to their two tets (on their base's `0-2` split, which is the hex face's diagonal);
+//! faces shared with other hexes become quads facing tets, constrained like fronts, which then
+//! need pyramids of their own.
+
+use crate::error::PyramidError;
+use hmorph_topo::geom::{is_positive, Diagonal};
+use hmorph_topo::mesh::*;
+use hmorph_topo::quality::HEX_VOLUME_TETS;
+use hmorph_topo::surface::Face;
+use hmorph_topo::Mesh;
+
+/// What [`dissolve_hex`] did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Dissolved {
+    /// The tets that took the hex's place (five) and the pyramids' (two each).
+    pub tets: Vec<TetId>,
+    /// Pyramids on the hex's faces that went back to tets.
+    pub pyramids: usize,
+    /// Faces shared with another hex that now face tets (new front constraints).
+    pub opened: Vec<ConstraintId>,
+}
+
+/// The corners of the hex's volume split whose pairs are its face diagonals (`1, 3, 4, 6`).
+const SPLIT_CORNERS: [usize; 4] = [1, 3, 4, 6];
+
+/// What is on the other side of a hex face.
+enum Beyond {
+    Hex,
+    Pyramid(PyramidId),
+    /// Tets on the face's triangles, behind this constraint (a front quad whose pyramid failed).
+    Tets(ConstraintId),
+    /// The input surface.
+    Boundary(ConstraintId),
+}
+
+/// Splits hex `h` into the five tets of [`HEX_VOLUME_TETS`], and every pyramid on one of its faces
+/// into its two tets. Refused, with the mesh unchanged, when one of those tets would not be
+/// positive by the exact predicate, or when a neighbour does not split the shared face on the
+/// split's diagonal (then the tets would not conform).
+pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError> {
+    let v = mesh.hex(h).v;
+    let p = v.map(|n| mesh.pos(n));
+    let refuse = || PyramidError::CannotDissolve(h);
+    if HEX_VOLUME_TETS.iter().any(|t| !is_positive(p[t[0]], p[t[1]], p[t[2]], p[t[3]])) {
+        return Err(refuse());
+    }
+    let mut beyond = Vec::with_capacity(6);
+    for face in HEX_FACES {
+        let q = face.map(|i| v[i]);
+        let diag: Vec<NodeId> = face.iter().filter(|i| SPLIT_CORNERS.contains(i)).map(|&i| v[i]).collect();
+        let b = other_side(mesh, h, q).ok_or_else(refuse)?;
+        let agrees = |d: [NodeId; 2]| (d[0] == diag[0] && d[1] == diag[1]) || (d[0] == diag[1] && d[1] == diag[0]);
+        match b {
+            Beyond::Pyramid(py) => {
+                let pv = mesh.pyramid(py).v;
+                if !agrees([pv[0], pv[2]]) {
+                    return Err(refuse());
+                }
+                let pp = pv.map(|n| mesh.pos(n));
+                if !is_positive(pp[0], pp[1], pp[2], pp[4]) || !is_positive(pp[0], pp[2], pp[3], pp[4]) {
+                    return Err(refuse());
+                }
+            }
+            Beyond::Tets(c) | Beyond::Boundary(c) => {
+                let cf = mesh.constraint(c);
+                let Face::Quad(cq) = cf.face else { return Err(refuse()) };
+                let d = match cf.diagonal {
+                    Diagonal::D02 => [cq[0], cq[2]],
+                    Diagonal::D13 => [cq[1], cq[3]],
+                };
+                // An input quad that is exactly planar and fixed may take the split's diagonal
+                // (both splits enclose the same volume); any other must have it already.
+                let planar = matches!(b, Beyond::Boundary(_)) && {
+                    let cp = cq.map(|n| mesh.pos(n));
+                    hmorph_topo::geom::orient3d(cp[0], cp[1], cp[2], cp[3]) == 0.0
+                };
+                if !agrees(d) && !planar {
+                    return Err(refuse());
+                }
+            }
+            Beyond::Hex => {}
+        }
+        beyond.push((q, [diag[0], diag[1]], b));
+    }
+    let cp = mesh.checkpoint();
+    match rebuild(mesh, h, v, &beyond) {
+        Ok(d) => {
+            mesh.commit(cp);
+            Ok(d)
+        }
+        Err(_) => {
+            mesh.rollback(cp);
+            Err(refuse())
+        }
+    }
+}
+
+fn rebuild(
+    mesh: &mut Mesh,
+    h: HexId,
+    v: [NodeId; 8],
+    beyond: &[([NodeId; 4], [NodeId; 2], Beyond)],
+) -> Result<Dissolved, MeshError> {
+    let mut out = Dissolved::default();
+    mesh.remove_hex(h)?;
+    let mut new_tets: Vec<[NodeId; 4]> = HEX_VOLUME_TETS.iter().map(|t| t.map(|i| v[i])).collect();
+    for (q, diag, b) in beyond {
+        match *b {
+            Beyond::Pyramid(py) => {
+                let pv = mesh.remove_pyramid(py)?.v;
+                new_tets.push([pv[0], pv[1], pv[2], pv[4]]);
+                new_tets.push([pv[0], pv[2], pv[3], pv[4]]);
+                out.pyramids += 1;
+            }
+            Beyond::Tets(c) => mesh.remove_constraint(c),
+            Beyond::Boundary(c) => {
+                let cf = mesh.constraint(c);
+                let Face::Quad(cq) = cf.face else { continue };
+                let d = match cf.diagonal {
+                    Diagonal::D02 => [cq[0], cq[2]],
+                    Diagonal::D13 => [cq[1], cq[3]],
+                };
+                if !(diag.contains(&d[0]) && diag.contains(&d[1])) {
+                    mesh.flip_constraint_diagonal(c);
+                }
+            }
+            Beyond::Hex => {
+                // The quad as seen from the new tets (into them), on the split's diagonal.
+                let r = [q[0], q[3], q[2], q[1]];
+                let diagonal = if diag.contains(&r[0]) && diag.contains(&r[2]) { Diagonal::D02 } else { Diagonal::D13 };
+                out.opened.push(mesh.add_constraint(ConstrainedFace {
+                    face: Face::Quad(r),
+                    diagonal,
+                    kind: ConstraintKind::Front,
+                }));
+            }
+        }
+    }
+    for t in new_tets {
+        out.tets.push(mesh.add_tet(t)?);
+    }
+    Ok(out)
+}
+
+/// What lies beyond face `q` (outward from hex `h`).
+fn other_side(mesh: &Mesh, h: HexId, q: [NodeId; 4]) -> Option<Beyond> {
+    let key = quad_key(q);
+    for e in mesh.star(q[0]) {
+        match e.kind() {
+            ElemKind::Hex if e.slot() != h => {
+                let hv = mesh.hex(e.slot()).v;
+                if HEX_FACES.iter().any(|f| quad_key(f.map(|i| hv[i])) == key) {
+                    return Some(Beyond::Hex);
+                }
+            }
+            ElemKind::Pyramid => {
+                let pv = mesh.pyramid(e.slot()).v;
+                if quad_key([pv[0], pv[1], pv[2], pv[3]]) == key {
+                    return Some(Beyond::Pyramid(e.slot()));
+                }
+            }
+            _ => {}
+        }
+    }
+    // Tets or nothing: the constraint on the face tells which (a front faces tets, the input
+    // surface nothing).
+    let c = constraint_of_quad(mesh, q)?;
+    Some(if mesh.constraint(c).kind == ConstraintKind::Boundary { Beyond::Boundary(c) } else { Beyond::Tets(c) })
+}
+
+/// The quad constraint on the nodes of `q`, whichever its diagonal.
+fn constraint_of_quad(mesh: &Mesh, q: [NodeId; 4]) -> Option<ConstraintId> {
+    let key = quad_key(q);
+    [Diagonal::D02, Diagonal::D13].into_iter().flat_map(|d| d.triangles(q)).find_map(|t| {
+        mesh.constraint_of_triangle(t).filter(|&c| match mesh.constraint(c).face {
+            Face::Quad(cq) => quad_key(cq) == key,
+            Face::Tri(_) => false,
+        })
+    })
+}

@@ -1,0 +1,87 @@
+//! After the advancing front: pyramids on the hex faces that still face tets, and hexes split back
+//! into tets where no pyramid fits, so that the mesh conforms.
+
+use hmorph_front::{advance, FrontOptions};
+use hmorph_pyramid::{dissolve_hex, form_pyramids, quads_facing_tets};
+use hmorph_recover::tetmesh;
+use hmorph_tetops::TetOps;
+use hmorph_topo::mesh::ElemKind;
+use hmorph_topo::surface::{prepare_surface, CheckOptions};
+use hmorph_topo::{validate, Mesh};
+use std::path::Path;
+
+fn after_front(name: &str) -> Mesh {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
+    let s = hmorph_io::read_surface(&path).unwrap();
+    let p = prepare_surface(s, &CheckOptions::default()).unwrap();
+    let mut ops = TetOps::default();
+    let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+    advance(&mut mesh, &mut ops, &FrontOptions::default()).unwrap();
+    assert!(mesh.hex_count() > 0);
+    mesh
+}
+
+/// Every hex the front made can go back to tets, one after another, and after each the mesh
+/// validates: conforming, positive, the volume exactly the enclosed one (the validator's check).
+#[test]
+fn every_hex_dissolves_into_a_valid_mesh() {
+    let mut mesh = after_front("cube.obj");
+    let hexes: Vec<u32> = mesh.hex_ids().collect();
+    let (tets0, hexes0) = (mesh.tet_count(), hexes.len());
+    for h in hexes {
+        let d = dissolve_hex(&mut mesh, h).unwrap_or_else(|e| panic!("hex {h}: {e}"));
+        assert_eq!(d.tets.len(), 5 + 2 * d.pyramids);
+        let v = validate(&mesh);
+        assert!(v.is_empty(), "after hex {h}: {:?}", &v[..v.len().min(3)]);
+    }
+    assert_eq!(mesh.hex_count(), 0);
+    assert_eq!(mesh.tet_count(), tets0 + 5 * hexes0, "five tets per hex, nothing else");
+    // With no hex left, only the input quads face tets.
+    let quads = quads_facing_tets(&mesh);
+    assert!(quads.iter().all(|&c| mesh.constraint(c).kind == hmorph_topo::mesh::ConstraintKind::Boundary));
+}
+
+/// The final mesh of cube and penta conforms: no quad faces tets, every element is positive, and the
+/// validator is clean; hexes that went back to tets are counted.
+#[test]
+fn pyramids_after_the_front_leave_no_quad_facing_tets() {
+    for name in ["cube.obj", "penta.obj"] {
+        let mut mesh = after_front(name);
+        let hexes = mesh.hex_count();
+        let r = form_pyramids(&mut mesh, &mut TetOps::default());
+        assert_eq!(r.quads_left, 0, "{name}: {r:?}");
+        assert!(quads_facing_tets(&mesh).is_empty(), "{name}");
+        assert_eq!(mesh.hex_count(), hexes - r.hexes_dissolved, "{name}");
+        let v = validate(&mesh);
+        assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(3)]);
+        // No quad face of a hex touches a triangle: each hex face is another hex's, a pyramid's
+        // base, or an input quad.
+        for h in mesh.hex_ids() {
+            let hv = mesh.hex(h).v;
+            for f in hmorph_topo::mesh::HEX_FACES {
+                let q = f.map(|i| hv[i]);
+                let key = hmorph_topo::mesh::quad_key(q);
+                let shared = mesh.star(q[0]).iter().any(|e| match e.kind() {
+                    ElemKind::Hex => {
+                        e.slot() != h && {
+                            let w = mesh.hex(e.slot()).v;
+                            hmorph_topo::mesh::HEX_FACES
+                                .iter()
+                                .any(|g| hmorph_topo::mesh::quad_key(g.map(|i| w[i])) == key)
+                        }
+                    }
+                    ElemKind::Pyramid => {
+                        let w = mesh.pyramid(e.slot()).v;
+                        hmorph_topo::mesh::quad_key([w[0], w[1], w[2], w[3]]) == key
+                    }
+                    ElemKind::Tet => false,
+                });
+                let input = mesh.boundary().unwrap().faces.iter().any(|face| match face {
+                    hmorph_topo::surface::Face::Quad(b) => hmorph_topo::mesh::quad_key(*b) == key,
+                    _ => false,
+                });
+                assert!(shared || input, "{name}: hex {h} face {q:?} touches triangles");
+            }
+        }
+    }
+}
