@@ -49,6 +49,8 @@ pub struct PyramidReport {
     pub pyramids_undone: usize,
     /// Quads still facing tets at the end (0: the mesh conforms).
     pub quads_left: usize,
+    /// Nodes added next to nearly flat tets, before and after the pyramids.
+    pub flat_tet_nodes: usize,
     /// Smallest scaled Jacobian of the pyramids in the mesh at the end (`0` with none).
     pub min_sj: f64,
     /// Mean scaled Jacobian of the pyramids in the mesh at the end (`0` with none).
@@ -227,8 +229,29 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
                 return Ok(PyramidOutcome { pyramid: p, way: Way::Merged, worst: worst_at(mesh, p) });
             }
             // The shared node is over the quad's current triangles but not over the other two
-            // (a corner of the pyramid would invert): the other ways may still work.
-            _ => mesh.rollback(cp),
+            // (a corner of the pyramid would invert): lifted, an interior node among tets only
+            // may be over all four; else the other ways may still work.
+            _ => {
+                mesh.rollback(cp);
+                let n = s.apex[0];
+                let free = mesh.node(n).tag == hmorph_topo::NodeTag::Interior
+                    && mesh.star(n).iter().all(|e| e.kind() == hmorph_topo::mesh::ElemKind::Tet);
+                if free {
+                    let cp = mesh.checkpoint();
+                    let counters = ops.counters;
+                    match lift_and_merge(mesh, &s, n) {
+                        Some(p) => {
+                            ops.counters.record(hmorph_tetops::OpKind::Relocate);
+                            mesh.commit(cp);
+                            return Ok(PyramidOutcome { pyramid: p, way: Way::Merged, worst: worst_at(mesh, p) });
+                        }
+                        None => {
+                            mesh.rollback(cp);
+                            ops.counters = counters;
+                        }
+                    }
+                }
+            }
         }
     }
     // Each way is tried in a checkpoint and measured; the best is redone (the plans are for the
@@ -277,12 +300,21 @@ fn try_way(mesh: &mut Mesh, plan: &Plan, id: ConstraintId) -> Option<PyramidId> 
     }
     mesh.rollback(cp);
     let n = change.new_node.filter(|&n| n == s.apex[0])?;
-    let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, &s);
-    for k in [0.1, 0.25, 0.4] {
+    lift_and_merge(mesh, &s, n)
+}
+
+/// Lifts apex node `n` of mergeable site `s` by node relocation (which keeps its tets positive)
+/// above both splits of a warped base, and merges; `None`, the mesh unchanged, if no height works.
+fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId) -> Option<PyramidId> {
+    let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, s);
+    let here = mesh.pos(n);
+    let over_centroid = [0.1, 0.25, 0.4].map(|k| centroid + normal * (0.5 * warp + k * h));
+    let straight_up = [0.05, 0.1, 0.2].map(|k| here + normal * (k * h));
+    for target in over_centroid.into_iter().chain(straight_up) {
         let cp = mesh.checkpoint();
-        if let Ok((lift, _)) = hmorph_tetops::plan_relocate(mesh, n, centroid + normal * (0.5 * warp + k * h)) {
+        if let Ok((lift, _)) = hmorph_tetops::plan_relocate(mesh, n, target) {
             if lift.apply(mesh).is_ok() {
-                if let Some(p) = merge(mesh, &s).filter(|&p| pyramid_is_valid(mesh, p)) {
+                if let Some(p) = merge(mesh, s).filter(|&p| pyramid_is_valid(mesh, p)) {
                     mesh.commit(cp);
                     return Some(p);
                 }
@@ -311,8 +343,36 @@ fn pyramid_is_valid(mesh: &Mesh, p: PyramidId) -> bool {
 /// this ends. Quads left (an input quad with tets behind, or a hex that cannot go) face their
 /// tets, the mesh still valid, and are counted.
 pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
-    let mut ids = crate::site::quads_facing_tets(mesh);
+    let ids = crate::site::quads_facing_tets(mesh);
     let mut r = PyramidReport { quads: ids.len(), ..PyramidReport::default() };
+    // Near-flat tets next to a quad leave no room for an apex: fatten them first; and once more
+    // after the rounds, with a last round on what is left (the new nodes may have made room).
+    for _ in 0..2 {
+        r.flat_tet_nodes += flat_tets(mesh, ops);
+        rounds(mesh, ops, &mut r);
+    }
+    r.quads_left = crate::site::quads_facing_tets(mesh).len();
+    let mut sum = 0.0;
+    let mut min = f64::INFINITY;
+    let mut n = 0usize;
+    for p in mesh.pyramid_ids() {
+        let pts = mesh.pyramid(p).v.map(|n| mesh.pos(n));
+        let sj = pyramid_scaled_jacobian(&pts);
+        sum += sj;
+        min = min.min(sj);
+        n += 1;
+    }
+    if n > 0 {
+        r.min_sj = min;
+        r.mean_sj = sum / n as f64;
+    }
+    r
+}
+
+/// Pyramid rounds of [`form_pyramids`]: every quad facing tets, then the hexes behind the quads
+/// that failed split back into tets, until a round dissolves nothing.
+fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
+    let mut ids = crate::site::quads_facing_tets(mesh);
     loop {
         let mut failed = Vec::new();
         for id in ids {
@@ -342,22 +402,16 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         // with their hexes: their constraints are gone, tets run through).
         ids = crate::site::quads_facing_tets(mesh);
     }
-    r.quads_left = crate::site::quads_facing_tets(mesh).len();
-    let mut sum = 0.0;
-    let mut min = f64::INFINITY;
-    let mut n = 0usize;
-    for p in mesh.pyramid_ids() {
-        let pts = mesh.pyramid(p).v.map(|n| mesh.pos(n));
-        let sj = pyramid_scaled_jacobian(&pts);
-        sum += sj;
-        min = min.min(sj);
-        n += 1;
-    }
-    if n > 0 {
-        r.min_sj = min;
-        r.mean_sj = sum / n as f64;
-    }
-    r
+}
+
+/// Tets with a dihedral angle under this (degrees) get a node next to them before and after the
+/// pyramids (`hmorph_recover::improve::insert_at_flat_tets`): the front leaves some nearly flat
+/// (scaled Jacobian 1e-8: positive by the exact predicate, not in floating point), and neither its
+/// flips nor smoothing of their nodes, which touch hexes, can fatten them.
+pub const FLAT_TET_DEGREES: f64 = 5.0;
+
+fn flat_tets(mesh: &mut Mesh, ops: &mut TetOps) -> usize {
+    hmorph_recover::improve::insert_at_flat_tets(mesh, ops, FLAT_TET_DEGREES, hmorph_recover::tetmesh::FLAT_TET_SJ_GOAL)
 }
 
 /// The hex on the other side of quad constraint `id` from its tets, if there is one.

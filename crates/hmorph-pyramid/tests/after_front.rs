@@ -41,11 +41,11 @@ fn every_hex_dissolves_into_a_valid_mesh() {
     assert!(quads.iter().all(|&c| mesh.constraint(c).kind == hmorph_topo::mesh::ConstraintKind::Boundary));
 }
 
-/// The final mesh of cube and penta conforms: no quad faces tets, every element is positive, and the
+/// The final mesh of cube, penta and blocky conforms: no quad faces tets, every element is positive, and the
 /// validator is clean; hexes that went back to tets are counted.
 #[test]
 fn pyramids_after_the_front_leave_no_quad_facing_tets() {
-    for name in ["cube.obj", "penta.obj"] {
+    for name in ["cube.obj", "penta.obj", "blocky.obj"] {
         let mut mesh = after_front(name);
         let hexes = mesh.hex_count();
         let r = form_pyramids(&mut mesh, &mut TetOps::default());
@@ -54,6 +54,14 @@ fn pyramids_after_the_front_leave_no_quad_facing_tets() {
         assert_eq!(mesh.hex_count(), hexes - r.hexes_dissolved, "{name}");
         let v = validate(&mesh);
         assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(3)]);
+        // Positive in floating point too, as Verdict measures them (what check_mesh asks).
+        for t in mesh.tet_ids() {
+            assert!(hmorph_topo::quality::tet_scaled_jacobian(&mesh.tet_points(t)) > 0.0, "{name}: tet {t}");
+        }
+        for p in mesh.pyramid_ids() {
+            let q = mesh.pyramid(p).v.map(|n| mesh.pos(n));
+            assert!(hmorph_topo::quality::pyramid_scaled_jacobian(&q) > 0.0, "{name}: pyramid {p}");
+        }
         // No quad face of a hex touches a triangle: each hex face is another hex's, a pyramid's
         // base, or an input quad.
         for h in mesh.hex_ids() {

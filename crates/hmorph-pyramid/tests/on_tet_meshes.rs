@@ -39,7 +39,11 @@ fn run(name: &str) {
     assert_eq!(r.quads, quads);
     assert_eq!(r.merged + r.transformed + r.apex + r.failed, quads, "{name}");
     assert_eq!(mesh.pyramid_count(), r.merged + r.transformed + r.apex, "{name}");
-    assert_eq!(mesh.node_count(), nodes_before + r.apex, "{name}: an apex node per apex pyramid, none else");
+    assert_eq!(
+        mesh.node_count(),
+        nodes_before + r.apex + r.flat_tet_nodes,
+        "{name}: an apex node per apex pyramid, and the flat tets' nodes, none else"
+    );
     // Every quad of the planar fixtures gets its pyramid; on cube_cyls one quad, whose four nodes
     // are one sliver tet behind it, is still left (pinned in the snapshot; see docs/pyramid.md).
     if name != "cube_cyls.obj" {
