@@ -326,15 +326,26 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId) -
 }
 
 /// Every corner of the pyramid positive by the exact predicate (the validator's test), and its
-/// scaled Jacobian positive.
+/// scaled Jacobian above [`PYRAMID_SJ_FLOOR`].
 fn pyramid_is_valid(mesh: &Mesh, p: PyramidId) -> bool {
     let v = mesh.pyramid(p).v;
     let pts = v.map(|n| mesh.pos(n));
     PYRAMID_CORNERS.iter().all(|c| {
         let [a, b, cc, d] = c.map(|i| pts[i]);
         hmorph_topo::geom::is_positive(a, b, cc, d)
-    }) && pyramid_scaled_jacobian(&pts) > 0.0
+    }) && pyramid_scaled_jacobian(&pts) > PYRAMID_SJ_FLOOR
 }
+
+/// Tets under this scaled Jacobian after the rounds count as flat, to be rescued (see
+/// [`form_pyramids`]); the floor is the pyramids' too.
+pub const TET_SJ_FLOOR: f64 = 1e-4;
+
+/// Most rescue rounds for flat tets wedged between hexes.
+const MAX_RESCUES: usize = 3;
+
+/// Smallest scaled Jacobian a pyramid may have. Positive corners by the exact predicate are not
+/// enough: a corner of 1e-9 is positive here and not in Verdict's floating point (check_mesh).
+pub const PYRAMID_SJ_FLOOR: f64 = 1e-4;
 
 /// Forms a pyramid on every quad constraint that faces tets, in constraint order. Where no way
 /// works on a hex face, the hex goes back to tets ([`crate::dissolve_hex`]) and the quads that
@@ -348,6 +359,38 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
     // Near-flat tets next to a quad leave no room for an apex: fatten them first; and once more
     // after the rounds, with a last round on what is left (the new nodes may have made room).
     for _ in 0..2 {
+        r.flat_tet_nodes += flat_tets(mesh, ops);
+        rounds(mesh, ops, &mut r);
+    }
+    // A flat tet wedged between hexes and pyramids has no node that may move and no room for a
+    // new one: the hexes at its nodes go back to tets, which gives it both, and the quads that
+    // opens get their pyramids.
+    for _ in 0..MAX_RESCUES {
+        let wedged: Vec<hmorph_topo::mesh::HexId> = {
+            let mut hs: Vec<_> = mesh
+                .tet_ids()
+                .filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR)
+                .flat_map(|t| mesh.tet(t).v)
+                .flat_map(|n| {
+                    mesh.star(n).iter().filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Hex).map(|e| e.slot())
+                })
+                .collect();
+            hs.sort_unstable();
+            hs.dedup();
+            hs
+        };
+        // Ascending and distinct, and nothing else removes hexes here: each is still live.
+        let mut dissolved = 0;
+        for h in wedged {
+            if let Ok(d) = crate::dissolve_hex(mesh, h) {
+                dissolved += 1;
+                r.pyramids_undone += d.pyramids;
+            }
+        }
+        if dissolved == 0 {
+            break;
+        }
+        r.hexes_dissolved += dissolved;
         r.flat_tet_nodes += flat_tets(mesh, ops);
         rounds(mesh, ops, &mut r);
     }

@@ -41,11 +41,11 @@ fn every_hex_dissolves_into_a_valid_mesh() {
     assert!(quads.iter().all(|&c| mesh.constraint(c).kind == hmorph_topo::mesh::ConstraintKind::Boundary));
 }
 
-/// The final mesh of cube, penta and blocky conforms: no quad faces tets, every element is positive, and the
+/// The final mesh of cube, penta, blocky and cutblock conforms: no quad faces tets, every element is positive, and the
 /// validator is clean; hexes that went back to tets are counted.
 #[test]
 fn pyramids_after_the_front_leave_no_quad_facing_tets() {
-    for name in ["cube.obj", "penta.obj", "blocky.obj"] {
+    for name in ["cube.obj", "penta.obj", "blocky.obj", "cutblock.obj"] {
         let mut mesh = after_front(name);
         let hexes = mesh.hex_count();
         let r = form_pyramids(&mut mesh, &mut TetOps::default());
