@@ -136,6 +136,21 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
         .flat_map(|&t| hmorph_recover::improve::flips_of(mesh, t, false))
         .map(|p| (Way::Transformed, p))
         .collect();
+    // The quad's other diagonal as a tet edge (a sliver of the quad's four nodes behind it, or
+    // tets folded over the quad): suppressed with the quad's own diagonal required in its ring,
+    // the two triangles then face tets on one ring triangle, which share their fourth node.
+    let c = *mesh.constraint(s.constraint);
+    if let hmorph_topo::surface::Face::Quad(q) = c.face {
+        let (own, other) = match c.diagonal {
+            hmorph_topo::geom::Diagonal::D02 => ((q[0], q[2]), (q[1], q[3])),
+            hmorph_topo::geom::Diagonal::D13 => ((q[1], q[3]), (q[0], q[2])),
+        };
+        if mesh.tet_edge_exists(other.0, other.1) {
+            if let Ok(p) = hmorph_tetops::plan_edge_suppress_requiring(mesh, other.0, other.1, &[own]) {
+                out.push((Way::Transformed, p));
+            }
+        }
+    }
     // The apex: above the centroid, into the tets (the base's right-hand normal points there).
     let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, s);
     if normal == DVec3::ZERO || h <= 0.0 {
@@ -191,6 +206,16 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
     };
     let shell = mesh.shell(diagonal[0], diagonal[1]).map(|sh| sh.tets).unwrap_or_default();
     let mut regions = vec![small, large, stars];
+    // A sliver of the quad's four nodes behind it: the shell of the other diagonal holds it, and
+    // fanned from just inside that diagonal's middle it puts the two triangles on one apex.
+    let other = match (c.face, c.diagonal) {
+        (hmorph_topo::surface::Face::Quad(q), hmorph_topo::geom::Diagonal::D02) => [q[1], q[3]],
+        (hmorph_topo::surface::Face::Quad(q), hmorph_topo::geom::Diagonal::D13) => [q[0], q[2]],
+        _ => return out,
+    };
+    if let Some(sh) = mesh.shell(other[0], other[1]).filter(|sh| sh.closed) {
+        regions.push(sh.tets);
+    }
     if shell.len() > 2 {
         let mut grown = shell.clone();
         for &t in &shell {
@@ -417,6 +442,9 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
 fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
     let mut ids = crate::site::quads_facing_tets(mesh);
     loop {
+        // Quads with a sliver of their own four nodes behind them first: their ways need the
+        // shell of the other diagonal whole, and the pyramids next to them would open it.
+        ids.sort_by_key(|&id| (crate::site::site(mesh, id).map_or(true, |s| s.tets[0] != s.tets[1]), id));
         let mut failed = Vec::new();
         for id in ids {
             match form_pyramid(mesh, ops, id) {
