@@ -297,11 +297,28 @@ fn min_dihedral_cos(p: &[hmorph_topo::DVec3; 4]) -> f64 {
 /// [`min_dihedral_cos`]; smaller is better), with their worst scaled Jacobian; `None` if a tet
 /// would not be positive by the exact predicate.
 fn star_angles_at(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3) -> Option<(f64, f64)> {
+    star_angles_within(mesh, star, n, p, f64::INFINITY, f64::NEG_INFINITY)
+}
+
+/// [`star_angles_at`], giving up (`None`) as soon as one tet's min-dihedral cosine reaches
+/// `cos_bar` or its scaled Jacobian falls to `sj_bar`: the pattern search's candidates that cannot
+/// beat the best so far, most of them, cost a tet or two instead of the whole star.
+fn star_angles_within(
+    mesh: &Mesh,
+    star: &[TetId],
+    n: NodeId,
+    p: hmorph_topo::DVec3,
+    cos_bar: f64,
+    sj_bar: f64,
+) -> Option<(f64, f64)> {
     let (mut cos, mut sj) = (-1.0f64, f64::INFINITY);
     for &t in star {
         let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });
         cos = cos.max(min_dihedral_cos(&q));
         sj = sj.min(tet_scaled_jacobian_unscaled(&q));
+        if cos >= cos_bar || sj <= sj_bar {
+            return None;
+        }
     }
     for &t in star {
         let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });
@@ -374,6 +391,25 @@ impl Aim {
         }
     }
 
+    /// (cosine, scaled Jacobian) bars: a candidate with a tet at or past either cannot score
+    /// above `best`.
+    fn bars(self, best: f64) -> (f64, f64) {
+        match self {
+            Aim::Angle { .. } => (-best, f64::NEG_INFINITY),
+            Aim::Balanced { angle, sj } => {
+                let a = best * angle;
+                let cos_bar = if a >= 180.0 {
+                    -1.0
+                } else if a <= 0.0 {
+                    f64::INFINITY
+                } else {
+                    a.to_radians().cos()
+                };
+                (cos_bar, best * sj)
+            }
+        }
+    }
+
     /// Whether `cand` may replace the current position `now` at all.
     fn allows(self, now: (f64, f64), cand: (f64, f64)) -> bool {
         match self {
@@ -409,7 +445,8 @@ fn polish_node(
         for step in [0.25, 0.1, 0.04] {
             for &d in dirs {
                 let p = old + d * (step * h);
-                if let Some(cand) = star_angles_at(mesh, star, n, p) {
+                let (cos_bar, sj_bar) = aim.bars(best.0);
+                if let Some(cand) = star_angles_within(mesh, star, n, p, cos_bar, sj_bar) {
                     let score = aim.score(cand);
                     if score > best.0 + 1e-12 && aim.allows(now, cand) {
                         best = (score, p);
