@@ -254,13 +254,13 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
                 return Ok(PyramidOutcome { pyramid: p, way: Way::Merged, worst: worst_at(mesh, p) });
             }
             // The shared node is over the quad's current triangles but not over the other two
-            // (a corner of the pyramid would invert): lifted, an interior node among tets only
-            // may be over all four; else the other ways may still work.
+            // (a corner of the pyramid would invert): lifted, an interior node of no hex may be
+            // over all four (its other pyramids kept valid); else the other ways may still work.
             _ => {
                 mesh.rollback(cp);
                 let n = s.apex[0];
                 let free = mesh.node(n).tag == hmorph_topo::NodeTag::Interior
-                    && mesh.star(n).iter().all(|e| e.kind() == hmorph_topo::mesh::ElemKind::Tet);
+                    && mesh.star(n).iter().all(|e| e.kind() != hmorph_topo::mesh::ElemKind::Hex);
                 if free {
                     let cp = mesh.checkpoint();
                     let counters = ops.counters;
@@ -338,7 +338,13 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId) -
     for target in over_centroid.into_iter().chain(straight_up) {
         let cp = mesh.checkpoint();
         if let Ok((lift, _)) = hmorph_tetops::plan_relocate(mesh, n, target) {
-            if lift.apply(mesh).is_ok() {
+            let others_valid = |mesh: &Mesh| {
+                mesh.star(n)
+                    .iter()
+                    .filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Pyramid)
+                    .all(|e| pyramid_is_valid(mesh, e.slot()))
+            };
+            if lift.apply(mesh).is_ok() && others_valid(mesh) {
                 if let Some(p) = merge(mesh, s).filter(|&p| pyramid_is_valid(mesh, p)) {
                     mesh.commit(cp);
                     return Some(p);
