@@ -18,7 +18,7 @@ pub fn recovery_options() -> RecoveryOptions {
 }
 
 /// Most Steiner points one edge or triangle recovery of the front may add.
-pub const MAX_STEINER: u32 = 4;
+pub const MAX_STEINER: u32 = 2;
 
 /// Recovers quad `q` (oriented towards the tets it will face) on `preferred`, or else, if
 /// `allow_other`, on the other diagonal, and constrains it. `inward` points into the proto-hex
