@@ -394,14 +394,24 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         rounds(mesh, ops, &mut r);
     }
     // A flat tet wedged between hexes and pyramids has no node that may move and no room for a
-    // new one: the hexes at its nodes go back to tets, which gives it both, and the quads that
-    // opens get their pyramids.
+    // new one, and an input quad left among pyramids no room for an apex: the hexes at their
+    // nodes go back to tets, which gives room, and the quads that opens get their pyramids.
     for _ in 0..MAX_RESCUES {
         let wedged: Vec<hmorph_topo::mesh::HexId> = {
-            let mut hs: Vec<_> = mesh
+            // The nodes of flat tets, and of input quads still facing tets (hemmed in by the
+            // pyramids on the hex faces around them).
+            let mut nodes: Vec<hmorph_topo::mesh::NodeId> = mesh
                 .tet_ids()
                 .filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR)
                 .flat_map(|t| mesh.tet(t).v)
+                .collect();
+            for id in crate::site::quads_facing_tets(mesh) {
+                if let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face {
+                    nodes.extend(q);
+                }
+            }
+            let mut hs: Vec<_> = nodes
+                .into_iter()
                 .flat_map(|n| {
                     mesh.star(n).iter().filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Hex).map(|e| e.slot())
                 })
