@@ -187,3 +187,45 @@ fn constraint_of_quad(mesh: &Mesh, q: [NodeId; 4]) -> Option<ConstraintId> {
         })
     })
 }
+
+/// Splits pyramid `p` back into its two tets (on its base's `0-2` split) and constrains its base
+/// again, as the input face it is (kind `Boundary`, the input's orientation) or as a front quad:
+/// the quad faces tets once more and needs a pyramid, and the mesh is as valid as before.
+/// Returns the base's constraint.
+pub fn pyramid_to_tets(mesh: &mut Mesh, p: PyramidId) -> Result<ConstraintId, PyramidError> {
+    let v = mesh.pyramid(p).v;
+    let base = [v[0], v[1], v[2], v[3]];
+    let key = quad_key(base);
+    let input = mesh.boundary().and_then(|b| {
+        b.faces.iter().find_map(|f| match *f {
+            Face::Quad(q) if quad_key(q) == key => Some(q),
+            _ => None,
+        })
+    });
+    let cp = mesh.checkpoint();
+    let built = (|| -> Result<ConstraintId, MeshError> {
+        mesh.remove_pyramid(p)?;
+        mesh.add_tet([v[0], v[1], v[2], v[4]])?;
+        mesh.add_tet([v[0], v[2], v[3], v[4]])?;
+        let (face, kind) = match input {
+            Some(q) => (q, ConstraintKind::Boundary),
+            None => (base, ConstraintKind::Front),
+        };
+        let diagonal = if (face[0] == v[0] || face[0] == v[2]) && (face[2] == v[0] || face[2] == v[2]) {
+            Diagonal::D02
+        } else {
+            Diagonal::D13
+        };
+        Ok(mesh.add_constraint(ConstrainedFace { face: Face::Quad(face), diagonal, kind }))
+    })();
+    match built {
+        Ok(c) => {
+            mesh.commit(cp);
+            Ok(c)
+        }
+        Err(_) => {
+            mesh.rollback(cp);
+            Err(PyramidError::CannotDissolve(p))
+        }
+    }
+}

@@ -47,6 +47,9 @@ pub struct PyramidReport {
     pub hexes_dissolved: usize,
     /// Pyramids on those hexes' faces that went back to tets.
     pub pyramids_undone: usize,
+    /// Hex faces that got their pyramid once the pyramids at their nodes were redone around them
+    /// (the hex kept).
+    pub room_retries: usize,
     /// Quads still facing tets at the end (0: the mesh conforms).
     pub quads_left: usize,
     /// Nodes added next to nearly flat tets, before and after the pyramids.
@@ -475,6 +478,9 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
         let mut dissolved = 0;
         for &id in &failed {
             let Some(h) = hex_behind(mesh, id) else { continue };
+            if retry_with_room(mesh, ops, id, r) {
+                continue;
+            }
             if let Ok(d) = crate::dissolve_hex(mesh, h) {
                 dissolved += 1;
                 r.pyramids_undone += d.pyramids;
@@ -489,6 +495,72 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
         // with their hexes: their constraints are gone, tets run through).
         ids = crate::site::quads_facing_tets(mesh);
     }
+}
+
+/// Before a hex is given up for its face `id`: the pyramids at the face's nodes go back to tets,
+/// which gives an apex room, the face is tried again, and then each of their bases. All or
+/// nothing (one checkpoint): kept only if every one of those quads gets its pyramid.
+fn retry_with_room(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId, r: &mut PyramidReport) -> bool {
+    let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face else { return false };
+    let mut pyramids: Vec<PyramidId> = q
+        .iter()
+        .flat_map(|&n| {
+            mesh.star(n).iter().filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Pyramid).map(|e| e.slot())
+        })
+        .collect();
+    pyramids.sort_unstable();
+    pyramids.dedup();
+    if pyramids.is_empty() {
+        return false;
+    }
+    let cp = mesh.checkpoint();
+    let counters = ops.counters;
+    let mut reopened = Vec::with_capacity(pyramids.len());
+    let mut ok = true;
+    for p in pyramids {
+        match crate::dissolve::pyramid_to_tets(mesh, p) {
+            Ok(c) => reopened.push(c),
+            Err(_) => {
+                ok = false;
+                break;
+            }
+        }
+    }
+    let mut ways = Vec::new();
+    if ok {
+        for c in std::iter::once(id).chain(reopened) {
+            match form_pyramid(mesh, ops, c) {
+                Ok(o) => ways.push(o.way),
+                Err(_) => {
+                    ok = false;
+                    break;
+                }
+            }
+        }
+    }
+    if ok {
+        mesh.commit(cp);
+        r.room_retries += 1;
+        // The pyramids undone and formed again count once, as what they are now.
+        for w in ways.iter().skip(1) {
+            match w {
+                Way::Merged => r.merged -= 1,
+                Way::Transformed => r.transformed -= 1,
+                Way::Apex => r.apex -= 1,
+            }
+        }
+        for w in ways {
+            match w {
+                Way::Merged => r.merged += 1,
+                Way::Transformed => r.transformed += 1,
+                Way::Apex => r.apex += 1,
+            }
+        }
+    } else {
+        mesh.rollback(cp);
+        ops.counters = counters;
+    }
+    ok
 }
 
 /// Tets with a dihedral angle under this (degrees) get a node next to them before and after the

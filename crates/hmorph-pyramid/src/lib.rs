@@ -16,7 +16,7 @@ pub mod error;
 pub mod form;
 pub mod site;
 
-pub use dissolve::{dissolve_hex, Dissolved};
+pub use dissolve::{dissolve_hex, pyramid_to_tets, Dissolved};
 pub use error::PyramidError;
 pub use form::{form_pyramid, form_pyramids, PyramidOutcome, PyramidReport, Way};
 pub use site::{quads_facing_tets, site, QuadSite};

@@ -2,7 +2,7 @@
 //! into tets where no pyramid fits, so that the mesh conforms.
 
 use hmorph_front::{advance, FrontOptions};
-use hmorph_pyramid::{dissolve_hex, form_pyramids, quads_facing_tets};
+use hmorph_pyramid::{dissolve_hex, form_pyramids, pyramid_to_tets, quads_facing_tets};
 use hmorph_recover::tetmesh;
 use hmorph_tetops::TetOps;
 use hmorph_topo::mesh::ElemKind;
@@ -41,11 +41,11 @@ fn every_hex_dissolves_into_a_valid_mesh() {
     assert!(quads.iter().all(|&c| mesh.constraint(c).kind == hmorph_topo::mesh::ConstraintKind::Boundary));
 }
 
-/// The final mesh of cube, penta, blocky and cutblock conforms: no quad faces tets, every element is positive, and the
+/// The final mesh of cube, penta, blocky, cutblock and cube_cyls conforms: no quad faces tets, every element is positive, and the
 /// validator is clean; hexes that went back to tets are counted.
 #[test]
 fn pyramids_after_the_front_leave_no_quad_facing_tets() {
-    for name in ["cube.obj", "penta.obj", "blocky.obj", "cutblock.obj"] {
+    for name in ["cube.obj", "penta.obj", "blocky.obj", "cutblock.obj", "cube_cyls.obj"] {
         let mut mesh = after_front(name);
         let hexes = mesh.hex_count();
         let r = form_pyramids(&mut mesh, &mut TetOps::default());
@@ -92,4 +92,26 @@ fn pyramids_after_the_front_leave_no_quad_facing_tets() {
             }
         }
     }
+}
+
+/// Every pyramid can go back to its two tets, its base constrained again (as the input face or a
+/// front quad), the mesh valid after each; the pyramids formed again then make it whole.
+#[test]
+fn every_pyramid_goes_back_to_tets_and_comes_again() {
+    let mut mesh = after_front("cube.obj");
+    form_pyramids(&mut mesh, &mut TetOps::default());
+    let pyramids: Vec<u32> = mesh.pyramid_ids().collect();
+    assert!(!pyramids.is_empty());
+    for &p in &pyramids {
+        let c = pyramid_to_tets(&mut mesh, p).unwrap_or_else(|e| panic!("pyramid {p}: {e}"));
+        assert!(quads_facing_tets(&mesh).contains(&c), "pyramid {p}: its base faces tets again");
+        let v = validate(&mesh);
+        assert!(v.is_empty(), "after pyramid {p}: {:?}", &v[..v.len().min(3)]);
+    }
+    assert_eq!(mesh.pyramid_count(), 0);
+    assert_eq!(quads_facing_tets(&mesh).len(), pyramids.len());
+    let r = form_pyramids(&mut mesh, &mut TetOps::default());
+    assert_eq!(r.quads_left, 0, "{r:?}");
+    let v = validate(&mesh);
+    assert!(v.is_empty(), "{:?}", &v[..v.len().min(3)]);
 }
