@@ -400,38 +400,46 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
     // new one, and an input quad left among pyramids no room for an apex: the hexes at their
     // nodes go back to tets, which gives room, and the quads that opens get their pyramids.
     for _ in 0..MAX_RESCUES {
-        let wedged: Vec<hmorph_topo::mesh::HexId> = {
-            // The nodes of flat tets, and of input quads still facing tets (hemmed in by the
-            // pyramids on the hex faces around them).
-            let mut nodes: Vec<hmorph_topo::mesh::NodeId> = mesh
-                .tet_ids()
-                .filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR)
-                .flat_map(|t| mesh.tet(t).v)
-                .collect();
-            for id in crate::site::quads_facing_tets(mesh) {
-                if let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face {
-                    nodes.extend(q);
-                }
+        // The nodes of flat tets, and of input quads still facing tets (hemmed in by the
+        // pyramids on the hex faces around them).
+        let mut nodes: Vec<hmorph_topo::mesh::NodeId> = mesh
+            .tet_ids()
+            .filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR)
+            .flat_map(|t| mesh.tet(t).v)
+            .collect();
+        for id in crate::site::quads_facing_tets(mesh) {
+            if let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face {
+                nodes.extend(q);
             }
-            let mut hs: Vec<_> = nodes
-                .into_iter()
-                .flat_map(|n| {
-                    mesh.star(n).iter().filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Hex).map(|e| e.slot())
-                })
+        }
+        let around = |mesh: &Mesh, kind: hmorph_topo::mesh::ElemKind| {
+            let mut out: Vec<u32> = nodes
+                .iter()
+                .flat_map(|&n| mesh.star(n).iter().filter(|e| e.kind() == kind).map(|e| e.slot()))
                 .collect();
-            hs.sort_unstable();
-            hs.dedup();
-            hs
+            out.sort_unstable();
+            out.dedup();
+            out
         };
         // Ascending and distinct, and nothing else removes hexes here: each is still live.
         let mut dissolved = 0;
-        for h in wedged {
+        for h in around(mesh, hmorph_topo::mesh::ElemKind::Hex) {
             if let Ok(d) = crate::dissolve_hex(mesh, h) {
                 dissolved += 1;
                 r.pyramids_undone += d.pyramids;
             }
         }
+        // Where no hex is near, the pyramids there make room instead (their bases are redone).
+        let mut undone = 0;
         if dissolved == 0 {
+            for p in around(mesh, hmorph_topo::mesh::ElemKind::Pyramid) {
+                if crate::dissolve::pyramid_to_tets(mesh, p).is_ok() {
+                    undone += 1;
+                }
+            }
+            r.pyramids_undone += undone;
+        }
+        if dissolved == 0 && undone == 0 {
             break;
         }
         r.hexes_dissolved += dissolved;
@@ -477,10 +485,10 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
         }
         let mut dissolved = 0;
         for &id in &failed {
-            let Some(h) = hex_behind(mesh, id) else { continue };
             if retry_with_room(mesh, ops, id, r) {
                 continue;
             }
+            let Some(h) = hex_behind(mesh, id) else { continue };
             if let Ok(d) = crate::dissolve_hex(mesh, h) {
                 dissolved += 1;
                 r.pyramids_undone += d.pyramids;
@@ -497,8 +505,9 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
     }
 }
 
-/// Before a hex is given up for its face `id`: the pyramids at the face's nodes go back to tets,
-/// which gives an apex room, the face is tried again, and then each of their bases. All or
+/// For a quad `id` where no way worked (before a hex is given up for it): the pyramids at the
+/// quad's nodes go back to tets, which gives an apex room, the quad is tried again, and then each
+/// of their bases. All or
 /// nothing (one checkpoint): kept only if every one of those quads gets its pyramid.
 fn retry_with_room(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId, r: &mut PyramidReport) -> bool {
     let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face else { return false };

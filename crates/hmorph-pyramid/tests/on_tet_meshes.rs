@@ -44,11 +44,9 @@ fn run(name: &str) {
         nodes_before + r.apex + r.flat_tet_nodes,
         "{name}: an apex node per apex pyramid, and the flat tets' nodes, none else"
     );
-    // Every quad of the planar fixtures gets its pyramid; on cube_cyls one quad, whose four nodes
-    // are one sliver tet behind it, is still left (pinned in the snapshot; see docs/pyramid.md).
-    if name != "cube_cyls.obj" {
-        assert_eq!(r.failed, 0, "{name}: {r:?}");
-    }
+    // Every quad gets its pyramid, cube_cyls' warped quads with a sliver of their own four nodes
+    // behind them included.
+    assert_eq!(r.failed, 0, "{name}: {r:?}");
     assert_eq!(quads_facing_tets(&mesh).len(), r.failed, "{name}: only the failed quads face triangles");
     let (mut pmin, mut psum) = (f64::INFINITY, 0.0);
     for id in mesh.pyramid_ids() {
