@@ -41,14 +41,31 @@ fn every_hex_dissolves_into_a_valid_mesh() {
     assert!(quads.iter().all(|&c| mesh.constraint(c).kind == hmorph_topo::mesh::ConstraintKind::Boundary));
 }
 
-/// The final mesh of cube, penta, blocky, cutblock and cube_cyls conforms: no quad faces tets, every element is positive, and the
-/// validator is clean; hexes that went back to tets are counted.
+/// The final mesh's statistics, pinned per fixture: counts, the hex share by volume, quality,
+/// and what the pyramid stage did (rounded so that only a change in the result shows).
+#[derive(serde::Serialize)]
+struct Final {
+    hexes_formed: usize,
+    hexes: usize,
+    pyramids: usize,
+    tets: usize,
+    nodes: usize,
+    hex_volume_pct: String,
+    pyramid_min_sj: String,
+    pyramid_mean_sj: String,
+    tet_min_sj: String,
+    report: hmorph_pyramid::PyramidReport,
+}
+
+/// The final mesh of cube, penta, blocky, cutblock and cube_cyls conforms: no quad faces tets,
+/// every element is positive, and the validator is clean; hexes that went back to tets are
+/// counted, and the statistics are pinned.
 #[test]
 fn pyramids_after_the_front_leave_no_quad_facing_tets() {
     for name in ["cube.obj", "penta.obj", "blocky.obj", "cutblock.obj", "cube_cyls.obj"] {
         let mut mesh = after_front(name);
         let hexes = mesh.hex_count();
-        let r = form_pyramids(&mut mesh, &mut TetOps::default());
+        let mut r = form_pyramids(&mut mesh, &mut TetOps::default());
         assert_eq!(r.quads_left, 0, "{name}: {r:?}");
         assert!(quads_facing_tets(&mesh).is_empty(), "{name}");
         assert_eq!(mesh.hex_count(), hexes - r.hexes_dissolved, "{name}");
@@ -91,6 +108,40 @@ fn pyramids_after_the_front_leave_no_quad_facing_tets() {
                 assert!(shared || input, "{name}: hex {h} face {q:?} touches triangles");
             }
         }
+        let pts = |v: &[u32]| v.iter().map(|&n| mesh.pos(n)).collect::<Vec<_>>();
+        let hex_volume: f64 =
+            mesh.hex_ids().map(|h| hmorph_topo::quality::hex_volume(&pts(&mesh.hex(h).v).try_into().unwrap())).sum();
+        let total = mesh.boundary().unwrap().enclosed_volume;
+        let psj: Vec<f64> = mesh
+            .pyramid_ids()
+            .map(|p| hmorph_topo::quality::pyramid_scaled_jacobian(&pts(&mesh.pyramid(p).v).try_into().unwrap()))
+            .collect();
+        let tmin = mesh
+            .tet_ids()
+            .map(|t| hmorph_topo::quality::tet_scaled_jacobian(&mesh.tet_points(t)))
+            .fold(f64::INFINITY, f64::min);
+        let (pmin, pmean) = if psj.is_empty() {
+            (0.0, 0.0)
+        } else {
+            (psj.iter().copied().fold(f64::INFINITY, f64::min), psj.iter().sum::<f64>() / psj.len() as f64)
+        };
+        assert!((r.min_sj - pmin).abs() < 1e-12 && (r.mean_sj - pmean).abs() < 1e-12, "{name}: report's pyramid SJ");
+        // Floats in the report are pinned rounded, like the rest.
+        r.min_sj = 0.0;
+        r.mean_sj = 0.0;
+        let stats = Final {
+            hexes_formed: hexes,
+            hexes: mesh.hex_count(),
+            pyramids: mesh.pyramid_count(),
+            tets: mesh.tet_count(),
+            nodes: mesh.node_count(),
+            hex_volume_pct: format!("{:.2}", 100.0 * hex_volume / total),
+            pyramid_min_sj: format!("{pmin:.4}"),
+            pyramid_mean_sj: format!("{pmean:.4}"),
+            tet_min_sj: format!("{:.4}", if tmin.is_finite() { tmin } else { 0.0 }),
+            report: r,
+        };
+        insta::assert_yaml_snapshot!(format!("final_{}", name.replace('.', "_")), stats);
     }
 }
 
