@@ -536,6 +536,10 @@ pub fn insert_at_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj
                 if best.is_none_or(|(b, _)| score > b) {
                     best = Some((score, k));
                 }
+                // Both goals met: no later candidate is needed.
+                if score >= 1.0 {
+                    break;
+                }
             }
         }
         if let Some((_, k)) = best {
