@@ -410,6 +410,8 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         for id in crate::site::quads_facing_tets(mesh) {
             if let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face {
                 nodes.extend(q);
+                // And their tets' other nodes: room one ring further out.
+                nodes.extend(q.iter().flat_map(|&n| mesh.tets_around(n)).flat_map(|t| mesh.tet(t).v));
             }
         }
         let around = |mesh: &Mesh, kind: hmorph_topo::mesh::ElemKind| {
