@@ -374,19 +374,23 @@ fn pyramid_is_valid(mesh: &Mesh, p: PyramidId) -> bool {
 /// [`form_pyramids`]); the floor is the pyramids' too.
 pub const TET_SJ_FLOOR: f64 = 1e-4;
 
-/// Most rescue rounds for flat tets wedged between hexes.
-const MAX_RESCUES: usize = 3;
+/// Most rescue rounds for flat tets wedged between hexes and quads hemmed in by pyramids.
+pub const MAX_RESCUES: usize = 3;
 
 /// Smallest scaled Jacobian a pyramid may have. Positive corners by the exact predicate are not
 /// enough: a corner of 1e-9 is positive here and not in Verdict's floating point (check_mesh).
 pub const PYRAMID_SJ_FLOOR: f64 = 1e-4;
 
-/// Forms a pyramid on every quad constraint that faces tets, in constraint order. Where no way
-/// works on a hex face, the hex goes back to tets ([`crate::dissolve_hex`]) and the quads that
-/// opens (its faces shared with other hexes) get pyramids in turn, round after round until no
-/// quad fails or no failed quad has a hex that can go; each round dissolves at least one hex, so
-/// this ends. Quads left (an input quad with tets behind, or a hex that cannot go) face their
-/// tets, the mesh still valid, and are counted.
+/// Forms a pyramid on every quad constraint that faces tets, so that the mesh conforms. In order:
+/// nodes next to nearly flat tets; rounds over the quads (sliver sites first, then constraint
+/// order) in which a quad where no way works first gets room (the pyramids at its nodes redone
+/// around it, all or nothing) and else has the hex behind it split back into tets
+/// ([`crate::dissolve_hex`]), whose faces shared with other hexes get pyramids in the next round;
+/// the flat-tet pass and the rounds once more; and at most [`MAX_RESCUES`] rescues of what is
+/// still wrong (tets under [`TET_SJ_FLOOR`], quads facing tets), which dissolve the hexes, or else
+/// undo the pyramids, around them. Every step keeps the mesh valid and the volume exact; each
+/// round or rescue that goes on removed a hex or a pyramid, so this ends. Quads left are counted
+/// (`quads_left`).
 pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
     let ids = crate::site::quads_facing_tets(mesh);
     let mut r = PyramidReport { quads: ids.len(), ..PyramidReport::default() };
