@@ -378,8 +378,10 @@ pub const TET_SJ_FLOOR: f64 = 1e-4;
 pub const MAX_RESCUES: usize = 3;
 
 /// Smallest scaled Jacobian a pyramid may have. Positive corners by the exact predicate are not
-/// enough: a corner of 1e-9 is positive here and not in Verdict's floating point (check_mesh).
-pub const PYRAMID_SJ_FLOOR: f64 = 1e-4;
+/// enough: a corner of 1e-9 is positive here and not in Verdict's floating point (check_mesh);
+/// and a solver wants more than positive. 1e-2 against 1e-4 costs 0-3 % of the hexes kept
+/// (blocky 580 -> 562, cutblock 855 -> 840, cube the same) and leaves every fixture conforming.
+pub const PYRAMID_SJ_FLOOR: f64 = 1e-2;
 
 /// Forms a pyramid on every quad constraint that faces tets, so that the mesh conforms. In order:
 /// nodes next to nearly flat tets; rounds over the quads (sliver sites first, then constraint
