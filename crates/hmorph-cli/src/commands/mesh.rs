@@ -137,11 +137,13 @@ fn print(s: &MeshSummary) -> Result<(), CliError> {
     let p = &s.pyramids;
     out!(
         "  pyramids: {} quads facing tets: {} merged, {} after a transformation, {} on a new apex; \
-         {} hexes back to tets (with {} pyramids) where no pyramid fit; {} quads left",
+         {} fitted once the pyramids around them were redone; {} hexes back to tets (with {} pyramids) \
+         where no pyramid fit; {} quads left",
         p.quads,
         p.merged,
         p.transformed,
         p.apex,
+        p.room_retries,
         p.hexes_dissolved,
         p.pyramids_undone,
         p.quads_left
