@@ -257,14 +257,13 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
                 return Ok(PyramidOutcome { pyramid: p, way: Way::Merged, worst: worst_at(mesh, p) });
             }
             // The shared node is over the quad's current triangles but not over the other two
-            // (a corner of the pyramid would invert): lifted, an interior node of no hex may be
-            // over all four (its other pyramids kept valid); else the other ways may still work.
+            // (a corner of the pyramid would invert): lifted, an interior node may be over all
+            // four (its other pyramids kept valid, its hexes at scaled Jacobian 0.2 or more);
+            // else the other ways may still work.
             _ => {
                 mesh.rollback(cp);
                 let n = s.apex[0];
-                let free = mesh.node(n).tag == hmorph_topo::NodeTag::Interior
-                    && mesh.star(n).iter().all(|e| e.kind() != hmorph_topo::mesh::ElemKind::Hex);
-                if free {
+                if mesh.node(n).tag == hmorph_topo::NodeTag::Interior {
                     let cp = mesh.checkpoint();
                     let counters = ops.counters;
                     match lift_and_merge(mesh, &s, n) {
@@ -341,11 +340,16 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId) -
     for target in over_centroid.into_iter().chain(straight_up) {
         let cp = mesh.checkpoint();
         if let Ok((lift, _)) = hmorph_tetops::plan_relocate(mesh, n, target) {
+            // Its other pyramids stay valid and its hexes good (the front's bar for a new hex).
             let others_valid = |mesh: &Mesh| {
-                mesh.star(n)
-                    .iter()
-                    .filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Pyramid)
-                    .all(|e| pyramid_is_valid(mesh, e.slot()))
+                mesh.star(n).iter().all(|e| match e.kind() {
+                    hmorph_topo::mesh::ElemKind::Pyramid => pyramid_is_valid(mesh, e.slot()),
+                    hmorph_topo::mesh::ElemKind::Hex => {
+                        let v = mesh.hex(e.slot()).v.map(|m| mesh.pos(m));
+                        hmorph_topo::quality::hex_scaled_jacobian(&v) >= HEX_SJ_KEPT
+                    }
+                    hmorph_topo::mesh::ElemKind::Tet => true,
+                })
             };
             if lift.apply(mesh).is_ok() && others_valid(mesh) {
                 if let Some(p) = merge(mesh, s).filter(|&p| pyramid_is_valid(mesh, p)) {
@@ -376,6 +380,10 @@ pub const TET_SJ_FLOOR: f64 = 1e-4;
 
 /// Most rescue rounds for flat tets wedged between hexes and quads hemmed in by pyramids.
 pub const MAX_RESCUES: usize = 3;
+
+/// Smallest scaled Jacobian a hex may be left with when an apex it shares is lifted (the front's
+/// default bar for a new hex).
+pub const HEX_SJ_KEPT: f64 = 0.2;
 
 /// Smallest scaled Jacobian a pyramid may have. Positive corners by the exact predicate are not
 /// enough: a corner of 1e-9 is positive here and not in Verdict's floating point (check_mesh);
