@@ -295,7 +295,9 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
         }
         mesh.rollback(cp);
     }
-    let (worst, k) = best.ok_or(PyramidError::NoWay(id))?;
+    let Some((worst, k)) = best else {
+        return two_flips(mesh, ops, &s, id);
+    };
     let (way, plan) = &ways[k];
     let cp = mesh.checkpoint();
     let counters = ops.counters;
@@ -304,6 +306,69 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
             ops.counters.record(plan.kind);
             mesh.commit(cp);
             Ok(PyramidOutcome { pyramid: p, way: *way, worst })
+        }
+        None => {
+            mesh.rollback(cp);
+            ops.counters = counters;
+            Err(PyramidError::NoWay(id))
+        }
+    }
+}
+
+/// The flips of the site's two tets (each of [`hmorph_recover::improve::flips_of`]).
+fn site_flips(mesh: &Mesh, s: &QuadSite) -> Vec<Plan> {
+    let mut tets = s.tets.to_vec();
+    tets.dedup();
+    tets.iter().flat_map(|&t| hmorph_recover::improve::flips_of(mesh, t, false)).collect()
+}
+
+/// When no single way works: two flips in a row (a sliver of the quad's own nodes behind it, or
+/// tets folded over it, often needs one flip to open and one to bring the two tets onto one
+/// node), then the merge or the other ways of [`try_way`]. The best pair is redone; on failure the
+/// mesh and counters are as they were.
+fn two_flips(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    s: &QuadSite,
+    id: ConstraintId,
+) -> Result<PyramidOutcome, PyramidError> {
+    let firsts = site_flips(mesh, s);
+    let mut best: Option<(f64, usize, usize)> = None;
+    for (i, first) in firsts.iter().enumerate() {
+        let cp = mesh.checkpoint();
+        if first.apply(mesh).is_ok() {
+            if let Ok(s2) = site(mesh, id) {
+                for (j, second) in site_flips(mesh, &s2).iter().enumerate() {
+                    let cp2 = mesh.checkpoint();
+                    if let Some(p) = try_way(mesh, second, id) {
+                        let w = worst_at(mesh, p);
+                        if best.is_none_or(|(b, _, _)| w > b) {
+                            best = Some((w, i, j));
+                        }
+                    }
+                    mesh.rollback(cp2);
+                }
+            }
+        }
+        mesh.rollback(cp);
+    }
+    let (worst, i, j) = best.ok_or(PyramidError::NoWay(id))?;
+    let cp = mesh.checkpoint();
+    let counters = ops.counters;
+    let redone = (|| {
+        let first = &firsts[i];
+        first.apply(mesh).ok()?;
+        ops.counters.record(first.kind);
+        let s2 = site(mesh, id).ok()?;
+        let second = site_flips(mesh, &s2).into_iter().nth(j)?;
+        let p = try_way(mesh, &second, id)?;
+        ops.counters.record(second.kind);
+        Some(p)
+    })();
+    match redone {
+        Some(p) => {
+            mesh.commit(cp);
+            Ok(PyramidOutcome { pyramid: p, way: Way::Transformed, worst })
         }
         None => {
             mesh.rollback(cp);
