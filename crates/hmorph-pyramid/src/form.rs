@@ -45,10 +45,11 @@ pub struct PyramidReport {
     pub failed: usize,
     /// Hexes split back into tets because a face of theirs could not become a pyramid base.
     pub hexes_dissolved: usize,
-    /// Pyramids on those hexes' faces that went back to tets.
+    /// Pyramids taken apart again: on dissolved hexes' faces, around a quad to give it room, or in
+    /// a rescue. The mesh holds `merged + transformed + apex - pyramids_undone` pyramids.
     pub pyramids_undone: usize,
-    /// Hex faces that got their pyramid once the pyramids at their nodes were redone around them
-    /// (the hex kept).
+    /// Quads that got their pyramid once the pyramids at their nodes were redone around them (a
+    /// hex behind such a quad is kept).
     pub room_retries: usize,
     /// Quads still facing tets at the end (0: the mesh conforms).
     pub quads_left: usize,
@@ -58,6 +59,17 @@ pub struct PyramidReport {
     pub min_sj: f64,
     /// Mean scaled Jacobian of the pyramids in the mesh at the end (`0` with none).
     pub mean_sj: f64,
+}
+
+impl PyramidReport {
+    /// Counts one pyramid formed in `way`.
+    fn count(&mut self, way: Way) {
+        match way {
+            Way::Merged => self.merged += 1,
+            Way::Transformed => self.transformed += 1,
+            Way::Apex => self.apex += 1,
+        }
+    }
 }
 
 /// Where an apex node may go: this fraction of the quad's mean edge length above its centroid.
@@ -440,7 +452,7 @@ fn pyramid_is_valid(mesh: &Mesh, p: PyramidId) -> bool {
 }
 
 /// Tets under this scaled Jacobian after the rounds count as flat, to be rescued (see
-/// [`form_pyramids`]); the floor is the pyramids' too.
+/// [`form_pyramids`]).
 pub const TET_SJ_FLOOR: f64 = 1e-4;
 
 /// Most rescue rounds for flat tets wedged between hexes and quads hemmed in by pyramids.
@@ -545,8 +557,9 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
     r
 }
 
-/// Pyramid rounds of [`form_pyramids`]: every quad facing tets, then the hexes behind the quads
-/// that failed split back into tets, until a round dissolves nothing.
+/// Pyramid rounds of [`form_pyramids`]: every quad facing tets; then each quad that failed gets
+/// room ([`retry_with_room`]) or else has the hex behind it split back into tets; until a round
+/// dissolves nothing.
 fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
     let mut ids = crate::site::quads_facing_tets(mesh);
     loop {
@@ -556,16 +569,16 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
         let mut failed = Vec::new();
         for id in ids {
             match form_pyramid(mesh, ops, id) {
-                Ok(o) => match o.way {
-                    Way::Merged => r.merged += 1,
-                    Way::Transformed => r.transformed += 1,
-                    Way::Apex => r.apex += 1,
-                },
+                Ok(o) => r.count(o.way),
                 Err(_) => failed.push(id),
             }
         }
         let mut dissolved = 0;
         for &id in &failed {
+            // An earlier failed quad's hex may have taken this one with it.
+            if !mesh.constraint_exists(id) {
+                continue;
+            }
             if retry_with_room(mesh, ops, id, r) {
                 continue;
             }
@@ -588,8 +601,8 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
 
 /// For a quad `id` where no way worked (before a hex is given up for it): the pyramids at the
 /// quad's nodes go back to tets, which gives an apex room, the quad is tried again, and then each
-/// of their bases. All or
-/// nothing (one checkpoint): kept only if every one of those quads gets its pyramid.
+/// of their bases. All or nothing (one checkpoint): kept only if every one of those quads gets
+/// its pyramid.
 fn retry_with_room(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId, r: &mut PyramidReport) -> bool {
     let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face else { return false };
     let mut pyramids: Vec<PyramidId> = q
@@ -631,20 +644,11 @@ fn retry_with_room(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId, r: &mut 
     if ok {
         mesh.commit(cp);
         r.room_retries += 1;
-        // The pyramids undone and formed again count once, as what they are now.
-        for w in ways.iter().skip(1) {
-            match w {
-                Way::Merged => r.merged -= 1,
-                Way::Transformed => r.transformed -= 1,
-                Way::Apex => r.apex -= 1,
-            }
-        }
+        // Every pyramid formed counts by its way, and the ones taken apart to make room as undone,
+        // so the pyramids in the mesh are always the formed less the undone.
+        r.pyramids_undone += ways.len() - 1;
         for w in ways {
-            match w {
-                Way::Merged => r.merged += 1,
-                Way::Transformed => r.transformed += 1,
-                Way::Apex => r.apex += 1,
-            }
+            r.count(w);
         }
     } else {
         mesh.rollback(cp);

@@ -69,6 +69,7 @@ fn pyramids_after_the_front_leave_no_quad_facing_tets() {
         assert_eq!(r.quads_left, 0, "{name}: {r:?}");
         assert!(quads_facing_tets(&mesh).is_empty(), "{name}");
         assert_eq!(mesh.hex_count(), hexes - r.hexes_dissolved, "{name}");
+        assert_eq!(mesh.pyramid_count(), r.merged + r.transformed + r.apex - r.pyramids_undone, "{name}: {r:?}");
         let v = validate(&mesh);
         assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(3)]);
         // Positive in floating point too, as Verdict measures them (what check_mesh asks).

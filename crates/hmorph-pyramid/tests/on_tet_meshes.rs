@@ -37,8 +37,8 @@ fn run(name: &str) {
     let v = validate(&mesh);
     assert!(v.is_empty(), "{name}: {} violations, first {:?}", v.len(), &v[..v.len().min(3)]);
     assert_eq!(r.quads, quads);
-    assert_eq!(r.merged + r.transformed + r.apex + r.failed, quads, "{name}");
-    assert_eq!(mesh.pyramid_count(), r.merged + r.transformed + r.apex, "{name}");
+    assert_eq!(r.merged + r.transformed + r.apex - r.pyramids_undone + r.failed, quads, "{name}");
+    assert_eq!(mesh.pyramid_count(), r.merged + r.transformed + r.apex - r.pyramids_undone, "{name}");
     assert_eq!(
         mesh.node_count(),
         nodes_before + r.apex + r.flat_tet_nodes,
