@@ -75,10 +75,7 @@ fn try_diagonal(
     if tris.iter().any(|&t| mesh.constraint_of_triangle(t).is_some()) {
         return None;
     }
-    let (a, b) = match d {
-        Diagonal::D02 => (q[0], q[2]),
-        Diagonal::D13 => (q[1], q[3]),
-    };
+    let [a, b] = d.ends(q);
     let edges = [(q[0], q[1]), (q[1], q[2]), (q[2], q[3]), (q[3], q[0]), (a, b)];
     for &(u, v) in &edges {
         stats += recover_edge(mesh, ops, u, v, inward, &opts).ok()?;

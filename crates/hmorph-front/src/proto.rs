@@ -119,10 +119,7 @@ pub fn side_diagonal(k: usize) -> Diagonal {
 
 /// The diagonal `d` of quad `q` as a sorted node pair.
 pub fn diagonal_edge(q: [NodeId; 4], d: Diagonal) -> [NodeId; 2] {
-    let (a, b) = match d {
-        Diagonal::D02 => (q[0], q[2]),
-        Diagonal::D13 => (q[1], q[3]),
-    };
+    let [a, b] = d.ends(q);
     if a < b {
         [a, b]
     } else {

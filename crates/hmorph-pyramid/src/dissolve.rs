@@ -125,10 +125,7 @@ fn rebuild(
             Beyond::Boundary(c) => {
                 let cf = mesh.constraint(c);
                 let Face::Quad(cq) = cf.face else { continue };
-                let d = match cf.diagonal {
-                    Diagonal::D02 => [cq[0], cq[2]],
-                    Diagonal::D13 => [cq[1], cq[3]],
-                };
+                let d = cf.diagonal.ends(cq);
                 if !(diag.contains(&d[0]) && diag.contains(&d[1])) {
                     mesh.flip_constraint_diagonal(c);
                 }
@@ -153,28 +150,31 @@ fn rebuild(
 
 /// What lies beyond face `q` (outward from hex `h`).
 fn other_side(mesh: &Mesh, h: HexId, q: [NodeId; 4]) -> Option<Beyond> {
+    if hex_with_face(mesh, q, Some(h)).is_some() {
+        return Some(Beyond::Hex);
+    }
     let key = quad_key(q);
-    for e in mesh.star(q[0]) {
-        match e.kind() {
-            ElemKind::Hex if e.slot() != h => {
-                let hv = mesh.hex(e.slot()).v;
-                if HEX_FACES.iter().any(|f| quad_key(f.map(|i| hv[i])) == key) {
-                    return Some(Beyond::Hex);
-                }
-            }
-            ElemKind::Pyramid => {
-                let pv = mesh.pyramid(e.slot()).v;
-                if quad_key([pv[0], pv[1], pv[2], pv[3]]) == key {
-                    return Some(Beyond::Pyramid(e.slot()));
-                }
-            }
-            _ => {}
+    for e in mesh.star(q[0]).iter().filter(|e| e.kind() == ElemKind::Pyramid) {
+        let pv = mesh.pyramid(e.slot()).v;
+        if quad_key([pv[0], pv[1], pv[2], pv[3]]) == key {
+            return Some(Beyond::Pyramid(e.slot()));
         }
     }
     // Tets or nothing: the constraint on the face tells which (a front faces tets, the input
     // surface nothing).
     let c = constraint_of_quad(mesh, q)?;
     Some(if mesh.constraint(c).kind == ConstraintKind::Boundary { Beyond::Boundary(c) } else { Beyond::Tets(c) })
+}
+
+/// A hex other than `except` with a face on the nodes of `q`, if there is one.
+pub(crate) fn hex_with_face(mesh: &Mesh, q: [NodeId; 4], except: Option<HexId>) -> Option<HexId> {
+    let key = quad_key(q);
+    mesh.star(q[0]).iter().filter(|e| e.kind() == ElemKind::Hex).map(|e| e.slot()).find(|&g| {
+        Some(g) != except && {
+            let v = mesh.hex(g).v;
+            HEX_FACES.iter().any(|f| quad_key(f.map(|i| v[i])) == key)
+        }
+    })
 }
 
 /// The quad constraint on the nodes of `q`, whichever its diagonal.

@@ -145,25 +145,16 @@ impl BaseFrame {
 
 /// The transformations and apex fans worth trying on a site whose tets do not share a node.
 fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
-    let mut out: Vec<(Way, Plan)> = s
-        .tets
-        .iter()
-        .flat_map(|&t| hmorph_recover::improve::flips_of(mesh, t, false))
-        .map(|p| (Way::Transformed, p))
-        .collect();
+    let mut out: Vec<(Way, Plan)> = site_flips(mesh, s).into_iter().map(|p| (Way::Transformed, p)).collect();
+    let c = *mesh.constraint(s.constraint);
+    let hmorph_topo::surface::Face::Quad(q) = c.face else { return out };
+    let (own, other) = (c.diagonal.ends(q), c.diagonal.flipped().ends(q));
     // The quad's other diagonal as a tet edge (a sliver of the quad's four nodes behind it, or
     // tets folded over the quad): suppressed with the quad's own diagonal required in its ring,
     // the two triangles then face tets on one ring triangle, which share their fourth node.
-    let c = *mesh.constraint(s.constraint);
-    if let hmorph_topo::surface::Face::Quad(q) = c.face {
-        let (own, other) = match c.diagonal {
-            hmorph_topo::geom::Diagonal::D02 => ((q[0], q[2]), (q[1], q[3])),
-            hmorph_topo::geom::Diagonal::D13 => ((q[1], q[3]), (q[0], q[2])),
-        };
-        if mesh.tet_edge_exists(other.0, other.1) {
-            if let Ok(p) = hmorph_tetops::plan_edge_suppress_requiring(mesh, other.0, other.1, &[own]) {
-                out.push((Way::Transformed, p));
-            }
+    if mesh.tet_edge_exists(other[0], other[1]) {
+        if let Ok(p) = hmorph_tetops::plan_edge_suppress_requiring(mesh, other[0], other[1], &[(own[0], own[1])]) {
+            out.push((Way::Transformed, p));
         }
     }
     // The apex: above the centroid, into the tets (the base's right-hand normal points there).
@@ -213,21 +204,10 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
     // The tets around the quad's diagonal: the two on its triangles and those between them (they
     // share only the diagonal when their fourth nodes differ), a region star-shaped from points
     // near the diagonal's middle.
-    let c = *mesh.constraint(s.constraint);
-    let diagonal = match (c.face, c.diagonal) {
-        (hmorph_topo::surface::Face::Quad(q), hmorph_topo::geom::Diagonal::D02) => [q[0], q[2]],
-        (hmorph_topo::surface::Face::Quad(q), hmorph_topo::geom::Diagonal::D13) => [q[1], q[3]],
-        _ => return out,
-    };
-    let shell = mesh.shell(diagonal[0], diagonal[1]).map(|sh| sh.tets).unwrap_or_default();
+    let shell = mesh.shell(own[0], own[1]).map(|sh| sh.tets).unwrap_or_default();
     let mut regions = vec![small, large, stars];
     // A sliver of the quad's four nodes behind it: the shell of the other diagonal holds it, and
     // fanned from just inside that diagonal's middle it puts the two triangles on one apex.
-    let other = match (c.face, c.diagonal) {
-        (hmorph_topo::surface::Face::Quad(q), hmorph_topo::geom::Diagonal::D02) => [q[1], q[3]],
-        (hmorph_topo::surface::Face::Quad(q), hmorph_topo::geom::Diagonal::D13) => [q[0], q[2]],
-        _ => return out,
-    };
     if let Some(sh) = mesh.shell(other[0], other[1]).filter(|sh| sh.closed) {
         regions.push(sh.tets);
     }
@@ -505,18 +485,9 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
                 nodes.extend(q.iter().flat_map(|&n| mesh.tets_around(n)).flat_map(|t| mesh.tet(t).v));
             }
         }
-        let around = |mesh: &Mesh, kind: hmorph_topo::mesh::ElemKind| {
-            let mut out: Vec<u32> = nodes
-                .iter()
-                .flat_map(|&n| mesh.star(n).iter().filter(|e| e.kind() == kind).map(|e| e.slot()))
-                .collect();
-            out.sort_unstable();
-            out.dedup();
-            out
-        };
         // Ascending and distinct, and nothing else removes hexes here: each is still live.
         let mut dissolved = 0;
-        for h in around(mesh, hmorph_topo::mesh::ElemKind::Hex) {
+        for h in elements_at(mesh, &nodes, ElemKind::Hex) {
             if let Ok(d) = crate::dissolve_hex(mesh, h) {
                 dissolved += 1;
                 r.pyramids_undone += d.pyramids;
@@ -525,7 +496,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         // Where no hex is near, the pyramids there make room instead (their bases are redone).
         let mut undone = 0;
         if dissolved == 0 {
-            for p in around(mesh, hmorph_topo::mesh::ElemKind::Pyramid) {
+            for p in elements_at(mesh, &nodes, ElemKind::Pyramid) {
                 if crate::dissolve::pyramid_to_tets(mesh, p).is_ok() {
                     undone += 1;
                 }
@@ -605,14 +576,7 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
 /// its pyramid.
 fn retry_with_room(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId, r: &mut PyramidReport) -> bool {
     let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face else { return false };
-    let mut pyramids: Vec<PyramidId> = q
-        .iter()
-        .flat_map(|&n| {
-            mesh.star(n).iter().filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Pyramid).map(|e| e.slot())
-        })
-        .collect();
-    pyramids.sort_unstable();
-    pyramids.dedup();
+    let pyramids = elements_at(mesh, &q, ElemKind::Pyramid);
     if pyramids.is_empty() {
         return false;
     }
@@ -667,15 +631,20 @@ fn flat_tets(mesh: &mut Mesh, ops: &mut TetOps) -> usize {
     hmorph_recover::improve::insert_at_flat_tets(mesh, ops, FLAT_TET_DEGREES, hmorph_recover::tetmesh::FLAT_TET_SJ_GOAL)
 }
 
+/// The slots of the elements of `kind` at any of `nodes`, ascending and distinct.
+fn elements_at(mesh: &Mesh, nodes: &[NodeId], kind: ElemKind) -> Vec<u32> {
+    let mut out: Vec<u32> =
+        nodes.iter().flat_map(|&n| mesh.star(n).iter().filter(|e| e.kind() == kind).map(|e| e.slot())).collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 /// The hex on the other side of quad constraint `id` from its tets, if there is one.
 fn hex_behind(mesh: &Mesh, id: ConstraintId) -> Option<hmorph_topo::mesh::HexId> {
     if !mesh.constraint_exists(id) {
         return None;
     }
     let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face else { return None };
-    let key = hmorph_topo::mesh::quad_key(q);
-    mesh.star(q[0]).iter().filter(|e| e.kind() == hmorph_topo::mesh::ElemKind::Hex).map(|e| e.slot()).find(|&h| {
-        let v = mesh.hex(h).v;
-        hmorph_topo::mesh::HEX_FACES.iter().any(|f| hmorph_topo::mesh::quad_key(f.map(|i| v[i])) == key)
-    })
+    crate::dissolve::hex_with_face(mesh, q, None)
 }

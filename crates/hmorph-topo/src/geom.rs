@@ -84,6 +84,14 @@ impl Diagonal {
         }
     }
 
+    /// The two corners of quad `q` this diagonal joins, in quad order.
+    pub fn ends<T: Copy>(self, q: [T; 4]) -> [T; 2] {
+        match self {
+            Diagonal::D02 => [q[0], q[2]],
+            Diagonal::D13 => [q[1], q[3]],
+        }
+    }
+
     /// The two triangles of the quad `q` split on this diagonal, each oriented like the quad.
     pub fn triangles<T: Copy>(self, q: [T; 4]) -> [[T; 3]; 2] {
         match self {
