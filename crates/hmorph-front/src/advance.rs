@@ -29,6 +29,13 @@ pub enum Step {
         /// The base the proto-hex was built on (the largest-area front of the proto-hex).
         base: FrontId,
     },
+    /// Two fronts were seamed (3.12): they are now one face between two hexes.
+    Seam {
+        /// The two fronts.
+        fronts: [FrontId; 2],
+        /// The node the last merge kept.
+        node: NodeId,
+    },
     /// The proto-hex on the picked front was given up; the mesh is exactly as before.
     Failed {
         /// The front that was picked and is now marked failed.
@@ -47,6 +54,11 @@ pub struct Advancer {
     start: Counters,
     /// The level whose start-of-level cleanup ran last (`None` before the first).
     level: Option<u32>,
+    /// Pairs of fronts met at an angle below the seam angle, to seam before the next proto-hex:
+    /// (front, adjacent front, edge of the first).
+    pending_seams: Vec<(FrontId, FrontId, usize)>,
+    /// Pairs already tried (each pair once).
+    seams_tried: std::collections::BTreeSet<(FrontId, FrontId)>,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -68,7 +80,15 @@ impl Advancer {
     pub fn new(mesh: &Mesh, ops: &TetOps, opts: FrontOptions) -> Result<Advancer, FrontError> {
         let mut fronts = Fronts::from_boundary(mesh)?;
         classify_all(mesh, &mut fronts);
-        Ok(Advancer { fronts, opts, report: FrontReport::default(), start: ops.counters, level: None })
+        Ok(Advancer {
+            fronts,
+            opts,
+            report: FrontReport::default(),
+            start: ops.counters,
+            level: None,
+            pending_seams: Vec::new(),
+            seams_tried: Default::default(),
+        })
     }
 
     /// The fronts.
@@ -107,6 +127,9 @@ impl Advancer {
                 self.level = Some(l);
             }
         }
+        if let Some(seamed) = self.seam_pending(mesh, ops) {
+            return Some(seamed);
+        }
         let picked = self.fronts.pop()?;
         // 6c: a front that failed before gets the tets near it improved first.
         if self.opts.cleanup && self.fronts.get(picked).is_some_and(|f| f.failures > 0) {
@@ -140,6 +163,87 @@ impl Advancer {
     /// Runs [`Advancer::step`] until it returns `None`.
     pub fn run(&mut self, mesh: &mut Mesh, ops: &mut TetOps) {
         while self.step(mesh, ops).is_some() {}
+    }
+
+    /// Tries the pending seams, most recent first, until one is made (its step) or none is left.
+    fn seam_pending(&mut self, mesh: &mut Mesh, ops: &mut TetOps) -> Option<Step> {
+        while let Some((f, g, i)) = self.pending_seams.pop() {
+            let live = |x: FrontId| self.fronts.get(x).is_some_and(|fr| fr.is_live());
+            if !live(f) || !live(g) {
+                continue;
+            }
+            // The fronts may have moved since the pair was found.
+            match adjacent(mesh, &self.fronts, f, i) {
+                Some((h, alpha)) if h == g && alpha < self.opts.seam_angle => {}
+                _ => continue,
+            }
+            self.seams_tried.insert((f.min(g), f.max(g)));
+            let cp = mesh.checkpoint();
+            let counters = ops.counters;
+            match crate::seam::seam(mesh, ops, &self.fronts, f, g, i) {
+                Ok(done) => {
+                    mesh.commit(cp);
+                    let node = done.keep;
+                    self.finish_seam(mesh, done);
+                    return Some(Step::Seam { fronts: [f, g], node });
+                }
+                Err(why) => {
+                    mesh.rollback(cp);
+                    ops.counters = counters;
+                    *self.report.seam_refusals.entry(why).or_insert(0) += 1;
+                }
+            }
+        }
+        None
+    }
+
+    /// After a committed seam: retire the two fronts, rename the fronts the merges touched,
+    /// smooth the nodes around the merged node (3.12) and reclassify (3.13).
+    fn finish_seam(&mut self, mesh: &mut Mesh, done: crate::seam::SeamDone) {
+        self.report.seams += 1;
+        self.report.seams_case1 += u64::from(done.case1);
+        let face = done.consumed.first().and_then(|&f| self.fronts.get(f)).map(|f| f.quad).unwrap_or_default();
+        for &g in &done.consumed {
+            self.fronts.retire(g);
+        }
+        for &(f, q, c) in &done.renamed {
+            self.fronts.rename(f, q, c);
+        }
+        let mut nodes: Vec<NodeId> = done.moved.clone();
+        nodes.extend(face.iter().filter(|&&n| mesh.node_exists(n)));
+        nodes.sort_unstable();
+        nodes.dedup();
+        let mut moved = done.moved.clone();
+        for _ in 0..self.opts.smoothing_passes {
+            for &n in &nodes {
+                if let Ok(m) = hmorph_smooth::smooth_node(mesh, n, None) {
+                    if m.to != m.from {
+                        self.report.smoothing_moves += 1;
+                        moved.push(n);
+                    }
+                }
+            }
+        }
+        self.reclassify(mesh, &nodes, &moved, &[]);
+    }
+
+    /// Queues, for seaming, the pairs of live fronts among `fs` and their neighbours that meet
+    /// at an angle below the seam angle and were not tried before.
+    fn queue_seams(&mut self, mesh: &Mesh, fs: &[FrontId]) {
+        if !self.opts.seams {
+            return;
+        }
+        for &f in fs {
+            if !self.fronts.get(f).is_some_and(|fr| fr.is_live()) {
+                continue;
+            }
+            for i in 0..4 {
+                let Some((g, alpha)) = adjacent(mesh, &self.fronts, f, i) else { continue };
+                if alpha < self.opts.seam_angle && !self.seams_tried.contains(&(f.min(g), f.max(g))) {
+                    self.pending_seams.push((f, g, i));
+                }
+            }
+        }
     }
 
     /// Before level `l` starts, the failed fronts of lower levels that have tries left go back on
@@ -413,7 +517,7 @@ impl Advancer {
     /// 3.13: the fronts at the hex's nodes and at moved nodes, and their neighbours, get their
     /// state again; those whose state changed go on top of their new list (a failed one gets
     /// another try, up to `max_attempts`). The new fronts go on top last, to be next.
-    fn reclassify(&mut self, mesh: &Mesh, hex_nodes: &[NodeId; 8], moved: &[NodeId], new_ids: &[FrontId]) {
+    fn reclassify(&mut self, mesh: &Mesh, hex_nodes: &[NodeId], moved: &[NodeId], new_ids: &[FrontId]) {
         let mut near: Vec<FrontId> = Vec::new();
         for &n in hex_nodes.iter().chain(moved) {
             near.extend_from_slice(self.fronts.at_node(n));
@@ -458,6 +562,8 @@ impl Advancer {
             }
             self.fronts.push(f);
         }
+        ring.extend_from_slice(new_ids);
+        self.queue_seams(mesh, &ring);
     }
 }
 

@@ -18,6 +18,7 @@ pub mod hexform;
 pub mod params;
 pub mod proto;
 pub mod report;
+pub mod seam;
 pub mod state;
 pub mod store;
 

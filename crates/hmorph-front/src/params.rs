@@ -40,6 +40,11 @@ pub struct FrontOptions {
     pub retry_failed: bool,
     /// Most hexes to form (`usize::MAX`: no limit); for stepping through a run in tests.
     pub max_hexes: usize,
+    /// Whether two live fronts that meet at an angle below `seam_angle` are seamed (3.12).
+    pub seams: bool,
+    /// The angle `epsilon` of 3.12 below which two adjacent fronts are seamed (`pi/6`, the
+    /// paper's `epsilon` of 3.8.1; 3.12 does not give its own value).
+    pub seam_angle: f64,
 }
 
 impl Default for FrontOptions {
@@ -60,6 +65,8 @@ impl Default for FrontOptions {
             level_cleanup: true,
             retry_failed: false,
             max_hexes: usize::MAX,
+            seams: true,
+            seam_angle: PI / 6.0,
         }
     }
 }

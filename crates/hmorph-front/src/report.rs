@@ -16,8 +16,12 @@ pub struct FrontReport {
     pub attempts: u64,
     /// Proto-hexes given up, by reason (a front may fail more than once).
     pub failures: BTreeMap<FailReason, u64>,
-    /// Seam operations performed (3.12).
+    /// Seams made (3.12), each merging two fronts into a face between two hexes.
     pub seams: u64,
+    /// Of those, the ones that started as case 1 (one common edge).
+    pub seams_case1: u64,
+    /// Seams backed off, by reason.
+    pub seam_refusals: BTreeMap<crate::seam::SeamRefusal, u64>,
     /// Side edges taken by closure resolution (categories 1 and 2 of 3.8.2).
     pub closures: u64,
     /// Existing fronts reused as side or top faces of a hex.

@@ -87,6 +87,32 @@ impl Fronts {
         }
     }
 
+    /// Gives live front `f` a new quad and constraint (a seam merged one of its nodes into
+    /// another), keeping the node index in step.
+    pub fn rename(&mut self, f: FrontId, quad: [NodeId; 4], constraint: ConstraintId) {
+        let Some(front) = self.fronts.get_mut(f as usize) else {
+            return;
+        };
+        let old = front.quad;
+        front.quad = quad;
+        front.constraint = constraint;
+        for n in old {
+            if let Some(list) = self.at_node.get_mut(n as usize) {
+                list.retain(|&x| x != f);
+            }
+        }
+        for n in quad {
+            let n = n as usize;
+            if self.at_node.len() <= n {
+                self.at_node.resize(n + 1, Vec::new());
+            }
+            let list = &mut self.at_node[n];
+            if let Err(at) = list.binary_search(&f) {
+                list.insert(at, f);
+            }
+        }
+    }
+
     /// Front `f`, if it exists.
     pub fn get(&self, f: FrontId) -> Option<&Front> {
         self.fronts.get(f as usize)

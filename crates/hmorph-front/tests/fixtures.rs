@@ -32,17 +32,30 @@ fn run_checked(name: &str) -> (usize, f64, usize) {
     assert!(validate(&mesh).is_empty());
     let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
     let mut formed = 0usize;
+    let mut seams = 0u64;
     while let Some(step) = adv.step(&mut mesh, &mut ops) {
-        if let Step::Hex { hex, .. } = step {
-            formed += 1;
-            let v = validate(&mesh);
-            assert!(v.is_empty(), "{name}: after hex {formed} ({hex}): {:?}", &v[..v.len().min(5)]);
-            let sj = hex_scaled_jacobian(&mesh.hex(hex).v.map(|n| mesh.pos(n)));
-            assert!(sj > 0.0, "{name}: hex {hex} has scaled Jacobian {sj}");
+        match step {
+            Step::Hex { hex, .. } => {
+                formed += 1;
+                let v = validate(&mesh);
+                assert!(v.is_empty(), "{name}: after hex {formed} ({hex}): {:?}", &v[..v.len().min(5)]);
+                let sj = hex_scaled_jacobian(&mesh.hex(hex).v.map(|n| mesh.pos(n)));
+                assert!(sj > 0.0, "{name}: hex {hex} has scaled Jacobian {sj}");
+            }
+            Step::Seam { fronts, node } => {
+                seams += 1;
+                let v = validate(&mesh);
+                assert!(v.is_empty(), "{name}: after seam {fronts:?} at {node}: {:?}", &v[..v.len().min(5)]);
+                for f in fronts {
+                    assert!(!adv.fronts().get(f).unwrap().is_live(), "{name}: seamed front {f} is still live");
+                }
+            }
+            Step::Failed { .. } => {}
         }
     }
     let report = adv.report(&ops);
     assert_eq!(formed as u64, report.hexes);
+    assert_eq!(seams, report.seams);
     assert_eq!(mesh.hex_count(), formed, "{name}: hexes are never removed");
     // Every hex still positive after the smoothing of later hexes.
     for h in mesh.hex_ids() {
@@ -56,10 +69,34 @@ fn run_checked(name: &str) -> (usize, f64, usize) {
 
 #[test]
 fn cube_validates_after_every_hex() {
-    let (hexes, share, _) = run_checked("cube.obj");
+    let (hexes, share, tets) = run_checked("cube.obj");
     eprintln!("cube: {hexes} hexes, {:.2}% by volume", 100.0 * share);
-    // 4 x 4 quads a side: 64 hexes is all-hex; 61 is what this front makes today.
-    assert!((61..=64).contains(&hexes), "cube: {hexes} hexes");
+    // 4 x 4 quads a side: all-hex is 64 hexes and no tet. The last three cells need seams: the
+    // layers from different faces meet there with two nodes where the grid has one.
+    assert_eq!(hexes, 64, "cube");
+    assert_eq!(tets, 0, "cube");
+    assert!((share - 1.0).abs() < 1e-9, "cube: {share}");
+}
+
+/// Seams (3.12) are what closes the cube: without them its front leaves cells of tets; with them
+/// every seam leaves the mesh valid (checked in `run_checked`) and the count of seams made is
+/// the report's.
+#[test]
+fn seams_close_the_cells_the_layers_meet_in() {
+    let (mut mesh, mut ops, _) = tet_mesh("cube.obj");
+    let opts = FrontOptions { seams: false, ..FrontOptions::default() };
+    let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+    adv.run(&mut mesh, &mut ops);
+    let without = adv.report(&ops);
+    assert_eq!(without.seams, 0);
+    assert!(mesh.tet_count() > 0, "without seams the cube keeps some tets");
+    let (mut mesh, mut ops, _) = tet_mesh("cube.obj");
+    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
+    adv.run(&mut mesh, &mut ops);
+    let with = adv.report(&ops);
+    assert!(with.seams > 0, "{with:?}");
+    assert!(with.hexes > without.hexes, "seams {} -> hexes {} against {}", with.seams, with.hexes, without.hexes);
+    assert_eq!(mesh.tet_count(), 0);
 }
 
 #[test]

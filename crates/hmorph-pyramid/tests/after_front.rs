@@ -11,12 +11,16 @@ use hmorph_topo::{validate, Mesh};
 use std::path::Path;
 
 fn after_front(name: &str) -> Mesh {
+    after_front_with(name, &FrontOptions::default())
+}
+
+fn after_front_with(name: &str, opts: &FrontOptions) -> Mesh {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
     let s = hmorph_io::read_surface(&path).unwrap();
     let p = prepare_surface(s, &CheckOptions::default()).unwrap();
     let mut ops = TetOps::default();
     let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
-    advance(&mut mesh, &mut ops, &FrontOptions::default()).unwrap();
+    advance(&mut mesh, &mut ops, opts).unwrap();
     assert!(mesh.hex_count() > 0);
     mesh
 }
@@ -150,7 +154,9 @@ fn pyramids_after_the_front_leave_no_quad_facing_tets() {
 /// front quad), the mesh valid after each; the pyramids formed again then make it whole.
 #[test]
 fn every_pyramid_goes_back_to_tets_and_comes_again() {
-    let mut mesh = after_front("cube.obj");
+    // With seams the cube's front leaves no quad facing tets, so no pyramid: without them it
+    // leaves a few cells of tets, a small case with pyramids of every way.
+    let mut mesh = after_front_with("cube.obj", &FrontOptions { seams: false, ..FrontOptions::default() });
     form_pyramids(&mut mesh, &mut TetOps::default());
     let pyramids: Vec<u32> = mesh.pyramid_ids().collect();
     assert!(!pyramids.is_empty());
