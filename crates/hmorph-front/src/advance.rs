@@ -239,6 +239,13 @@ impl Advancer {
             }
             for i in 0..4 {
                 let Some((g, alpha)) = adjacent(mesh, &self.fronts, f, i) else { continue };
+                // Only between fronts inside the volume: a seam with an input quad pulls a hex
+                // face onto the input surface beside it, and on cube_cyls_fine that left input
+                // quads among pyramids with no room for an apex (10 quads facing tets at the end).
+                let interior = |x: FrontId| self.fronts.get(x).is_some_and(|fr| fr.level > 0);
+                if !(interior(f) && interior(g)) {
+                    continue;
+                }
                 if alpha < self.opts.seam_angle && !self.seams_tried.contains(&(f.min(g), f.max(g))) {
                     self.pending_seams.push((f, g, i));
                 }
