@@ -266,4 +266,24 @@ mod tests {
         assert!(fs.at_node(5).is_empty(), "a retired front leaves the node index");
         assert_eq!(fs.with_edge(1, 2), vec![a, b]);
     }
+
+    /// A seam renames a node of a front: the node index follows, in ascending front order.
+    #[test]
+    fn a_renamed_front_moves_in_the_node_index() {
+        let mut fs = Fronts::default();
+        let a = fs.insert(front([0, 1, 2, 3], 0, 0));
+        let b = fs.insert(front([3, 2, 4, 5], 0, 0));
+        let c = fs.insert(front([9, 8, 7, 6], 0, 0));
+        // b's node 5 merges into node 6.
+        fs.rename(b, [3, 2, 4, 6], 17);
+        assert!(fs.at_node(5).is_empty());
+        assert_eq!(fs.at_node(6), &[b, c]);
+        assert_eq!(fs.at_node(3), &[a, b]);
+        assert_eq!(fs.get(b).map(|f| (f.quad, f.constraint)), Some(([3, 2, 4, 6], 17)));
+        assert_eq!(fs.with_nodes([6, 4, 2, 3]), Some(b));
+        // And a's node 0 merges into 9, which c has: a is inserted before c there.
+        fs.rename(a, [9, 1, 2, 3], 18);
+        assert_eq!(fs.at_node(9), &[a, c]);
+        assert!(fs.at_node(0).is_empty());
+    }
 }
