@@ -9,7 +9,7 @@ use crate::hexform::{corners_positive, flood, quality, replace};
 use crate::params::FrontOptions;
 use crate::proto::{diagonal_edge, side_diagonal, ProtoHex, BASE_DIAGONAL, TOP_DIAGONAL};
 use crate::report::{counters_since, FrontReport};
-use crate::state::{adjacent, classify_all, state_of, STATE_ANGLE};
+use crate::state::{adjacent, adjacents, classify_all, state_from, STATE_ANGLE};
 use crate::store::{is_front_constraint, Fronts};
 use hmorph_recover::recovery::RecoveryStats;
 use hmorph_tetops::{Counters, TetOps};
@@ -169,7 +169,8 @@ impl Advancer {
     fn seam_pending(&mut self, mesh: &mut Mesh, ops: &mut TetOps) -> Option<Step> {
         while let Some((f, g, i)) = self.pending_seams.pop() {
             let live = |x: FrontId| self.fronts.get(x).is_some_and(|fr| fr.is_live());
-            if !live(f) || !live(g) {
+            // A pair is queued from both of its fronts; it is tried once.
+            if !live(f) || !live(g) || self.seams_tried.contains(&(f.min(g), f.max(g))) {
                 continue;
             }
             // The fronts may have moved since the pair was found.
@@ -227,28 +228,20 @@ impl Advancer {
         self.reclassify(mesh, &nodes, &moved, &[]);
     }
 
-    /// Queues, for seaming, the pairs of live fronts among `fs` and their neighbours that meet
-    /// at an angle below the seam angle and were not tried before.
-    fn queue_seams(&mut self, mesh: &Mesh, fs: &[FrontId]) {
-        if !self.opts.seams {
+    /// Queues, for seaming, the pairs of front `f` (whose adjacent fronts are `adj`) that meet
+    /// at an angle below the seam angle and were not tried before. Only between fronts inside the
+    /// volume: a seam with an input quad pulls a hex face onto the input surface beside it, and on
+    /// cube_cyls_fine that left input quads among pyramids with no room for an apex (10 quads
+    /// facing tets at the end).
+    fn queue_seams(&mut self, f: FrontId, adj: &[Option<(FrontId, f64)>; 4]) {
+        let interior = |x: FrontId| self.fronts.get(x).is_some_and(|fr| fr.is_live() && fr.level > 0);
+        if !self.opts.seams || !interior(f) {
             return;
         }
-        for &f in fs {
-            if !self.fronts.get(f).is_some_and(|fr| fr.is_live()) {
-                continue;
-            }
-            for i in 0..4 {
-                let Some((g, alpha)) = adjacent(mesh, &self.fronts, f, i) else { continue };
-                // Only between fronts inside the volume: a seam with an input quad pulls a hex
-                // face onto the input surface beside it, and on cube_cyls_fine that left input
-                // quads among pyramids with no room for an apex (10 quads facing tets at the end).
-                let interior = |x: FrontId| self.fronts.get(x).is_some_and(|fr| fr.level > 0);
-                if !(interior(f) && interior(g)) {
-                    continue;
-                }
-                if alpha < self.opts.seam_angle && !self.seams_tried.contains(&(f.min(g), f.max(g))) {
-                    self.pending_seams.push((f, g, i));
-                }
+        for (i, a) in adj.iter().enumerate() {
+            let Some((g, alpha)) = *a else { continue };
+            if alpha < self.opts.seam_angle && interior(g) && !self.seams_tried.contains(&(f.min(g), f.max(g))) {
+                self.pending_seams.push((f, g, i));
             }
         }
     }
@@ -546,7 +539,9 @@ impl Advancer {
             if new_ids.contains(&f) {
                 continue;
             }
-            let s = state_of(mesh, &self.fronts, f);
+            let adj = adjacents(mesh, &self.fronts, f);
+            self.queue_seams(f, &adj);
+            let s = state_from(&adj);
             let Some(front) = self.fronts.get_mut(f) else { continue };
             if front.state == s {
                 continue;
@@ -563,14 +558,14 @@ impl Advancer {
             }
         }
         for &f in new_ids {
-            let s = state_of(mesh, &self.fronts, f);
+            let adj = adjacents(mesh, &self.fronts, f);
+            self.queue_seams(f, &adj);
+            let s = state_from(&adj);
             if let Some(front) = self.fronts.get_mut(f) {
                 front.state = s;
             }
             self.fronts.push(f);
         }
-        ring.extend_from_slice(new_ids);
-        self.queue_seams(mesh, &ring);
     }
 }
 

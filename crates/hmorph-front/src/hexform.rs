@@ -20,17 +20,18 @@ pub fn face_triangles(v: [NodeId; 8], diagonals: [hmorph_topo::geom::Diagonal; 6
     out
 }
 
-/// The tets inside the twelve triangles `tris` (oriented out of the region), from the tet on the
-/// inner side of `tris[seed]`. Fails if the fill reaches a face with no tet beyond that is not
-/// one of them (an open region), exceeds `max` tets, or does not meet every triangle from inside.
-pub fn flood(mesh: &Mesh, tris: &[[NodeId; 3]; 12], seed: usize, max: usize) -> Result<Vec<TetId>, FailReason> {
+/// The tets inside the triangles `tris` (oriented out of the region: a hex's twelve, or the six
+/// around a seam's region), from the tet on the inner side of `tris[seed]`. Fails if the fill
+/// reaches a face with no tet beyond that is not one of them (an open region), exceeds `max`
+/// tets, or does not meet every triangle from inside.
+pub fn flood(mesh: &Mesh, tris: &[[NodeId; 3]], seed: usize, max: usize) -> Result<Vec<TetId>, FailReason> {
     let keys: Vec<[NodeId; 3]> = tris.iter().map(|&t| tri_key(t)).collect();
     let inner = |t: [NodeId; 3]| [t[0], t[2], t[1]];
     let start =
         mesh.tet_in_front_of(inner(*tris.get(seed).ok_or(FailReason::Enclosure)?)).ok_or(FailReason::Enclosure)?;
     let s = start.tet().ok_or(FailReason::Enclosure)?;
     let mut region: Vec<TetId> = vec![s];
-    let mut met = [false; 12];
+    let mut met = vec![false; tris.len()];
     let mut i = 0;
     while i < region.len() {
         let t = region[i];

@@ -23,6 +23,7 @@
 //! face whatever the smoothing does to it later.
 
 use crate::front::FrontId;
+use crate::hexform::flood;
 use crate::proto::diagonal_edge;
 use crate::store::{front_constraint, is_front_constraint, Fronts};
 use hmorph_recover::{recover_edge, recover_triangle, RecoveryOptions};
@@ -32,7 +33,6 @@ use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{
     hex_scaled_jacobian, hex_volume, pyramid_scaled_jacobian, pyramid_volume, tet_scaled_jacobian, tet_volume,
 };
-use hmorph_topo::surface::Face;
 use hmorph_topo::{DVec3, Mesh, NodeTag};
 use serde::Serialize;
 
@@ -148,7 +148,8 @@ pub fn seam(
             let (c, d, pivot) = if d(at_a) < d(at_b) { at_a } else { at_b };
             let (keep, gone) = pick(mesh, c, d)?;
             recover(mesh, ops, keep, gone, &[[pivot, c, d]])?;
-            moved.push(merge(mesh, &mut view, gone, keep, &[])?);
+            merge(mesh, &mut view, gone, keep, &[])?;
+            moved.push(keep);
             true
         }
         _ => return Err(SeamRefusal::Shape),
@@ -205,9 +206,15 @@ fn case2(mesh: &mut Mesh, ops: &mut TetOps, view: &mut View, f: FrontId, g: Fron
     }
     let (keep, gone) = pick(mesh, e, x)?;
     recover(mesh, ops, e, x, &[[e, x, c], [e, x, a]])?;
-    let ftris = mesh.constraint(fc).diagonal.triangles(fq);
-    let gtris = mesh.constraint(gc).diagonal.triangles(gq);
-    let region = region_between(mesh, ftris, gtris, [[e, x, c], [e, x, a]])?;
+    // The region's faces, outward: the fronts' triangles reversed (they look into the region),
+    // and the recovered two, which run `e -> c` and `a -> e` as the outward faces beside them do
+    // (f has `e -> c` and `a -> e`; its reversed triangles run them the other way).
+    let mut tris: Vec<[NodeId; 3]> = Vec::with_capacity(6);
+    for (q, cid) in [(fq, fc), (gq, gc)] {
+        tris.extend(mesh.constraint(cid).diagonal.triangles(q).map(|t| [t[0], t[2], t[1]]));
+    }
+    tris.extend([[e, c, x], [a, e, x]]);
+    let region = flood(mesh, &tris, 0, MAX_SEAM_REGION).map_err(|_| SeamRefusal::Region)?;
     // The two quads become one face between two hexes: their front constraints go (an input quad
     // keeps its own, and the other quad merges onto it).
     for c in [fc, gc] {
@@ -216,50 +223,8 @@ fn case2(mesh: &mut Mesh, ops: &mut TetOps, view: &mut View, f: FrontId, g: Fron
         }
     }
     view.consumed.extend([f, g]);
-    merge(mesh, view, gone, keep, &region)
-}
-
-/// The tets between the fronts' triangles (oriented into their tets) and the two recovered
-/// triangles, from the tets in front of `ftris`.
-fn region_between(
-    mesh: &Mesh,
-    ftris: [[NodeId; 3]; 2],
-    gtris: [[NodeId; 3]; 2],
-    closing: [[NodeId; 3]; 2],
-) -> Result<Vec<TetId>, SeamRefusal> {
-    let keys: Vec<[NodeId; 3]> = ftris.iter().chain(&gtris).chain(&closing).map(|&t| tri_key(t)).collect();
-    let mut region: Vec<TetId> = Vec::new();
-    for t in ftris {
-        let s = mesh.tet_in_front_of(t).and_then(|r| r.tet()).ok_or(SeamRefusal::Region)?;
-        if !region.contains(&s) {
-            region.push(s);
-        }
-    }
-    let mut i = 0;
-    while i < region.len() {
-        let t = region[i];
-        i += 1;
-        for fi in 0..4u8 {
-            if keys.contains(&tri_key(mesh.tet_face(t, fi))) {
-                continue;
-            }
-            let u = mesh.tet(t).adj[fi as usize].tet().ok_or(SeamRefusal::Region)?;
-            if !region.contains(&u) {
-                if region.len() >= MAX_SEAM_REGION {
-                    return Err(SeamRefusal::Region);
-                }
-                region.push(u);
-            }
-        }
-    }
-    // The region must lie in front of g's triangles too.
-    for t in gtris {
-        let s = mesh.tet_in_front_of(t).and_then(|r| r.tet()).ok_or(SeamRefusal::Region)?;
-        if !region.contains(&s) {
-            return Err(SeamRefusal::Region);
-        }
-    }
-    Ok(region)
+    merge(mesh, view, gone, keep, &region)?;
+    Ok(keep)
 }
 
 /// Whether face `fi` of tet `t` has no tet beyond and is not a constrained triangle (a hole).
@@ -286,17 +251,12 @@ fn element_faces_closed(mesh: &Mesh, n: NodeId) -> bool {
             ElemKind::Tet => Vec::new(),
         }
     };
-    let key = |q: [NodeId; 4]| {
-        let mut k = q;
-        k.sort_unstable();
-        k
-    };
     for &e in &star {
         for q in quads_of(e) {
             if !q.contains(&n) {
                 continue;
             }
-            let shared = star.iter().any(|&o| o != e && quads_of(o).iter().any(|&q2| key(q2) == key(q)));
+            let shared = star.iter().any(|&o| o != e && quads_of(o).iter().any(|&q2| quad_key(q2) == quad_key(q)));
             let beyond = [Diagonal::D02, Diagonal::D13]
                 .iter()
                 .any(|d| d.triangles(q).iter().all(|&t| mesh.tet_in_front_of(t).is_some()));
@@ -319,13 +279,16 @@ fn element_faces_closed(mesh: &Mesh, n: NodeId) -> bool {
             let v = mesh.pyramid(e.slot()).v;
             for s in PYRAMID_SIDES {
                 let t = s.map(|i| v[i]);
+                if !t.contains(&n) || mesh.tet_in_front_of(t).is_some() {
+                    continue;
+                }
                 let other = star.iter().any(|&o| {
                     o != e && o.kind() == ElemKind::Pyramid && {
                         let w = mesh.pyramid(o.slot()).v;
                         PYRAMID_SIDES.iter().any(|s2| tri_key(s2.map(|i| w[i])) == tri_key(t))
                     }
                 });
-                if t.contains(&n) && mesh.tet_in_front_of(t).is_none() && !other {
+                if !other {
                     return false;
                 }
             }
@@ -402,14 +365,8 @@ impl Elem {
 /// tets on both go, every other element of `gone` is renamed, front constraints are renamed with
 /// it, and `keep` takes the best position that keeps every element around it positive. Checks
 /// that the elements around `keep` fill exactly the volume the removed and renamed ones filled
-/// (so nothing overlaps) and that no element repeats a node. Returns `keep`.
-fn merge(
-    mesh: &mut Mesh,
-    view: &mut View,
-    gone: NodeId,
-    keep: NodeId,
-    region: &[TetId],
-) -> Result<NodeId, SeamRefusal> {
+/// (so nothing overlaps) and that no element repeats a node.
+fn merge(mesh: &mut Mesh, view: &mut View, gone: NodeId, keep: NodeId, region: &[TetId]) -> Result<(), SeamRefusal> {
     if fixed(mesh, gone) || gone == keep {
         return Err(SeamRefusal::FixedNodes);
     }
@@ -431,6 +388,17 @@ fn merge(
         .copied()
         .filter(|e| e.as_tet().is_none_or(|t| !region.contains(&t)) && !at_gone.contains(e))
         .collect();
+    // Every constraint on `gone` has a triangle on one of its tets; each must be a front the
+    // rename below carries along (none other is expected: refuse rather than leave one dangling).
+    let carried: Vec<ConstraintId> = view.at(gone).iter().filter_map(|&fr| view.quad(fr).map(|(_, c)| c)).collect();
+    for t in mesh.tets_around(gone) {
+        for fi in 0..4u8 {
+            let tri = mesh.tet_face(t, fi);
+            if tri.contains(&gone) && mesh.constraint_of_triangle(tri).is_some_and(|c| !carried.contains(&c)) {
+                return Err(SeamRefusal::Topology);
+            }
+        }
+    }
     let mut renamed: Vec<Elem> = Vec::new();
     for &e in &at_gone {
         let el = Elem::of(mesh, e);
@@ -507,15 +475,10 @@ fn merge(
         // holds one constraint per triangle, so a second one is never added.)
         let taken: Vec<ConstraintId> = d.triangles(q2).iter().filter_map(|&t| mesh.constraint_of_triangle(t)).collect();
         if let Some(&c0) = taken.first() {
-            let key = |q: [NodeId; 4]| {
-                let mut k = q;
-                k.sort_unstable();
-                k
-            };
             let partner = q2
                 .iter()
                 .flat_map(|&n| view.at(n))
-                .find(|&p| p != fr && view.quad(p).is_some_and(|(pq, pc)| pc == c0 && key(pq) == key(q2)));
+                .find(|&p| p != fr && view.quad(p).is_some_and(|(pq, pc)| pc == c0 && quad_key(pq) == quad_key(q2)));
             let Some(p) = partner else {
                 return Err(SeamRefusal::Topology);
             };
@@ -531,19 +494,11 @@ fn merge(
         let c2 = mesh.add_constraint(front_constraint(q2, d));
         view.set(fr, q2, c2);
     }
-    // Other constraints on `gone` (none expected): refuse rather than leave one dangling.
-    if mesh.constraint_ids().any(|c| match mesh.constraint(c).face {
-        Face::Quad(q) => q.contains(&gone),
-        Face::Tri(t) => t.contains(&gone),
-    }) {
-        return Err(SeamRefusal::Topology);
-    }
     if mesh.tets_around(keep).any(|t| (0..4u8).any(|fi| open_face(mesh, t, fi))) {
         return Err(SeamRefusal::Topology);
     }
     // Every other front at `keep` must still face a tet with both triangles: the collapse may
     // have removed the tets between two other fronts as well, which would leave their hexes
-    // touching on one triangle.
     // touching on one triangle. Where the two are now one quad (the collapse closed their gap
     // too, as it does where the last cells of a layer meet), both are consumed like the seamed
     // pair.
@@ -559,13 +514,7 @@ fn merge(
         return Err(SeamRefusal::Topology);
     }
     for &(fr, q, c) in &lost {
-        let mut key = q;
-        key.sort_unstable();
-        let partner = lost.iter().any(|&(other, q2, _)| {
-            let mut k2 = q2;
-            k2.sort_unstable();
-            other != fr && k2 == key
-        });
+        let partner = lost.iter().any(|&(other, q2, _)| other != fr && quad_key(q2) == quad_key(q));
         if !partner {
             return Err(SeamRefusal::Topology);
         }
@@ -579,5 +528,5 @@ fn merge(
     if (volume_after - volume_before).abs() > 1e-9 * volume_before.abs().max(f64::MIN_POSITIVE) {
         return Err(SeamRefusal::Topology);
     }
-    Ok(keep)
+    Ok(())
 }

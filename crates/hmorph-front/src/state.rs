@@ -40,15 +40,25 @@ pub fn adjacent(mesh: &Mesh, fronts: &Fronts, f: FrontId, i: usize) -> Option<(F
     best
 }
 
-/// The state bit field of front `f` (eq. 1 at each of its four edges).
-pub fn state_of(mesh: &Mesh, fronts: &Fronts, f: FrontId) -> u8 {
+/// The adjacent front and alpha at each of the four edges of front `f` (see [`adjacent`]).
+pub fn adjacents(mesh: &Mesh, fronts: &Fronts, f: FrontId) -> [Option<(FrontId, f64)>; 4] {
+    [0, 1, 2, 3].map(|i| adjacent(mesh, fronts, f, i))
+}
+
+/// The state bit field from the adjacent fronts at the four edges (eq. 1 at each).
+pub fn state_from(adj: &[Option<(FrontId, f64)>; 4]) -> u8 {
     let mut s = 0u8;
-    for i in 0..4 {
-        if adjacent(mesh, fronts, f, i).is_some_and(|(_, a)| a < STATE_ANGLE) {
+    for (i, a) in adj.iter().enumerate() {
+        if a.is_some_and(|(_, alpha)| alpha < STATE_ANGLE) {
             s |= 1 << i;
         }
     }
     s
+}
+
+/// The state bit field of front `f` (eq. 1 at each of its four edges).
+pub fn state_of(mesh: &Mesh, fronts: &Fronts, f: FrontId) -> u8 {
+    state_from(&adjacents(mesh, fronts, f))
 }
 
 /// Recomputes the state of every live front and pushes every active one on its list, in id
