@@ -73,10 +73,7 @@ pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError
             Beyond::Tets(c) | Beyond::Boundary(c) => {
                 let cf = mesh.constraint(c);
                 let Face::Quad(cq) = cf.face else { return Err(refuse()) };
-                let d = match cf.diagonal {
-                    Diagonal::D02 => [cq[0], cq[2]],
-                    Diagonal::D13 => [cq[1], cq[3]],
-                };
+                let d = cf.diagonal.ends(cq);
                 // An input quad that is exactly planar and fixed may take the split's diagonal
                 // (both splits enclose the same volume); any other must have it already.
                 let planar = matches!(b, Beyond::Boundary(_)) && {
