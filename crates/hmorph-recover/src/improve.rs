@@ -474,23 +474,17 @@ fn angles_of(mesh: &Mesh, tets: impl IntoIterator<Item = TetId>) -> (f64, f64) {
 }
 
 /// The centre of the sphere through a tet's four corners, if the tet is not flat.
-fn circumcentre(p: &[hmorph_topo::DVec3; 4]) -> Option<hmorph_topo::DVec3> {
-    let (a, b, c) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
-    let d = 2.0 * a.dot(b.cross(c));
-    if d.abs() < 1e-300 {
-        return None;
-    }
-    let x = (b.cross(c) * a.length_squared() + c.cross(a) * b.length_squared() + a.cross(b) * c.length_squared()) / d;
-    let centre = p[0] + x;
-    centre.is_finite().then_some(centre)
-}
-
 /// Where a new node might fatten flat tet `t`: its centroid, its circumcentre (when near), and
 /// for each face the apex of the regular tet on that face, on either side.
 fn flat_tet_candidates(p: &[hmorph_topo::DVec3; 4]) -> Vec<hmorph_topo::DVec3> {
     let centroid = (p[0] + p[1] + p[2] + p[3]) / 4.0;
     let mut out = vec![centroid];
-    out.extend(circumcentre(p).filter(|c| c.distance(centroid) < 2.0 * p[0].distance(centroid).max(1e-300)));
+    // (A nearly flat tet's centre is far off, or not finite: the distance test drops it.)
+    out.extend(
+        crate::refine::circumcentre(*p)
+            .map(|(c, _)| c)
+            .filter(|c| c.distance(centroid) < 2.0 * p[0].distance(centroid).max(1e-300)),
+    );
     for [a, b, c] in TET_FACES {
         let (a, b, c) = (p[a], p[b], p[c]);
         let normal = hmorph_topo::geom::triangle_normal(a, b, c);

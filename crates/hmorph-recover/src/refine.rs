@@ -52,7 +52,9 @@ pub fn surface_sizes(surface: &SurfaceMesh) -> Vec<f64> {
     sum.iter().zip(&count).map(|(s, &c)| if c > 0 { s / c as f64 } else { 0.0 }).collect()
 }
 
-fn circumcentre(p: [DVec3; 4]) -> Option<(DVec3, f64)> {
+/// The circumcentre of the tet on `p` and its circumradius; `None` for a flat tet (a nearly flat
+/// one's centre may be far off or not finite: callers check it).
+pub(crate) fn circumcentre(p: [DVec3; 4]) -> Option<(DVec3, f64)> {
     let (a, b, c) = (p[1] - p[0], p[2] - p[0], p[3] - p[0]);
     let d = 2.0 * a.dot(b.cross(c));
     if d == 0.0 {
