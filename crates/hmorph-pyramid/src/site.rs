@@ -72,10 +72,7 @@ pub fn site(mesh: &Mesh, id: ConstraintId) -> Result<QuadSite, PyramidError> {
     // at its current diagonal, the split the hex on its other side is measured on, so a warped
     // interface is the same surface seen from both sides.
     if c.kind != ConstraintKind::Boundary {
-        let d = match c.diagonal {
-            hmorph_topo::geom::Diagonal::D02 => q[0],
-            hmorph_topo::geom::Diagonal::D13 => q[1],
-        };
+        let [d, _] = c.diagonal.ends(q);
         if let Some(k) = base.iter().position(|&n| n == d) {
             base.rotate_left(k);
         }
