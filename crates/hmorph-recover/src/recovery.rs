@@ -331,6 +331,12 @@ fn perturb_one(
 /// tet holding `p` starts at a tet of `near` (a node of the segment or face being recovered, so
 /// next to `p`): from the mesh's first tet it crossed the whole model, and once hexes stand in
 /// the way it fell back to scanning every tet.
+/// How many tets round its segment's end a Steiner point is looked for in, where the walk to it
+/// leaves the tets (hexes in the way): a point further than that from the node it is placed
+/// from is not local work, and the search of every tet it replaces was most of the front's time on
+/// cube_cyls_fine.
+const STEINER_SEARCH: usize = 4096;
+
 fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3, near: NodeId) -> Result<NodeId, Refusal> {
     let hint = mesh.tets_around(near).next().or_else(|| mesh.tet_ids().next()).unwrap_or(0);
     // One kernel per thread, reused: a fresh one would zero a stamp per tet of the mesh on its
@@ -339,7 +345,8 @@ fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3, near: NodeId) -> Result<
     // tet split instead of a large cavity was tried, and the slivers of warped quads on a sphere
     // then could not be recovered, so quads had to take the other diagonal, over the volume budget.
     thread_local! {
-        static KERNEL: std::cell::RefCell<Inserter> = std::cell::RefCell::new(Inserter::default());
+        static KERNEL: std::cell::RefCell<Inserter> =
+            std::cell::RefCell::new(Inserter::default().with_local_search(STEINER_SEARCH));
     }
     let (n, _) = KERNEL.with(|k| k.borrow_mut().insert(mesh, p, hint))?;
     ops.counters.insert += 1;

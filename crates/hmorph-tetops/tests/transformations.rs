@@ -369,3 +369,47 @@ fn a_capped_inserter_refuses_a_large_cavity_and_changes_nothing() {
     assert_eq!(m.tets_around(n).count(), 12, "the six tets' twelve boundary faces, fanned");
     assert_valid(&m);
 }
+
+/// A 3 x 3 x 3 Kuhn grid with a wall of cells taken out at 1 < x < 2, except along y > 2: a
+/// straight walk from x < 1 to x > 2 at low y leaves the tets, the tets themselves still connect.
+fn grid_with_a_wall() -> Mesh {
+    let mut m = hmorph_topo::mesh::build::kuhn_grid(3);
+    let wall: Vec<TetId> = m
+        .tet_ids()
+        .filter(|&t| {
+            let c = m.tet_points(t).iter().copied().sum::<DVec3>() / 4.0;
+            c.x > 1.0 && c.x < 2.0 && c.y < 2.0
+        })
+        .collect();
+    for t in wall {
+        m.remove_tet(t).unwrap();
+    }
+    m
+}
+
+#[test]
+fn a_local_search_finds_a_point_behind_a_hole_and_refuses_beyond_its_reach() {
+    let p = DVec3::new(2.5, 0.45, 0.55);
+    let start = |m: &Mesh| {
+        m.tet_ids().find(|&t| m.tet_points(t).iter().all(|q| q.x <= 1.0 && q.y <= 1.0 && q.z <= 1.0)).unwrap()
+    };
+    assert!(locate_by_walk(&grid_with_a_wall(), p, start(&grid_with_a_wall())).is_err(), "the walk meets the wall");
+
+    // Within reach: the breadth-first search round the wall finds the tet, as the full search does.
+    let mut m = grid_with_a_wall();
+    let t = start(&m);
+    let (n, _) = Inserter::default().with_local_search(4096).insert(&mut m, p, t).unwrap();
+    let mut full = grid_with_a_wall();
+    let (n_full, _) = Inserter::default().insert(&mut full, p, t).unwrap();
+    assert_eq!(n, n_full);
+    assert!(m == full, "the local search inserts exactly as the search of every tet");
+    assert!(m.tets_around(n).all(|u| m.tet_orientation(u) > 0.0));
+
+    // Out of reach (two tets searched), or in the hole: refused, nothing changed.
+    let mut m = grid_with_a_wall();
+    let before = m.clone();
+    assert_eq!(Inserter::default().with_local_search(2).insert(&mut m, p, t).unwrap_err(), Refusal::Outside);
+    let hole = DVec3::new(1.5, 0.5, 0.5);
+    assert_eq!(Inserter::default().with_local_search(4096).insert(&mut m, hole, t).unwrap_err(), Refusal::Outside);
+    assert!(m == before);
+}

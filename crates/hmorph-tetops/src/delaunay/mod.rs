@@ -193,6 +193,7 @@ pub struct Inserter {
     fan: Vec<([NodeId; 2], FaceRef)>,
     drops: Vec<TetId>,
     max_cavity: Option<usize>,
+    local_search: Option<usize>,
 }
 
 impl Inserter {
@@ -203,6 +204,59 @@ impl Inserter {
     pub fn with_max_cavity(mut self, n: usize) -> Self {
         self.max_cavity = Some(n);
         self
+    }
+
+    /// An inserter that, where the walk towards the point leaves the tets (a region with holes,
+    /// such as the tets left between hexes), searches at most `n` tets outward from the hint
+    /// instead of every tet, and refuses with [`Refusal::Outside`] if none of them holds the
+    /// point: for callers whose point lies near the hint (a Steiner point on a segment whose end
+    /// the hint is at), where on a large model the search of every tet was most of the time.
+    pub fn with_local_search(mut self, n: usize) -> Self {
+        self.local_search = Some(n);
+        self
+    }
+
+    fn next_epoch(&mut self) {
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            // The stamps wrapped around: clear them so no old stamp reads as current.
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.epoch = 1;
+        }
+    }
+
+    /// The tet holding `p`: the walk of [`locate`], then either the search of every tet or, with
+    /// [`Inserter::with_local_search`], a breadth-first search of at most that many tets from
+    /// `hint` (its marks are this epoch's stamps; the cavity takes the next epoch).
+    fn locate(&mut self, mesh: &Mesh, p: DVec3, hint: TetId) -> Result<Location, Refusal> {
+        if let Some(found) = walk_to(mesh, p, hint) {
+            return Ok(found);
+        }
+        let Some(cap) = self.local_search else {
+            return scan(mesh, p);
+        };
+        let start = if mesh.tet_exists(hint) { hint } else { return scan(mesh, p) };
+        self.next_epoch();
+        self.cavity.clear();
+        self.cavity.push(start);
+        self.mark(start, true);
+        let mut i = 0;
+        while i < self.cavity.len() && i < cap {
+            let t = self.cavity[i];
+            i += 1;
+            if contains(mesh, t, p) {
+                return Ok(at_node(mesh, t, p));
+            }
+            for f in 0..4 {
+                if let Some(u) = mesh.tet(t).adj[f].tet() {
+                    if !self.in_cavity(u) {
+                        self.cavity.push(u);
+                        self.mark(u, true);
+                    }
+                }
+            }
+        }
+        Err(Refusal::Outside)
     }
 
     fn in_cavity(&self, t: TetId) -> bool {
@@ -266,16 +320,11 @@ impl Inserter {
         if !p.is_finite() {
             return Err(Refusal::NotApplicable("point is not finite"));
         }
-        let t0 = match locate(mesh, p, hint)? {
+        let t0 = match self.locate(mesh, p, hint)? {
             Location::Node(n) => return Err(Refusal::Duplicate(n)),
             Location::Tet(t) => t,
         };
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            // The stamps wrapped around: clear them so no old stamp reads as current.
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.epoch = 1;
-        }
+        self.next_epoch();
         self.cavity.clear();
         self.cavity.push(t0);
         self.mark(t0, true);

@@ -147,6 +147,7 @@ impl super::Mesh {
         };
         c.link(id, true);
         self.record(|| super::journal::Undo::ConstraintAdded { id, old });
+        self.touch_all(face.face.nodes());
         id
     }
 
@@ -157,6 +158,8 @@ impl super::Mesh {
             self.constraints.alive[id as usize] = false;
             self.constraints.free.push(id);
             self.record(|| super::journal::Undo::ConstraintRemoved { id });
+            let face = self.constraints.faces[id as usize].face;
+            self.touch_all(face.nodes());
         }
     }
 
@@ -166,6 +169,8 @@ impl super::Mesh {
         if self.constraint_exists(id) {
             self.constraints.flip(id);
             self.record(|| super::journal::Undo::DiagonalFlipped { id });
+            let face = self.constraints.faces[id as usize].face;
+            self.touch_all(face.nodes());
         }
     }
 

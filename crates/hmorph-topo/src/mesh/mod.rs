@@ -7,11 +7,13 @@
 //! which keeps runs deterministic. [`Mesh::to_volume`] compacts the live elements for output.
 
 pub mod build;
+mod changes;
 mod constraint;
 mod elements;
 mod journal;
 mod shell;
 
+pub use changes::Epoch;
 pub use constraint::{ConstrainedFace, ConstraintId, ConstraintKind};
 pub use elements::*;
 pub use journal::Checkpoint;
@@ -79,6 +81,11 @@ pub struct Mesh {
     journal: Vec<journal::Undo>,
     #[serde(skip)]
     journal_depth: u32,
+    /// Per node, the epoch of its last change (see `changes`); not part of the mesh's value.
+    #[serde(skip)]
+    stamps: Vec<u64>,
+    #[serde(skip)]
+    clock: u64,
 }
 
 impl Mesh {
@@ -97,6 +104,7 @@ impl Mesh {
             self.record(|| journal::Undo::NodeAdded { n, old: Some(old) });
             self.nodes[n as usize] = node;
             self.node_alive[n as usize] = true;
+            self.touch(n);
             n
         } else {
             self.nodes.push(node);
@@ -104,6 +112,7 @@ impl Mesh {
             self.stars.push(Vec::new());
             let n = (self.nodes.len() - 1) as NodeId;
             self.record(|| journal::Undo::NodeAdded { n, old: None });
+            self.touch(n);
             n
         }
     }
@@ -147,6 +156,7 @@ impl Mesh {
         let from = self.nodes[n as usize].pos;
         self.record(|| journal::Undo::Moved { n, from });
         self.nodes[n as usize].pos = p;
+        self.touch(n);
     }
 
     /// Number of node slots (live or free); node ids are below this.
@@ -250,6 +260,7 @@ impl Mesh {
         for &n in &v {
             self.stars[n as usize].push(ElemRef::tet(t));
         }
+        self.touch_all(&v);
         self.live_tets += 1;
         Ok(t)
     }
@@ -265,6 +276,7 @@ impl Mesh {
         for &n in &v {
             self.stars[n as usize].push(ElemRef::tet(t));
         }
+        self.touch_all(&v);
         self.live_tets += 1;
         Ok(t)
     }
@@ -335,6 +347,7 @@ impl Mesh {
         }
         self.tets[t as usize] = Tet { v: [NONE; 4], adj: [FaceRef::NONE; 4] };
         self.free_tets.push(t);
+        self.touch_all(&tet.v);
         self.live_tets -= 1;
         self.record(|| journal::Undo::TetRemoved { t, tet, at });
         Ok(tet)
@@ -406,6 +419,7 @@ impl Mesh {
         for &n in &v {
             self.stars[n as usize].push(ElemRef::hex(h));
         }
+        self.touch_all(&v);
         self.live_hexes += 1;
         Ok(h)
     }
@@ -419,6 +433,7 @@ impl Mesh {
         }
         self.hexes[h as usize].v = [NONE; 8];
         self.free_hexes.push(h);
+        self.touch_all(&hex.v);
         self.live_hexes -= 1;
         self.record(|| journal::Undo::HexRemoved { h, hex, at });
         Ok(hex)
@@ -432,6 +447,7 @@ impl Mesh {
         for &n in &v {
             self.stars[n as usize].push(ElemRef::pyramid(p));
         }
+        self.touch_all(&v);
         self.live_pyramids += 1;
         Ok(p)
     }
@@ -445,6 +461,7 @@ impl Mesh {
         }
         self.pyramids[p as usize].v = [NONE; 5];
         self.free_pyramids.push(p);
+        self.touch_all(&pyr.v);
         self.live_pyramids -= 1;
         self.record(|| journal::Undo::PyramidRemoved { p, pyr, at });
         Ok(pyr)
