@@ -59,6 +59,9 @@ pub struct Advancer {
     pending_seams: Vec<(FrontId, FrontId, usize)>,
     /// Pairs already tried (each pair once).
     seams_tried: std::collections::BTreeSet<(FrontId, FrontId)>,
+    /// The tets the last start-of-level cleanups could not improve (skipped until something
+    /// near them changes).
+    unimproved: crate::cleanup::Unimproved,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -88,6 +91,7 @@ impl Advancer {
             level: None,
             pending_seams: Vec::new(),
             seams_tried: Default::default(),
+            unimproved: Default::default(),
         })
     }
 
@@ -115,7 +119,7 @@ impl Advancer {
         // tet mesh as the tet stage left it (already improved there).
         if let Some(l) = self.fronts.next_level() {
             if self.level.is_some_and(|done| l > done) && self.opts.level_cleanup {
-                let (flips, moves) = crate::cleanup::improve_all(mesh, ops);
+                let (flips, moves) = crate::cleanup::improve_all(mesh, ops, &mut self.unimproved);
                 self.report.cleanup_flips += flips as u64;
                 self.report.cleanup_moves += moves as u64;
                 self.report.levels_started += 1;

@@ -2,7 +2,7 @@
 //! fronts, the modifier chi and the quad metric beta of eq. 3.
 
 use crate::front::FrontId;
-use crate::state::{adjacent, STATE_ANGLE};
+use crate::state::{adjacents, STATE_ANGLE};
 use crate::store::Fronts;
 use hmorph_topo::mesh::NodeId;
 use hmorph_topo::quality::quad_beta;
@@ -38,7 +38,10 @@ pub const LAMBDA_VISITS: usize = 256;
 
 /// The lambda values of 3.8.2 from the base: 0 for the fronts reached from the base across
 /// edges where alpha is at least `3 pi / 4` (the same topological plane), one more across each
-/// edge where alpha is below it, up to 2. Fronts not reached hold `u8::MAX` (at least 2).
+/// edge where alpha is below it. Only 0 and 1 are told apart from the rest: [`chi`] asks
+/// whether lambda is 0 and whether it is below 2, so fronts at 2 and fronts not reached both hold
+/// `u8::MAX` (at least 2), and the traversal never expands a front at 2. The search pops fronts
+/// in order of lambda, so leaving those out does not change any value at 0 or 1, only the time.
 #[derive(Clone, Debug, Default)]
 pub struct Lambda {
     /// Looked up only, never iterated, so the hash order cannot reach any output.
@@ -61,11 +64,10 @@ impl Lambda {
             if visits > LAMBDA_VISITS {
                 break;
             }
-            for i in 0..4 {
-                let Some((g, alpha)) = adjacent(mesh, fronts, f, i) else { continue };
+            for (g, alpha) in adjacents(mesh, fronts, f).into_iter().flatten() {
                 let w = u8::from(alpha < STATE_ANGLE);
                 let nl = l + w;
-                if nl > 2 || lam.get(&g).is_some_and(|&x| x <= nl) {
+                if nl > 1 || lam.get(&g).is_some_and(|&x| x <= nl) {
                     continue;
                 }
                 lam.insert(g, nl);

@@ -4,7 +4,7 @@
 use crate::front::FrontId;
 use crate::store::Fronts;
 use hmorph_topo::geom::front_alpha;
-use hmorph_topo::Mesh;
+use hmorph_topo::{DVec3, Mesh};
 use std::f64::consts::PI;
 
 /// The angle below which an adjacent front counts as a face of the proto-hex (3.5).
@@ -19,12 +19,18 @@ pub const STATE_ANGLE: f64 = 3.0 * PI / 4.0;
 /// through the tets, it is the first front met, so the one that bounds the same wedge as `f`.
 pub fn adjacent(mesh: &Mesh, fronts: &Fronts, f: FrontId, i: usize) -> Option<(FrontId, f64)> {
     let front = fronts.get(f)?;
+    adjacent_with_normal(mesh, fronts, f, front.normal(mesh), i)
+}
+
+/// [`adjacent`] with front `f`'s normal already computed (it is the same at all four edges).
+fn adjacent_with_normal(mesh: &Mesh, fronts: &Fronts, f: FrontId, n: DVec3, i: usize) -> Option<(FrontId, f64)> {
+    let front = fronts.get(f)?;
     let (a, b) = (front.quad[i % 4], front.quad[(i + 1) % 4]);
-    let n = front.normal(mesh);
     // The edge a -> b runs counterclockwise about the inward normal, as eq. 1 wants.
     let e = mesh.pos(b) - mesh.pos(a);
     let mut best: Option<(FrontId, f64)> = None;
-    for g in fronts.with_edge(a, b) {
+    // The live fronts at `a`, ascending (as `Fronts::with_edge` lists them), without the list.
+    for &g in fronts.at_node(a) {
         if g == f {
             continue;
         }
@@ -42,7 +48,9 @@ pub fn adjacent(mesh: &Mesh, fronts: &Fronts, f: FrontId, i: usize) -> Option<(F
 
 /// The adjacent front and alpha at each of the four edges of front `f` (see [`adjacent`]).
 pub fn adjacents(mesh: &Mesh, fronts: &Fronts, f: FrontId) -> [Option<(FrontId, f64)>; 4] {
-    [0, 1, 2, 3].map(|i| adjacent(mesh, fronts, f, i))
+    let Some(front) = fronts.get(f) else { return [None; 4] };
+    let n = front.normal(mesh);
+    [0, 1, 2, 3].map(|i| adjacent_with_normal(mesh, fronts, f, n, i))
 }
 
 /// The state bit field from the adjacent fronts at the four edges (eq. 1 at each).
