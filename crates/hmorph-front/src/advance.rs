@@ -68,6 +68,8 @@ pub struct Advancer {
 struct Formed {
     hex: HexId,
     proto: ProtoHex,
+    /// The hex's layer: the lowest level of the fronts it consumed.
+    layer: u32,
     /// Recovered faces: (quad oriented towards its tets, constraint).
     new_faces: Vec<([NodeId; 4], u32)>,
     /// Existing fronts that became faces of the hex.
@@ -418,7 +420,12 @@ impl Advancer {
         }
         let region = flood(mesh, &tris, 0, self.opts.max_region_tets)?;
         let before_nodes = mesh.node_count();
-        let hex = replace(mesh, &region, v, proto.level)?;
+        // The hex's layer (3.6: the level counts layers of hexes from the boundary) is the lowest
+        // level among the fronts it consumes, not only its base's: the base is the largest front
+        // of the proto-hex, often the side of the last hex of the same layer, and a hex built on
+        // that side next to an input quad is still in the layer on the boundary.
+        let layer = consumed.iter().filter_map(|&g| self.fronts.get(g)).map(|f| f.level).min().unwrap_or(proto.level);
+        let hex = replace(mesh, &region, v, layer)?;
         let removed_nodes = (before_nodes - mesh.node_count()) as u64;
         // Each new face must face tets, or it cannot be a front.
         for &(_, c) in &new_faces {
@@ -437,7 +444,7 @@ impl Advancer {
                 }
             }
         }
-        Ok(Formed { hex, proto, new_faces, consumed, work, recovery, removed_nodes })
+        Ok(Formed { hex, proto, layer, new_faces, consumed, work, recovery, removed_nodes })
     }
 
     /// Whether every reused face of the proto-hex (base, side and top fronts) whose diagonal
@@ -470,7 +477,7 @@ impl Advancer {
     /// After a committed hex: retire the consumed fronts, add the new ones, smooth (3.11) and
     /// reclassify (3.13).
     fn finish(&mut self, mesh: &mut Mesh, ops: &mut TetOps, formed: Formed) {
-        let Formed { proto, new_faces, consumed, work, recovery, removed_nodes, .. } = formed;
+        let Formed { proto, layer, new_faces, consumed, work, recovery, removed_nodes, .. } = formed;
         self.report.hexes += 1;
         self.report.closures += u64::from(work.closures);
         self.report.relocations += u64::from(work.relocations);
@@ -482,9 +489,9 @@ impl Advancer {
         for &g in &consumed {
             self.fronts.retire(g);
         }
-        let level = proto.level + 1;
-        let size = self.fronts.get(proto.base).map_or(0.0, |f| f.size);
+        let level = layer + 1;
         self.report.max_level = self.report.max_level.max(level);
+        let size = self.fronts.get(proto.base).map_or(0.0, |f| f.size);
         let mut new_ids = Vec::with_capacity(new_faces.len());
         for (quad, c) in new_faces {
             let id = self.fronts.insert(Front {

@@ -32,6 +32,15 @@ pub fn category(fronts: &Fronts, k: NodeId, m: NodeId) -> Category {
     }
 }
 
+/// Above this alpha (`5 pi / 4`, the mirror of `3 pi / 4` about the coplanar `pi`) an edge is
+/// reflex: the front folds away from the tets there. The lambda traversal does not cross it.
+/// "The front faces in the same topological plane" (3.8.2) are those reached across edges near
+/// `pi`; crossing a reflex edge at 0 cost put the walls beyond a step of the front into the
+/// base's plane or next to it, so chi rejected the closures that fill a concave corner: on the
+/// cube, once levels counted layers, the last cells of the outer layer failed (60 hexes, not 64).
+/// Measured, with the paper's constants: cube 64 hexes (100%), blocky 91.2%, cutblock 74.8%.
+pub const REFLEX_ANGLE: f64 = 1.25 * std::f64::consts::PI;
+
 /// Most fronts the lambda traversal visits: it only needs the fronts near the base (the values
 /// are read at the fronts of a candidate `N_m`, an edge away from the base).
 pub const LAMBDA_VISITS: usize = 256;
@@ -65,6 +74,11 @@ impl Lambda {
                 break;
             }
             for (g, alpha) in adjacents(mesh, fronts, f).into_iter().flatten() {
+                // A reflex edge (the front folds away from the tets) leads out of the plane, not
+                // along it: see `REFLEX_ANGLE`.
+                if alpha > REFLEX_ANGLE {
+                    continue;
+                }
                 let w = u8::from(alpha < STATE_ANGLE);
                 let nl = l + w;
                 if nl > 1 || lam.get(&g).is_some_and(|&x| x <= nl) {

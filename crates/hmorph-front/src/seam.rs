@@ -497,6 +497,21 @@ fn merge(mesh: &mut Mesh, view: &mut View, gone: NodeId, keep: NodeId, region: &
     if mesh.tets_around(keep).any(|t| (0..4u8).any(|fi| open_face(mesh, t, fi))) {
         return Err(SeamRefusal::Topology);
     }
+    // Two fronts now on the same four nodes but split on different diagonals: the collapse
+    // brought two hex faces together with the sliver tet of the two splits left between them.
+    // Both face it, so the store is consistent, but the two hexes would then share a quad they
+    // split differently (the volume of one would not be the volume the other leaves), and the
+    // sliver could never go. (Found on the cube once hexes took the layer of their lowest face.)
+    let here: Vec<([NodeId; 4], [NodeId; 2])> = view
+        .at(keep)
+        .into_iter()
+        .filter_map(|fr| view.quad(fr))
+        .map(|(q, c)| (quad_key(q), mesh.constraint(c).diagonal.ends(q)))
+        .map(|(k, [a, b])| (k, [a.min(b), a.max(b)]))
+        .collect();
+    if here.iter().enumerate().any(|(i, (k, d))| here[i + 1..].iter().any(|(k2, d2)| k2 == k && d2 != d)) {
+        return Err(SeamRefusal::Topology);
+    }
     // Every other front at `keep` must still face a tet with both triangles: the collapse may
     // have removed the tets between two other fronts as well, which would leave their hexes
     // touching on one triangle. Where the two are now one quad (the collapse closed their gap
