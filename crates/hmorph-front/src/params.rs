@@ -36,7 +36,8 @@ pub struct FrontOptions {
     /// sweep of smoothing of the tet-only nodes.
     pub level_cleanup: bool,
     /// Whether failed fronts of lower levels are tried again (up to `max_attempts`) when a new
-    /// level starts, after its cleanup.
+    /// level starts, after its cleanup (on by default: the cleanup and the hexes since may have
+    /// made room; cutblock 74.8% -> 77.8% by volume, cube_cyls 61.6% -> 64.3%).
     pub retry_failed: bool,
     /// Most hexes to form (`usize::MAX`: no limit); for stepping through a run in tests.
     pub max_hexes: usize,
@@ -63,7 +64,7 @@ impl Default for FrontOptions {
             smoothing_passes: 1,
             cleanup: false,
             level_cleanup: true,
-            retry_failed: false,
+            retry_failed: true,
             max_hexes: usize::MAX,
             seams: true,
             seam_angle: PI / 6.0,
