@@ -58,8 +58,11 @@ pub enum SeamRefusal {
     Topology,
 }
 
-/// The least hex scaled Jacobian a seam may leave at the merged node.
-pub const SEAM_HEX_FLOOR: f64 = 0.05;
+/// The least hex scaled Jacobian a seam may leave at the merged node: the front's own bar for a
+/// new hex (`FrontOptions::min_hex_quality`'s default). At 0.05 a seam may leave a hex far below
+/// what the front accepts for one it forms: 0.07 on cube_cyls_fine in a trial that gave refused
+/// seams more tries.
+pub const SEAM_HEX_FLOOR: f64 = 0.2;
 
 /// Most tets the region between two fronts may hold.
 pub const MAX_SEAM_REGION: usize = 64;

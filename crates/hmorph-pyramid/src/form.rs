@@ -3,6 +3,7 @@
 use crate::error::PyramidError;
 use crate::site::{site, QuadSite};
 use hmorph_tetops::{Plan, TetOps};
+use hmorph_topo::geom::orient3d;
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{pyramid_scaled_jacobian, tet_scaled_jacobian};
 use hmorph_topo::{DVec3, Mesh};
@@ -225,14 +226,64 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
         regions.insert(0, grown);
         regions.insert(0, shell);
     }
-    for region in regions {
+    for region in &regions {
         for &z in &heights {
-            if let Ok(p) = Plan::fan(mesh, &region, centroid + normal * z) {
+            if let Ok(p) = Plan::fan(mesh, region, centroid + normal * z) {
+                out.push((Way::Apex, p));
+            }
+        }
+    }
+    // The tets at the quad's nodes carved down to what the apex sees: the fixed regions above
+    // fail where one tet among them (a sliver the front left at a node) has an outside face the
+    // apex is not strictly behind; without that tet the rest is often star-shaped from it.
+    for &z in &heights {
+        let apex = centroid + normal * z;
+        if let Some(region) = carve_visible(mesh, &regions[2], &s.tets, apex) {
+            if let Ok(p) = Plan::fan(mesh, &region, apex) {
                 out.push((Way::Apex, p));
             }
         }
     }
     out
+}
+
+/// `seed` less, repeatedly, every tet with an outside face (its neighbour across it not in the
+/// region) that `p` is not strictly behind, so that every outside face of what is left sees
+/// `p`; also less one tet of each constrained face inside the region, which a fan would lose.
+/// `None` if a tet of `keep` would have to go. The result may still hold a constrained edge or be
+/// fanned into an inverted tet; [`Plan::fan`] checks.
+fn carve_visible(mesh: &Mesh, seed: &[TetId], keep: &[TetId], p: DVec3) -> Option<Vec<TetId>> {
+    let mut region: Vec<TetId> = seed.to_vec();
+    loop {
+        let mut drop: Option<TetId> = None;
+        'tets: for &t in &region {
+            for f in 0..4u8 {
+                let beyond = mesh.tet(t).adj[f as usize].tet();
+                let face = mesh.tet_face(t, f);
+                let inside = beyond.is_some_and(|u| region.contains(&u));
+                let bad = if inside {
+                    mesh.constraint_of_triangle(face).is_some()
+                } else {
+                    let [a, b, c] = face.map(|n| mesh.pos(n));
+                    orient3d(a, b, c, p) >= 0.0
+                };
+                if bad {
+                    // Of a constrained face inside, the tet that is not to be kept goes.
+                    let victim = match beyond.filter(|_| inside) {
+                        Some(u) if keep.contains(&t) => u,
+                        _ => t,
+                    };
+                    drop = Some(victim);
+                    break 'tets;
+                }
+            }
+        }
+        match drop {
+            None => return Some(region),
+            Some(t) if keep.contains(&t) => return None,
+            Some(t) => region.retain(|&x| x != t),
+        }
+    }
 }
 
 /// Forms the pyramid on quad constraint `id`: merged if its two tets share their fourth node,
@@ -549,6 +600,14 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
             // An earlier failed quad's hex may have taken this one with it.
             if !mesh.constraint_exists(id) {
                 continue;
+            }
+            // A hex dissolved for an earlier quad of this round may have opened room here (two
+            // fronts at a small angle: each quad's tets are the other's wedge).
+            if dissolved > 0 {
+                if let Ok(o) = form_pyramid(mesh, ops, id) {
+                    r.count(o.way);
+                    continue;
+                }
             }
             if retry_with_room(mesh, ops, id, r) {
                 continue;
