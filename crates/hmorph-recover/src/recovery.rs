@@ -334,8 +334,10 @@ fn perturb_one(
 /// How many tets round its segment's end a Steiner point is looked for in, where the walk to it
 /// leaves the tets (hexes in the way): a point further than that from the node it is placed
 /// from is not local work, and the search of every tet it replaces was most of the front's time on
-/// cube_cyls_fine.
-const STEINER_SEARCH: usize = 4096;
+/// cube_cyls_fine. There, of the points found this way, half were within 69 tets of the start,
+/// 99% within 653, the farthest at 1,748; most searches find nothing (the point is in a hex) and
+/// cost the whole cap, so the cap is 1,024 (every fixture's mesh is the same as at 4,096).
+const STEINER_SEARCH: usize = 1024;
 
 fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3, near: NodeId) -> Result<NodeId, Refusal> {
     let hint = mesh.tets_around(near).next().or_else(|| mesh.tet_ids().next()).unwrap_or(0);
