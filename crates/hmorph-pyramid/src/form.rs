@@ -536,9 +536,31 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
                 nodes.extend(q.iter().flat_map(|&n| mesh.tets_around(n)).flat_map(|t| mesh.tet(t).v));
             }
         }
+        // First only the hexes that touch a flat tet on three of its nodes (the tet leans on
+        // their face) or have a node of a hemmed-in input quad: taking every hex at those nodes
+        // and one ring further out at once gave back far more hexes than the room needed.
+        let mut close: Vec<u32> = Vec::new();
+        for t in mesh.tet_ids().filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR) {
+            let v = mesh.tet(t).v;
+            for h in elements_at(mesh, &v, ElemKind::Hex) {
+                if mesh.hex(h).v.iter().filter(|n| v.contains(n)).count() >= 3 {
+                    close.push(h);
+                }
+            }
+        }
+        for id in crate::site::quads_facing_tets(mesh) {
+            if let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face {
+                if mesh.constraint(id).kind == ConstraintKind::Boundary {
+                    close.extend(elements_at(mesh, &q, ElemKind::Hex));
+                }
+            }
+        }
+        close.sort_unstable();
+        close.dedup();
+        let targets = if close.is_empty() { elements_at(mesh, &nodes, ElemKind::Hex) } else { close };
         // Ascending and distinct, and nothing else removes hexes here: each is still live.
         let mut dissolved = 0;
-        for h in elements_at(mesh, &nodes, ElemKind::Hex) {
+        for h in targets {
             if let Ok(d) = crate::dissolve_hex(mesh, h) {
                 dissolved += 1;
                 r.pyramids_undone += d.pyramids;
