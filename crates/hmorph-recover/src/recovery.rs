@@ -138,7 +138,11 @@ pub(crate) fn edge_steps(
                     }
                 }),
             Walk::ThroughNode(n) => perturb_one(mesh, ops, &[n], a, b, opts).map(|_| Step::Perturbed),
-            Walk::Lost => Err(Refusal::Outside),
+            // The segment leaves the tets (it crosses a hex, or the outside): no flip or node
+            // among the tets can bring it back. Measured on cutblock and cube_cyls_fine, no
+            // recovery that got here ever succeeded, and its Steiner tries were a fifth of the
+            // front's time.
+            Walk::Lost => return Err(RecoveryError::Stuck(vec![a, b])),
         };
         match step {
             Ok(Step::Flipped) => stats.flips += 1,
