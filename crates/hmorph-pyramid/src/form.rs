@@ -708,8 +708,14 @@ fn retry_with_room(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId, r: &mut 
 /// flips nor smoothing of their nodes, which touch hexes, can fatten them.
 pub const FLAT_TET_DEGREES: f64 = 5.0;
 
+/// The scaled Jacobian a node added next to a flat tet here may trade down to for angle (see
+/// `hmorph_recover::tetmesh::FLAT_TET_SJ_GOAL`, 0.02 in the tet stage, where the issue asks for
+/// angles of 10 degrees): here the tets' angles have no bar of their own, and their worst scaled
+/// Jacobian is what leaves an apex room (0.02 cost cutblock 0.7% of its hex volume).
+pub const FLAT_TET_SJ_GOAL: f64 = 0.08;
+
 fn flat_tets(mesh: &mut Mesh, ops: &mut TetOps) -> usize {
-    hmorph_recover::improve::insert_at_flat_tets(mesh, ops, FLAT_TET_DEGREES, hmorph_recover::tetmesh::FLAT_TET_SJ_GOAL)
+    hmorph_recover::improve::insert_at_flat_tets(mesh, ops, FLAT_TET_DEGREES, FLAT_TET_SJ_GOAL)
 }
 
 /// The slots of the elements of `kind` at any of `nodes`, ascending and distinct.

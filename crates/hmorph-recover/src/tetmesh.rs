@@ -158,9 +158,11 @@ pub const POLISH_BELOW_DEGREES: f64 = 12.0;
 /// The scaled Jacobian that counts as good enough when a node is added next to a flat tet: the
 /// tries there are ranked by the smaller of (smallest dihedral angle / [`POLISH_BELOW_DEGREES`])
 /// and (worst scaled Jacobian / this), so a try may trade scaled Jacobian above this for angle,
-/// never below it. On cube_cyls 0.08 gives a smallest angle of 13.1 degrees for a worst scaled
-/// Jacobian of 0.088; 0.2 (the floor elsewhere) lets the angle fall to 8.6.
-pub const FLAT_TET_SJ_GOAL: f64 = 0.08;
+/// never below it. The bar is the angle (10 degrees) and the mean scaled Jacobian, not
+/// the least one: at 0.08 cube_cyls_fine kept tets of 6.5 degrees (worst scaled Jacobian 0.044),
+/// at 0.02 its smallest angle is 11.3 (worst scaled Jacobian 0.019, mean unchanged at 0.615);
+/// cube_cyls goes from 13.1 to 13.5 degrees. The other fixtures add no such node.
+pub const FLAT_TET_SJ_GOAL: f64 = 0.02;
 
 /// A warped quad whose two splits differ in volume by at most this fraction of the enclosed
 /// volume may take the diagonal the Delaunay tets offer (see `docs/tetmesh.md`).

@@ -21,27 +21,6 @@ fn quality(mesh: &hmorph_topo::Mesh) -> (f64, f64, f64) {
     (dmin, qmin, sum / mesh.tet_count() as f64)
 }
 
-/// The nodes where a boundary triangle of the mesh has an angle above `degrees`.
-fn obtuse_boundary_corners(mesh: &hmorph_topo::Mesh, degrees: f64) -> Vec<u32> {
-    let mut out = Vec::new();
-    for id in mesh.constraint_ids() {
-        let c = mesh.constraint(id);
-        let tris: Vec<[u32; 3]> = match c.face {
-            hmorph_topo::surface::Face::Quad(q) => c.diagonal.triangles(q).to_vec(),
-            hmorph_topo::surface::Face::Tri(t) => vec![t],
-        };
-        for t in tris {
-            for i in 0..3 {
-                let (a, b, c) = (mesh.pos(t[i]), mesh.pos(t[(i + 1) % 3]), mesh.pos(t[(i + 2) % 3]));
-                if (b - a).angle_between(c - a).to_degrees() > degrees {
-                    out.push(t[i]);
-                }
-            }
-        }
-    }
-    out
-}
-
 /// The stage's statistics pinned per input: counts, shares and quality (rounded so that only a
 /// change in the result shows, not the last bits of a float), and the transformations it used.
 #[derive(serde::Serialize)]
@@ -109,22 +88,11 @@ fn run_surface(name: &str, s: hmorph_topo::SurfaceMesh) -> (usize, hmorph_recove
     if !name.starts_with("twisted") {
         assert!(qmean >= mean_bar, "{name}: mean scaled Jacobian {qmean}");
     }
-    if ["cube.obj", "penta.obj", "blocky.obj", "cutblock.obj", "cube_cyls.obj"].contains(&name) {
+    // The bar, on every fixture (cube_cyls_fine included: its three warped quads with a
+    // 168 to 173 degree corner on their 0-2 split are handled by nodes next to the flat tets,
+    // docs/tetmesh.md).
+    if name.ends_with(".obj") {
         assert!(dmin >= 10.0, "{name}: min dihedral {dmin}");
-    }
-    if name == "cube_cyls_fine.obj" {
-        // Three warped quads of this input keep a split (0-2, which defines the enclosed volume)
-        // with a corner of 168 to 173 degrees; the tets at that corner cannot be fat without
-        // boundary nodes (docs/tetmesh.md). Everywhere else 10 degrees holds.
-        let obtuse = obtuse_boundary_corners(&mesh, 165.0);
-        for t in mesh.tet_ids() {
-            let p = mesh.tet_points(t);
-            let d = tet_dihedral_angles(&p).0;
-            assert!(
-                d >= 10.0 || mesh.tet(t).v.iter().any(|n| obtuse.contains(n)),
-                "{name}: tet {t} has a {d:.2} degree dihedral angle away from an obtuse boundary corner"
-            );
-        }
     }
     let stats = Stats {
         nodes: mesh.node_count(),
