@@ -486,8 +486,10 @@ fn pyramid_is_valid(mesh: &Mesh, p: PyramidId) -> bool {
 /// [`form_pyramids`]).
 pub const TET_SJ_FLOOR: f64 = 1e-4;
 
-/// Most rescue rounds for flat tets wedged between hexes and quads hemmed in by pyramids.
-pub const MAX_RESCUES: usize = 3;
+/// Most rescue rounds for flat tets wedged between hexes and quads hemmed in by pyramids. Each
+/// round that dissolves nothing ends them; cube_cyls_fine needed five (at three, one input quad
+/// was left facing tets, which the finished mesh's validation refuses).
+pub const MAX_RESCUES: usize = 8;
 
 /// Smallest scaled Jacobian a hex may be left with when an apex it shares is lifted (the front's
 /// default bar for a new hex).

@@ -74,7 +74,8 @@ fn pyramids_after_the_front_leave_no_quad_facing_tets() {
         assert!(quads_facing_tets(&mesh).is_empty(), "{name}");
         assert_eq!(mesh.hex_count(), hexes - r.hexes_dissolved, "{name}");
         assert_eq!(mesh.pyramid_count(), r.merged + r.transformed + r.apex - r.pyramids_undone, "{name}: {r:?}");
-        let v = validate(&mesh);
+        // The finished mesh's checks: no quad on triangles, every element positive in floats.
+        let v = hmorph_topo::validate_with(&mesh, &hmorph_topo::ValidateOptions::finished());
         assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(3)]);
         // Positive in floating point too, as Verdict measures them (what check_mesh asks).
         for t in mesh.tet_ids() {
@@ -170,6 +171,6 @@ fn every_pyramid_goes_back_to_tets_and_comes_again() {
     assert_eq!(quads_facing_tets(&mesh).len(), pyramids.len());
     let r = form_pyramids(&mut mesh, &mut TetOps::default());
     assert_eq!(r.quads_left, 0, "{r:?}");
-    let v = validate(&mesh);
+    let v = hmorph_topo::validate_with(&mesh, &hmorph_topo::ValidateOptions::finished());
     assert!(v.is_empty(), "{:?}", &v[..v.len().min(3)]);
 }

@@ -11,7 +11,9 @@
 
 use crate::geom::{orient3d, tet_volume, Diagonal};
 use crate::mesh::*;
-use crate::quality::{hex_volume, pyramid_volume};
+use crate::quality::{
+    hex_scaled_jacobian, hex_volume, is_verdict_undefined, pyramid_scaled_jacobian, pyramid_volume, tet_scaled_jacobian,
+};
 use crate::surface::Face;
 use glam::DVec3;
 use rustc_hash::FxHashMap;
@@ -106,6 +108,23 @@ pub enum Violation {
         /// The constraint.
         id: ConstraintId,
     },
+    /// With [`ValidateOptions::quads_whole`]: an element positive by the exact predicate whose
+    /// Verdict scaled Jacobian is not positive in floating point (what VTK, check_mesh and
+    /// solvers compute), or undefined.
+    NotPositiveInFloat {
+        /// The element.
+        elem: ElemRef,
+        /// Its scaled Jacobian.
+        scaled_jacobian: f64,
+    },
+    /// With [`ValidateOptions::quads_whole`]: a quad meets two tet triangles, an input quad that
+    /// is no hex or pyramid face or a hex or pyramid quad facing tets (both fine in the tet stage
+    /// and while the front runs, where the front quads are exactly those; not in a finished
+    /// mesh, where no quad may touch triangles).
+    SplitQuad {
+        /// The quad.
+        quad: [NodeId; 4],
+    },
     /// The elements' volumes do not add up to the enclosed volume.
     VolumeMismatch {
         /// The enclosed volume recorded with the boundary.
@@ -121,11 +140,24 @@ pub struct ValidateOptions {
     /// Relative tolerance of the volume check. Element volumes use the split of each quad face on
     /// one diagonal, so a non-planar quad makes the two sides of a face disagree slightly.
     pub volume_rel_tol: f64,
+    /// Whether the mesh must be finished: every input quad the face of a hex or pyramid (the
+    /// pyramids' promise), and every element's Verdict scaled Jacobian positive in floating
+    /// point, not only by the exact predicate. Off by default: the tet stage and the front's
+    /// meshes have input quads split into two tet triangles, and tets positive only exactly.
+    pub quads_whole: bool,
 }
 
 impl Default for ValidateOptions {
     fn default() -> Self {
-        ValidateOptions { volume_rel_tol: 1e-9 }
+        ValidateOptions { volume_rel_tol: 1e-9, quads_whole: false }
+    }
+}
+
+impl ValidateOptions {
+    /// The checks of a finished mesh: the defaults, and every input quad whole
+    /// ([`ValidateOptions::quads_whole`]).
+    pub fn finished() -> Self {
+        ValidateOptions { quads_whole: true, ..ValidateOptions::default() }
     }
 }
 
@@ -194,6 +226,16 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
             if orient3d(p[c[0]], p[c[1]], p[c[2]], p[c[3]]) <= 0.0 {
                 out.push(Violation::NotPositive { elem: e, corner: i as u8 });
                 break;
+            }
+        }
+        if opts.quads_whole {
+            let sj = match e.kind() {
+                ElemKind::Tet => tet_scaled_jacobian(&[p[0], p[1], p[2], p[3]]),
+                ElemKind::Hex => hex_scaled_jacobian(&[p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]]),
+                ElemKind::Pyramid => pyramid_scaled_jacobian(&[p[0], p[1], p[2], p[3], p[4]]),
+            };
+            if sj.is_nan() || sj <= 0.0 || is_verdict_undefined(sj) {
+                out.push(Violation::NotPositiveInFloat { elem: e, scaled_jacobian: sj });
             }
         }
         volume += match e.kind() {
@@ -364,6 +406,9 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
                 tri_covered_by_quad.insert(tri_key(t0), ());
                 tri_covered_by_quad.insert(tri_key(t1), ());
                 matched = true;
+                if opts.quads_whole {
+                    out.push(Violation::SplitQuad { quad: q });
+                }
                 break;
             }
         }
@@ -416,6 +461,9 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
             });
         if ok {
             boundary_found[i] = true;
+            if let (true, Some(Face::Quad(quad))) = (opts.quads_whole, record.map(|r| r.faces[i])) {
+                out.push(Violation::SplitQuad { quad });
+            }
         } else if let Some(Face::Quad(q)) = record.map(|r| r.faces[i]) {
             out.push(Violation::OpenFace { face: q.to_vec() });
         }

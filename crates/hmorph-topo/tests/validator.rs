@@ -219,3 +219,48 @@ fn from_volume_round_trip() {
     assert_eq!(back.to_volume(), vol);
     assert_eq!(validate(&back), vec![]);
 }
+
+#[test]
+fn a_finished_mesh_has_every_input_quad_whole() {
+    // The Kuhn grid's boundary quads are each two tet triangles: valid for the tet stage, not
+    // for a finished mesh, where each must be a hex or pyramid face.
+    let m = kuhn_grid(2);
+    assert!(validate(&m).is_empty());
+    let v = hmorph_topo::validate_with(&m, &hmorph_topo::ValidateOptions::finished());
+    let split = v.iter().filter(|x| matches!(x, Violation::SplitQuad { .. })).count();
+    assert_eq!(split, 6 * 2 * 2, "every one of the cube's boundary quads is split");
+    assert_eq!(split, v.len(), "nothing else is wrong: {v:?}");
+    // A single hex has none split.
+    let mut h = Mesh::new();
+    let c = add_box_nodes(&mut h, DVec3::ZERO, DVec3::ONE, NodeTag::Boundary);
+    h.add_hex([c[0], c[1], c[3], c[2], c[4], c[5], c[7], c[6]], 0).unwrap();
+    let vh = hmorph_topo::validate_with(&h, &hmorph_topo::ValidateOptions::finished());
+    assert!(vh.is_empty(), "{vh:?}");
+    // A hex face on two tet triangles (the front's state) is not finished either.
+    let (m, q) = hex_beside_tets();
+    assert!(validate(&m).is_empty());
+    let v = hmorph_topo::validate_with(&m, &hmorph_topo::ValidateOptions::finished());
+    assert!(v.iter().any(|x| matches!(x, Violation::SplitQuad { quad } if quad_key(*quad) == quad_key(q))), "{v:?}");
+}
+
+#[test]
+fn a_finished_mesh_is_positive_in_floating_point_too() {
+    // Positive by the exact predicate (the fourth node is within 1e-16 of the plane of the other
+    // three; found by a random search), but its scaled Jacobian is 0 in floating point: fine
+    // while meshing, not in the output.
+    let mut m = Mesh::new();
+    let n = [
+        DVec3::new(0.2688135994029853, 0.5861764617203356, 0.6897291984300409),
+        DVec3::new(0.8635663952239993, 0.2433762697506896, 0.714412468175427),
+        DVec3::new(0.7230817699347082, 0.39626959129954253, 0.7679419195437485),
+        DVec3::new(0.6992907652568594, 0.39450218727532227, 0.7541783425938375),
+    ]
+    .map(|p| m.add_node(p, NodeTag::Interior));
+    let p = n.map(|x| m.pos(x));
+    assert!(hmorph_topo::geom::orient3d(p[0], p[1], p[2], p[3]) > 0.0);
+    assert!(hmorph_topo::quality::tet_scaled_jacobian(&p) <= 0.0);
+    m.add_tet(n).unwrap();
+    assert!(validate(&m).is_empty());
+    let v = hmorph_topo::validate_with(&m, &hmorph_topo::ValidateOptions::finished());
+    assert!(matches!(v.as_slice(), [Violation::NotPositiveInFloat { .. }]), "{v:?}");
+}

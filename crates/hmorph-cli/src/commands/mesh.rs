@@ -11,7 +11,7 @@ use hmorph_pyramid::{form_pyramids, PyramidReport};
 use hmorph_recover::{tetmesh, TetMeshReport};
 use hmorph_tetops::TetOps;
 use hmorph_topo::surface::{prepare_surface, CheckOptions};
-use hmorph_topo::validate;
+use hmorph_topo::{validate_with, ValidateOptions};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -87,7 +87,9 @@ pub fn run(surface: &Path, output: &Path, report: Option<&Path>) -> Result<ExitC
     seconds.pyramids = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let violations = validate(&mesh);
+    // The finished mesh's checks: every input quad a hex or pyramid face and every element
+    // positive in floating point too, so what is written is what check_mesh and solvers accept.
+    let violations = validate_with(&mesh, &ValidateOptions::finished());
     if let Some(v) = violations.first() {
         return Err(CliError::input(
             surface,
