@@ -326,18 +326,9 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
     }
     // Each way is tried in a checkpoint and measured; the best is redone (the plans are for the
     // state the rollback restores exactly).
-    let ways = candidates(mesh, &s);
-    let mut best: Option<(f64, usize)> = None;
-    for (k, (_, plan)) in ways.iter().enumerate() {
-        let cp = mesh.checkpoint();
-        if let Some(p) = try_way(mesh, plan, id) {
-            let w = worst_at(mesh, p);
-            if best.is_none_or(|(b, _)| w > b) {
-                best = Some((w, k));
-            }
-        }
-        mesh.rollback(cp);
-    }
+    let mut ways = candidates(mesh, &s);
+    ways.extend(delaunay_apexes(mesh, &s));
+    let best = best_way(mesh, &ways, id);
     let Some((worst, k)) = best else {
         return two_flips(mesh, ops, &s, id);
     };
@@ -356,6 +347,43 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
             Err(PyramidError::NoWay(id))
         }
     }
+}
+
+/// Of `ways`, each tried in a checkpoint and rolled back, the one whose pyramid and the
+/// tets at its nodes have the best worst scaled Jacobian: (that, its index).
+fn best_way(mesh: &mut Mesh, ways: &[(Way, Plan)], id: ConstraintId) -> Option<(f64, usize)> {
+    let mut best: Option<(f64, usize)> = None;
+    for (k, (_, plan)) in ways.iter().enumerate() {
+        let cp = mesh.checkpoint();
+        if let Some(p) = try_way(mesh, plan, id) {
+            let w = worst_at(mesh, p);
+            if best.is_none_or(|(b, _)| w > b) {
+                best = Some((w, k));
+            }
+        }
+        mesh.rollback(cp);
+    }
+    best
+}
+
+/// Apex nodes inserted Delaunay-style (the cavity of the tets whose circumsphere holds the
+/// apex, bounded by the constrained faces) over the quad's centroid at [`APEX_HEIGHTS`]: a fan
+/// valid by construction where the tets are bunched too thickly over the quad for any fixed
+/// region of [`candidates`] to be star-shaped from the apex (the quad's two tets, flat under it,
+/// are in the cavity when their spheres hold the apex). Measured with the other ways (every way
+/// is measured, the best kept): cutblock 62.2% -> 64.5% of its volume in hexes, cube_cyls_fine
+/// 67.0% -> 67.9%, and the generated star surface, where one input quad found no pyramid at all,
+/// meshes; as a fallback only where the other ways fail, half of that.
+fn delaunay_apexes(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
+    let BaseFrame { centroid, normal, h, .. } = BaseFrame::of(mesh, s);
+    if normal == DVec3::ZERO || h <= 0.0 {
+        return Vec::new();
+    }
+    APEX_HEIGHTS
+        .iter()
+        .filter_map(|k| hmorph_tetops::plan_insert(mesh, centroid + normal * (k * h), s.tets[0]).ok())
+        .map(|p| (Way::Apex, p))
+        .collect()
 }
 
 /// The flips of the site's two tets (each of [`hmorph_recover::improve::flips_of`]).
