@@ -366,6 +366,10 @@ fn best_way(mesh: &mut Mesh, ways: &[(Way, Plan)], id: ConstraintId) -> Option<(
     best
 }
 
+/// Most tets a Delaunay apex (see [`delaunay_apexes`]) may redo: an apex is local work, and
+/// the cavities of the flat tets under a quad can reach far.
+pub const MAX_APEX_CAVITY: usize = 128;
+
 /// Apex nodes inserted Delaunay-style (the cavity of the tets whose circumsphere holds the
 /// apex, bounded by the constrained faces) over the quad's centroid at [`APEX_HEIGHTS`]: a fan
 /// valid by construction where the tets are bunched too thickly over the quad for any fixed
@@ -381,7 +385,9 @@ fn delaunay_apexes(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
     }
     APEX_HEIGHTS
         .iter()
-        .filter_map(|k| hmorph_tetops::plan_insert(mesh, centroid + normal * (k * h), s.tets[0]).ok())
+        .filter_map(|k| {
+            hmorph_tetops::plan_insert_local(mesh, centroid + normal * (k * h), s.tets[0], MAX_APEX_CAVITY).ok()
+        })
         .map(|p| (Way::Apex, p))
         .collect()
 }

@@ -413,3 +413,21 @@ fn a_local_search_finds_a_point_behind_a_hole_and_refuses_beyond_its_reach() {
     assert_eq!(Inserter::default().with_local_search(4096).insert(&mut m, hole, t).unwrap_err(), Refusal::Outside);
     assert!(m == before);
 }
+
+#[test]
+fn a_local_insertion_plan_refuses_a_far_point_and_a_large_cavity() {
+    // The six Kuhn tets share one circumsphere: a point inside has all six in its cavity.
+    let m = kuhn_cube();
+    let t = m.tet_ids().next().unwrap();
+    let p = DVec3::new(0.5, 0.45, 0.55);
+    assert_eq!(plan_insert_local(&m, p, t, 5).unwrap_err(), Refusal::CavityTooLarge);
+    let plan = plan_insert_local(&m, p, t, 6).unwrap();
+    assert_eq!(plan.remove.len(), 6);
+    assert_eq!(plan.create.len(), 12);
+    // Behind a wall the walk cannot cross, the local plan gives up where plan_insert searches on.
+    let w = grid_with_a_wall();
+    let start = w.tet_ids().find(|&t| w.tet_points(t).iter().all(|q| q.x <= 1.0 && q.y <= 1.0 && q.z <= 1.0)).unwrap();
+    let behind = DVec3::new(2.5, 0.45, 0.55);
+    assert_eq!(plan_insert_local(&w, behind, start, usize::MAX).unwrap_err(), Refusal::Outside);
+    assert!(plan_insert(&w, behind, start).is_ok());
+}

@@ -97,6 +97,23 @@ pub fn plan_insert(mesh: &Mesh, p: DVec3, hint: TetId) -> Result<Plan, Refusal> 
     plan_insert_with(mesh, p, hint, &mut cavity, &mut in_cavity)
 }
 
+/// [`plan_insert`] for local work: the point is found by the walk alone (no search of every
+/// tet: [`Refusal::Outside`] where the walk leaves the tets) and a cavity of more than
+/// `max_cavity` tets is refused with [`Refusal::CavityTooLarge`]. For callers that place a node
+/// next to a known tet, such as a pyramid's apex over its quad.
+pub fn plan_insert_local(mesh: &Mesh, p: DVec3, hint: TetId, max_cavity: usize) -> Result<Plan, Refusal> {
+    let mut cavity = Vec::new();
+    let mut in_cavity = rustc_hash::FxHashSet::default();
+    if !p.is_finite() {
+        return Err(Refusal::NotApplicable("point is not finite"));
+    }
+    let t0 = match locate_by_walk(mesh, p, hint)? {
+        Location::Node(n) => return Err(Refusal::Duplicate(n)),
+        Location::Tet(t) => t,
+    };
+    plan_cavity(mesh, p, t0, &mut cavity, &mut in_cavity, max_cavity)
+}
+
 fn plan_insert_with(
     mesh: &Mesh,
     p: DVec3,
@@ -111,6 +128,18 @@ fn plan_insert_with(
         Location::Node(n) => return Err(Refusal::Duplicate(n)),
         Location::Tet(t) => t,
     };
+    plan_cavity(mesh, p, t0, cavity, in_cavity, usize::MAX)
+}
+
+/// The cavity of `p` grown from `t0`, made star-shaped, and its fan; refused past `max_cavity`.
+fn plan_cavity(
+    mesh: &Mesh,
+    p: DVec3,
+    t0: TetId,
+    cavity: &mut Vec<TetId>,
+    in_cavity: &mut rustc_hash::FxHashSet<TetId>,
+    max_cavity: usize,
+) -> Result<Plan, Refusal> {
     cavity.clear();
     in_cavity.clear();
     cavity.push(t0);
@@ -131,6 +160,9 @@ fn plan_insert_with(
                 cavity.push(u);
                 in_cavity.insert(u);
             }
+        }
+        if cavity.len() > max_cavity {
+            return Err(Refusal::CavityTooLarge);
         }
     }
     // Star-shape: every cavity boundary face must have p strictly behind it. Shrinking can expose
