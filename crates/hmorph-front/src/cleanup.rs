@@ -72,7 +72,9 @@ pub fn improve_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[NodeId]) -> usiz
 /// constraints on their faces, and every change to those stamps one of these nodes; so skipping
 /// a tet with no such stamp since its failed try gives the same mesh as trying it again, at a
 /// fraction of the cost (on cube_cyls_fine the levels' cleanups were 40% of the front's time,
-/// most of it retrying the same unimprovable tets at each of 44 levels).
+/// most of it retrying the same unimprovable tets at each of 44 levels). A memo holds epochs of
+/// the mesh it was filled on (`Mesh::epoch`): use it with that mesh only (a clone carries the
+/// same stamps; a mesh read back from a snapshot starts its stamps afresh, so start a new memo).
 #[derive(Clone, Debug, Default)]
 pub struct Unimproved {
     at: Vec<Option<Epoch>>,
