@@ -3,7 +3,6 @@
 use crate::error::PyramidError;
 use crate::site::{site, QuadSite};
 use hmorph_tetops::{Plan, TetOps};
-use hmorph_topo::geom::orient3d;
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{pyramid_scaled_jacobian, tet_scaled_jacobian};
 use hmorph_topo::{DVec3, Mesh};
@@ -247,43 +246,29 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
     out
 }
 
-/// `seed` less, repeatedly, every tet with an outside face (its neighbour across it not in the
-/// region) that `p` is not strictly behind, so that every outside face of what is left sees
-/// `p`; also less one tet of each constrained face inside the region, which a fan would lose.
+/// `seed` less one tet of each constrained face inside it (a fan would lose the face; the one
+/// not in `keep` goes), then carved to what `p` sees ([`hmorph_tetops::star_shaped_within`]).
 /// `None` if a tet of `keep` would have to go. The result may still hold a constrained edge or be
 /// fanned into an inverted tet; [`Plan::fan`] checks.
 fn carve_visible(mesh: &Mesh, seed: &[TetId], keep: &[TetId], p: DVec3) -> Option<Vec<TetId>> {
     let mut region: Vec<TetId> = seed.to_vec();
-    loop {
-        let mut drop: Option<TetId> = None;
-        'tets: for &t in &region {
-            for f in 0..4u8 {
-                let beyond = mesh.tet(t).adj[f as usize].tet();
-                let face = mesh.tet_face(t, f);
-                let inside = beyond.is_some_and(|u| region.contains(&u));
-                let bad = if inside {
-                    mesh.constraint_of_triangle(face).is_some()
-                } else {
-                    let [a, b, c] = face.map(|n| mesh.pos(n));
-                    orient3d(a, b, c, p) >= 0.0
-                };
-                if bad {
-                    // Of a constrained face inside, the tet that is not to be kept goes.
-                    let victim = match beyond.filter(|_| inside) {
-                        Some(u) if keep.contains(&t) => u,
-                        _ => t,
-                    };
-                    drop = Some(victim);
-                    break 'tets;
+    // Dropping a tet only turns inside faces into outside ones, so one pass finds every
+    // constrained face still inside.
+    let mut drop: Vec<TetId> = Vec::new();
+    for &t in seed {
+        for f in 0..4u8 {
+            let Some(u) = mesh.tet(t).adj[f as usize].tet() else { continue };
+            if seed.contains(&u) && mesh.constraint_of_triangle(mesh.tet_face(t, f)).is_some() {
+                let victim = if keep.contains(&t) { u } else { t };
+                if keep.contains(&victim) {
+                    return None;
                 }
+                drop.push(victim);
             }
         }
-        match drop {
-            None => return Some(region),
-            Some(t) if keep.contains(&t) => return None,
-            Some(t) => region.retain(|&x| x != t),
-        }
     }
+    region.retain(|t| !drop.contains(t));
+    hmorph_tetops::star_shaped_within(mesh, region, keep, p).ok()
 }
 
 /// Forms the pyramid on quad constraint `id`: merged if its two tets share their fourth node,

@@ -37,7 +37,7 @@ mod suppress;
 pub use collapse::plan_edge_collapse;
 pub use delaunay::{
     brio_order, delaunay_of_nodes, enclosing_box, hilbert_index, insert_points, locate, locate_by_walk, plan_insert,
-    plan_insert_local, Inserter, Location,
+    plan_insert_local, star_shaped_within, Inserter, Location,
 };
 pub use flips::{plan_swap22, plan_swap23, plan_swap32, plan_swap44, ring_triangle_tets};
 pub use outcome::{Change, Counters, OpKind, Refusal};

@@ -92,9 +92,7 @@ fn scan(mesh: &Mesh, p: DVec3) -> Result<Location, Refusal> {
 
 /// Plans the Bowyer-Watson insertion of a new node at `p`, starting the walk at `hint`.
 pub fn plan_insert(mesh: &Mesh, p: DVec3, hint: TetId) -> Result<Plan, Refusal> {
-    let mut cavity = Vec::new();
-    let mut in_cavity = rustc_hash::FxHashSet::default();
-    plan_insert_with(mesh, p, hint, &mut cavity, &mut in_cavity)
+    plan_insert_from(mesh, p, hint, false, usize::MAX)
 }
 
 /// [`plan_insert`] for local work: the point is found by the walk alone (no search of every
@@ -102,47 +100,60 @@ pub fn plan_insert(mesh: &Mesh, p: DVec3, hint: TetId) -> Result<Plan, Refusal> 
 /// `max_cavity` tets is refused with [`Refusal::CavityTooLarge`]. For callers that place a node
 /// next to a known tet, such as a pyramid's apex over its quad.
 pub fn plan_insert_local(mesh: &Mesh, p: DVec3, hint: TetId, max_cavity: usize) -> Result<Plan, Refusal> {
-    let mut cavity = Vec::new();
-    let mut in_cavity = rustc_hash::FxHashSet::default();
-    if !p.is_finite() {
-        return Err(Refusal::NotApplicable("point is not finite"));
-    }
-    let t0 = match locate_by_walk(mesh, p, hint)? {
-        Location::Node(n) => return Err(Refusal::Duplicate(n)),
-        Location::Tet(t) => t,
-    };
-    plan_cavity(mesh, p, t0, &mut cavity, &mut in_cavity, max_cavity)
+    plan_insert_from(mesh, p, hint, true, max_cavity)
 }
 
-fn plan_insert_with(
-    mesh: &Mesh,
-    p: DVec3,
-    hint: TetId,
-    cavity: &mut Vec<TetId>,
-    in_cavity: &mut rustc_hash::FxHashSet<TetId>,
-) -> Result<Plan, Refusal> {
+/// The tet holding `p` (by the walk alone with `walk_only`, else [`locate`]), then its cavity.
+fn plan_insert_from(mesh: &Mesh, p: DVec3, hint: TetId, walk_only: bool, max_cavity: usize) -> Result<Plan, Refusal> {
     if !p.is_finite() {
         return Err(Refusal::NotApplicable("point is not finite"));
     }
-    let t0 = match locate(mesh, p, hint)? {
+    let found = if walk_only { locate_by_walk(mesh, p, hint)? } else { locate(mesh, p, hint)? };
+    let t0 = match found {
         Location::Node(n) => return Err(Refusal::Duplicate(n)),
         Location::Tet(t) => t,
     };
-    plan_cavity(mesh, p, t0, cavity, in_cavity, usize::MAX)
+    plan_cavity(mesh, p, t0, max_cavity)
+}
+
+/// `region` less, repeatedly, the first of its tets (in order) with an outside face (one whose
+/// neighbour is not in the region) that `p` is not strictly behind: what is left is star-shaped
+/// from `p`, every outside face seeing it, so its fan from `p` ([`Plan::fan`]) has no inverted
+/// tet there. Shrinking exposes new outside faces, so it repeats until nothing changes. `Err`
+/// with the tet if one of `keep` would have to go. For a Delaunay cavity, and for any region a
+/// caller wants to fan from a point (a pyramid's apex).
+pub fn star_shaped_within(mesh: &Mesh, mut region: Vec<TetId>, keep: &[TetId], p: DVec3) -> Result<Vec<TetId>, TetId> {
+    let mut inside: rustc_hash::FxHashSet<TetId> = region.iter().copied().collect();
+    loop {
+        let mut drop = None;
+        'find: for &t in region.iter() {
+            for f in 0..4u8 {
+                let outside = mesh.tet(t).adj[f as usize].tet().is_none_or(|u| !inside.contains(&u));
+                if !outside {
+                    continue;
+                }
+                let tri = mesh.tet_face(t, f).map(|n| mesh.pos(n));
+                if orient3d(tri[0], tri[1], tri[2], p) >= 0.0 {
+                    drop = Some(t);
+                    break 'find;
+                }
+            }
+        }
+        match drop {
+            None => return Ok(region),
+            Some(t) if keep.contains(&t) => return Err(t),
+            Some(t) => {
+                inside.remove(&t);
+                region.retain(|&x| x != t);
+            }
+        }
+    }
 }
 
 /// The cavity of `p` grown from `t0`, made star-shaped, and its fan; refused past `max_cavity`.
-fn plan_cavity(
-    mesh: &Mesh,
-    p: DVec3,
-    t0: TetId,
-    cavity: &mut Vec<TetId>,
-    in_cavity: &mut rustc_hash::FxHashSet<TetId>,
-    max_cavity: usize,
-) -> Result<Plan, Refusal> {
-    cavity.clear();
-    in_cavity.clear();
-    cavity.push(t0);
+fn plan_cavity(mesh: &Mesh, p: DVec3, t0: TetId, max_cavity: usize) -> Result<Plan, Refusal> {
+    let mut cavity: Vec<TetId> = vec![t0];
+    let mut in_cavity: rustc_hash::FxHashSet<TetId> = rustc_hash::FxHashSet::default();
     in_cavity.insert(t0);
     let mut i = 0;
     while i < cavity.len() {
@@ -165,35 +176,9 @@ fn plan_cavity(
             return Err(Refusal::CavityTooLarge);
         }
     }
-    // Star-shape: every cavity boundary face must have p strictly behind it. Shrinking can expose
-    // new boundary faces, so repeat until nothing changes.
-    loop {
-        let mut drop = None;
-        'find: for &t in cavity.iter() {
-            for f in 0..4u8 {
-                let outside = mesh.tet(t).adj[f as usize].tet().is_none_or(|u| !in_cavity.contains(&u));
-                if !outside {
-                    continue;
-                }
-                let tri = mesh.tet_face(t, f).map(|n| mesh.pos(n));
-                if orient3d(tri[0], tri[1], tri[2], p) >= 0.0 {
-                    drop = Some(t);
-                    break 'find;
-                }
-            }
-        }
-        match drop {
-            None => break,
-            Some(t) if t == t0 => {
-                return Err(Refusal::NotApplicable("point lies on a constrained face or the boundary of the tets"));
-            }
-            Some(t) => {
-                in_cavity.remove(&t);
-                cavity.retain(|&x| x != t);
-            }
-        }
-    }
-    Plan::fan(mesh, cavity, p)
+    let cavity = star_shaped_within(mesh, cavity, &[t0], p)
+        .map_err(|_| Refusal::NotApplicable("point lies on a constrained face or the boundary of the tets"))?;
+    Plan::fan(mesh, &cavity, p)
 }
 
 /// A tet mesh of the box around `points`, enlarged by `margin` times its diagonal on every side,
