@@ -32,6 +32,12 @@ fn improve_tet(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
 /// Improves the tets in `tets` (worst first, ties by id) below [`CLEANUP_THRESHOLD`]; returns the
 /// number of flips applied. The mesh stays valid: every flip is a checked plan.
 pub fn improve_tets(mesh: &mut Mesh, ops: &mut TetOps, tets: &[TetId]) -> usize {
+    improve_listed(mesh, ops, tets, None)
+}
+
+/// [`improve_tets`], skipping with `memo` the tets it holds that nothing near has changed for
+/// since their failed try, and remembering the tets that fail now.
+fn improve_listed(mesh: &mut Mesh, ops: &mut TetOps, tets: &[TetId], mut memo: Option<&mut Unimproved>) -> usize {
     let mut bad: Vec<(f64, TetId)> = tets
         .iter()
         .filter(|&&t| mesh.tet_exists(t))
@@ -41,11 +47,22 @@ pub fn improve_tets(mesh: &mut Mesh, ops: &mut TetOps, tets: &[TetId]) -> usize 
     bad.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
     let mut applied = 0;
     for (_, t) in bad {
-        if mesh.tet_exists(t)
-            && tet_scaled_jacobian(&mesh.tet_points(t)) < CLEANUP_THRESHOLD
-            && improve_tet(mesh, ops, t)
-        {
+        if !mesh.tet_exists(t) || tet_scaled_jacobian(&mesh.tet_points(t)) >= CLEANUP_THRESHOLD {
+            continue;
+        }
+        if let Some(m) = memo.as_deref_mut() {
+            if m.still(mesh, t) {
+                m.skipped += 1;
+                continue;
+            }
+        }
+        let improved = improve_tet(mesh, ops, t);
+        if improved {
             applied += 1;
+        }
+        if let Some(m) = memo.as_deref_mut() {
+            let e = (!improved).then(|| mesh.epoch());
+            m.set(t, e);
         }
     }
     applied
@@ -108,29 +125,8 @@ impl Unimproved {
 /// `memo` carries the tets that had no improving flip from one level's cleanup to the next; the
 /// result is the same as with an empty one.
 pub fn improve_all(mesh: &mut Mesh, ops: &mut TetOps, memo: &mut Unimproved) -> (usize, usize) {
-    let mut bad: Vec<(f64, TetId)> = mesh
-        .tet_ids()
-        .map(|t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
-        .filter(|&(q, _)| q < CLEANUP_THRESHOLD)
-        .collect();
-    bad.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-    let mut flips = 0;
-    for (_, t) in bad {
-        if !mesh.tet_exists(t) || tet_scaled_jacobian(&mesh.tet_points(t)) >= CLEANUP_THRESHOLD {
-            continue;
-        }
-        if memo.still(mesh, t) {
-            memo.skipped += 1;
-            continue;
-        }
-        if improve_tet(mesh, ops, t) {
-            flips += 1;
-            memo.set(t, None);
-        } else {
-            let e = mesh.epoch();
-            memo.set(t, Some(e));
-        }
-    }
+    let tets: Vec<TetId> = mesh.tet_ids().collect();
+    let flips = improve_listed(mesh, ops, &tets, Some(memo));
     let moves = hmorph_recover::improve::smooth_interior(mesh, ops, 1);
     (flips, moves)
 }

@@ -108,7 +108,7 @@ pub enum Violation {
         /// The constraint.
         id: ConstraintId,
     },
-    /// With [`ValidateOptions::quads_whole`]: an element positive by the exact predicate whose
+    /// With [`ValidateOptions::finished`]: an element positive by the exact predicate whose
     /// Verdict scaled Jacobian is not positive in floating point (what VTK, check_mesh and
     /// solvers compute), or undefined.
     NotPositiveInFloat {
@@ -117,7 +117,7 @@ pub enum Violation {
         /// Its scaled Jacobian.
         scaled_jacobian: f64,
     },
-    /// With [`ValidateOptions::quads_whole`]: a quad meets two tet triangles, an input quad that
+    /// With [`ValidateOptions::finished`]: a quad meets two tet triangles, an input quad that
     /// is no hex or pyramid face or a hex or pyramid quad facing tets (both fine in the tet stage
     /// and while the front runs, where the front quads are exactly those; not in a finished
     /// mesh, where no quad may touch triangles).
@@ -144,20 +144,20 @@ pub struct ValidateOptions {
     /// pyramids' promise), and every element's Verdict scaled Jacobian positive in floating
     /// point, not only by the exact predicate. Off by default: the tet stage and the front's
     /// meshes have input quads split into two tet triangles, and tets positive only exactly.
-    pub quads_whole: bool,
+    pub finished: bool,
 }
 
 impl Default for ValidateOptions {
     fn default() -> Self {
-        ValidateOptions { volume_rel_tol: 1e-9, quads_whole: false }
+        ValidateOptions { volume_rel_tol: 1e-9, finished: false }
     }
 }
 
 impl ValidateOptions {
-    /// The checks of a finished mesh: the defaults, and every input quad whole
-    /// ([`ValidateOptions::quads_whole`]).
+    /// The checks of a finished mesh: the defaults, with every quad whole and every element
+    /// positive in floating point (the `finished` field).
     pub fn finished() -> Self {
-        ValidateOptions { quads_whole: true, ..ValidateOptions::default() }
+        ValidateOptions { finished: true, ..ValidateOptions::default() }
     }
 }
 
@@ -228,13 +228,13 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
                 break;
             }
         }
-        if opts.quads_whole {
+        if opts.finished {
             let sj = match e.kind() {
                 ElemKind::Tet => tet_scaled_jacobian(&[p[0], p[1], p[2], p[3]]),
                 ElemKind::Hex => hex_scaled_jacobian(&[p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]]),
                 ElemKind::Pyramid => pyramid_scaled_jacobian(&[p[0], p[1], p[2], p[3], p[4]]),
             };
-            if sj.is_nan() || sj <= 0.0 || is_verdict_undefined(sj) {
+            if sj <= 0.0 || is_verdict_undefined(sj) {
                 out.push(Violation::NotPositiveInFloat { elem: e, scaled_jacobian: sj });
             }
         }
@@ -406,7 +406,7 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
                 tri_covered_by_quad.insert(tri_key(t0), ());
                 tri_covered_by_quad.insert(tri_key(t1), ());
                 matched = true;
-                if opts.quads_whole {
+                if opts.finished {
                     out.push(Violation::SplitQuad { quad: q });
                 }
                 break;
@@ -461,7 +461,7 @@ pub fn validate_with(mesh: &Mesh, opts: &ValidateOptions) -> Vec<Violation> {
             });
         if ok {
             boundary_found[i] = true;
-            if let (true, Some(Face::Quad(quad))) = (opts.quads_whole, record.map(|r| r.faces[i])) {
+            if let (true, Some(Face::Quad(quad))) = (opts.finished, record.map(|r| r.faces[i])) {
                 out.push(Violation::SplitQuad { quad });
             }
         } else if let Some(Face::Quad(q)) = record.map(|r| r.faces[i]) {
