@@ -545,12 +545,11 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
     for _ in 0..MAX_RESCUES {
         // The nodes of flat tets, and of input quads still facing tets (hemmed in by the
         // pyramids on the hex faces around them).
-        let mut nodes: Vec<hmorph_topo::mesh::NodeId> = mesh
-            .tet_ids()
-            .filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR)
-            .flat_map(|t| mesh.tet(t).v)
-            .collect();
-        for id in crate::site::quads_facing_tets(mesh) {
+        let flat: Vec<TetId> =
+            mesh.tet_ids().filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR).collect();
+        let facing = crate::site::quads_facing_tets(mesh);
+        let mut nodes: Vec<hmorph_topo::mesh::NodeId> = flat.iter().flat_map(|&t| mesh.tet(t).v).collect();
+        for &id in &facing {
             if let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face {
                 nodes.extend(q);
                 // And their tets' other nodes: room one ring further out.
@@ -561,7 +560,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         // their face) or have a node of a hemmed-in input quad: taking every hex at those nodes
         // and one ring further out at once gave back far more hexes than the room needed.
         let mut close: Vec<u32> = Vec::new();
-        for t in mesh.tet_ids().filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR) {
+        for &t in &flat {
             let v = mesh.tet(t).v;
             for h in elements_at(mesh, &v, ElemKind::Hex) {
                 if mesh.hex(h).v.iter().filter(|n| v.contains(n)).count() >= 3 {
@@ -569,7 +568,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
                 }
             }
         }
-        for id in crate::site::quads_facing_tets(mesh) {
+        for &id in &facing {
             if let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face {
                 if mesh.constraint(id).kind == ConstraintKind::Boundary {
                     close.extend(elements_at(mesh, &q, ElemKind::Hex));
