@@ -6,6 +6,7 @@ mod error;
 
 use clap::{Parser, Subcommand};
 use error::CliError;
+use hmorph_recover::TetMeshOptions;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -57,6 +58,10 @@ enum Command {
         /// Print the summary as one JSON object.
         #[arg(long)]
         json: bool,
+        /// Grow the tet size away from the surface at this rate (0: the local quad size
+        /// everywhere, the paper's field; 0.2 to 0.5 for large models).
+        #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
+        grading: f64,
     },
     /// Mesh a closed quad surface: the tet mesh, then the advancing front that forms hexes.
     Mesh {
@@ -68,6 +73,10 @@ enum Command {
         /// Also write the whole summary as JSON to this file.
         #[arg(long)]
         report: Option<PathBuf>,
+        /// Grow the tet size away from the surface at this rate (0: the local quad size
+        /// everywhere, the paper's field; 0.2 to 0.5 for large models).
+        #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
+        grading: f64,
     },
     /// Write one of the generated fixture surfaces.
     Generate {
@@ -85,9 +94,23 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Check { surface, json, merge_tolerance } => commands::check::run(&surface, json, merge_tolerance),
         Command::Quality { mesh, json } => commands::quality::run(&mesh, json),
         Command::Convert { input, output } => commands::convert::run(&input, &output),
-        Command::Tetmesh { surface, output, json } => commands::tetmesh::run(&surface, &output, json),
-        Command::Mesh { surface, output, report } => commands::mesh::run(&surface, &output, report.as_deref()),
+        Command::Tetmesh { surface, output, json, grading } => {
+            commands::tetmesh::run(&surface, &output, json, &TetMeshOptions { grading })
+        }
+        Command::Mesh { surface, output, report, grading } => {
+            commands::mesh::run(&surface, &output, report.as_deref(), &TetMeshOptions { grading })
+        }
         Command::Generate { shape, output } => commands::generate::run(&shape, &output),
+    }
+}
+
+/// A grading rate: finite and not negative.
+fn parse_grading(s: &str) -> Result<f64, String> {
+    let g: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if g.is_finite() && g >= 0.0 {
+        Ok(g)
+    } else {
+        Err(format!("the grading must be a finite number of at least 0, not {s}"))
     }
 }
 

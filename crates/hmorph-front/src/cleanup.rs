@@ -5,67 +5,19 @@
 //! it raises the worst scaled Jacobian of the tets it replaces. swap22 is left out on purpose: on
 //! a front quad it would flip the diagonal that the hex behind the quad splits its volume on.
 
-use hmorph_tetops::{Plan, TetOps};
-use hmorph_topo::mesh::{Epoch, NodeId, TetId};
-use hmorph_topo::quality::tet_scaled_jacobian;
+use hmorph_recover::improve::improve_listed;
+pub use hmorph_recover::Unimproved;
+use hmorph_tetops::TetOps;
+use hmorph_topo::mesh::{NodeId, TetId};
 use hmorph_topo::Mesh;
 
 /// Tets below this scaled Jacobian are worked on.
 pub const CLEANUP_THRESHOLD: f64 = 0.3;
 
-fn worst(mesh: &Mesh, tets: &[TetId]) -> f64 {
-    tets.iter().map(|&t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min)
-}
-
-/// The best improving flip of tet `t`, applied; whether one was.
-fn improve_tet(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
-    let mut best: Option<(f64, Plan)> = None;
-    for p in hmorph_recover::improve::flips_of(mesh, t, false) {
-        let q = p.worst_quality(mesh);
-        if q > worst(mesh, &p.remove) && best.as_ref().is_none_or(|(b, _)| q > *b) {
-            best = Some((q, p));
-        }
-    }
-    best.is_some_and(|(_, p)| ops.apply(mesh, &p).is_ok())
-}
-
 /// Improves the tets in `tets` (worst first, ties by id) below [`CLEANUP_THRESHOLD`]; returns the
 /// number of flips applied. The mesh stays valid: every flip is a checked plan.
 pub fn improve_tets(mesh: &mut Mesh, ops: &mut TetOps, tets: &[TetId]) -> usize {
-    improve_listed(mesh, ops, tets, None)
-}
-
-/// [`improve_tets`], skipping with `memo` the tets it holds that nothing near has changed for
-/// since their failed try, and remembering the tets that fail now.
-fn improve_listed(mesh: &mut Mesh, ops: &mut TetOps, tets: &[TetId], mut memo: Option<&mut Unimproved>) -> usize {
-    let mut bad: Vec<(f64, TetId)> = tets
-        .iter()
-        .filter(|&&t| mesh.tet_exists(t))
-        .map(|&t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
-        .filter(|&(q, _)| q < CLEANUP_THRESHOLD)
-        .collect();
-    bad.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-    let mut applied = 0;
-    for (_, t) in bad {
-        if !mesh.tet_exists(t) || tet_scaled_jacobian(&mesh.tet_points(t)) >= CLEANUP_THRESHOLD {
-            continue;
-        }
-        if let Some(m) = memo.as_deref_mut() {
-            if m.still(mesh, t) {
-                m.skipped += 1;
-                continue;
-            }
-        }
-        let improved = improve_tet(mesh, ops, t);
-        if improved {
-            applied += 1;
-        }
-        if let Some(m) = memo.as_deref_mut() {
-            let e = (!improved).then(|| mesh.epoch());
-            m.set(t, e);
-        }
-    }
-    applied
+    improve_listed(mesh, ops, tets, CLEANUP_THRESHOLD, false, None)
 }
 
 /// 6c for a front that failed before: the tets at its nodes and at their edge neighbours.
@@ -82,52 +34,16 @@ pub fn improve_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[NodeId]) -> usiz
     improve_tets(mesh, ops, &tets)
 }
 
-/// The tets a start-of-level cleanup tried without finding an improving flip, and when: such a
-/// tet is tried again only once something within reach of its flips has changed. Every flip
-/// [`improve_tet`] considers (swap23 with a face neighbour, edge suppress of one of its edges)
-/// reads only elements having one of the tet's nodes, the positions of their nodes and the
-/// constraints on their faces, and every change to those stamps one of these nodes; so skipping
-/// a tet with no such stamp since its failed try gives the same mesh as trying it again, at a
-/// fraction of the cost (on cube_cyls_fine the levels' cleanups were 40% of the front's time,
-/// most of it retrying the same unimprovable tets at each of 44 levels). A memo holds epochs of
-/// the mesh it was filled on (`Mesh::epoch`): use it with that mesh only (a clone carries the
-/// same stamps; a mesh read back from a snapshot starts its stamps afresh, so start a new memo).
-#[derive(Clone, Debug, Default)]
-pub struct Unimproved {
-    at: Vec<Option<Epoch>>,
-    skipped: u64,
-}
-
-impl Unimproved {
-    /// How many tets the cleanups run with this memo skipped so far.
-    pub fn skipped(&self) -> u64 {
-        self.skipped
-    }
-
-    fn still(&self, mesh: &Mesh, t: TetId) -> bool {
-        let Some(Some(e)) = self.at.get(t as usize).copied() else { return false };
-        mesh.tet(t)
-            .v
-            .iter()
-            .all(|&n| mesh.star(n).iter().all(|&el| mesh.elem_nodes(el).iter().all(|&m| !mesh.changed_since(m, e))))
-    }
-
-    fn set(&mut self, t: TetId, e: Option<Epoch>) {
-        if self.at.len() <= t as usize {
-            self.at.resize(t as usize + 1, None);
-        }
-        self.at[t as usize] = e;
-    }
-}
-
 /// 6c at the start of a level: every remaining tet, then one sweep of smoothing of the nodes
 /// that only tets use (never a front node: those have a hex or are fixed). Returns (flips, moves).
-/// `memo` carries the tets that had no improving flip from one level's cleanup to the next; the
-/// result is the same as with an empty one.
+/// `memo` carries the tets that had no improving flip and the nodes that did not move from one
+/// level's cleanup to the next (see [`Unimproved`]): on cube_cyls_fine the levels' cleanups were
+/// 40% of the front's time, most of it retrying the same unimprovable tets at each of 44 levels.
+/// The result is the same as with an empty memo.
 pub fn improve_all(mesh: &mut Mesh, ops: &mut TetOps, memo: &mut Unimproved) -> (usize, usize) {
     let tets: Vec<TetId> = mesh.tet_ids().collect();
-    let flips = improve_listed(mesh, ops, &tets, Some(memo));
-    let moves = hmorph_recover::improve::smooth_interior(mesh, ops, 1);
+    let flips = improve_listed(mesh, ops, &tets, CLEANUP_THRESHOLD, false, Some(&mut *memo));
+    let moves = hmorph_recover::improve::smooth_interior_with(mesh, ops, 1, f64::INFINITY, memo);
     (flips, moves)
 }
 
@@ -154,8 +70,7 @@ mod tests {
         // (a height of 0.8 times the face's mean edge over its centre), where that keeps every
         // element there positive; the memo must see those changes, and skip only what a fresh
         // cleanup would try in vain.
-        let remembered: Vec<TetId> =
-            (0..memo.at.len() as TetId).filter(|&t| memo.at[t as usize].is_some() && mesh.tet_exists(t)).collect();
+        let remembered: Vec<TetId> = memo.tets().filter(|&t| mesh.tet_exists(t)).collect();
         assert!(remembered.len() > 10, "too few remembered tets to test with");
         let tet_only = |mesh: &Mesh, n: NodeId| {
             mesh.node(n).tag == hmorph_topo::NodeTag::Interior && mesh.star(n).iter().all(|e| e.as_tet().is_some())

@@ -3,10 +3,12 @@
 //! planar boundary quads), and a flip is taken only if it raises the worst quality of the tets it
 //! replaces. Constrained faces are never lost (the transformations refuse), so the boundary stays.
 
-use hmorph_tetops::{plan_edge_suppress, plan_swap22, plan_swap23, Plan, TetOps};
+use hmorph_tetops::{plan_edge_suppress, plan_edge_suppress_improving, plan_swap22, plan_swap23, Plan, TetOps};
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{tet_scaled_jacobian, tet_scaled_jacobian_unscaled};
 use hmorph_topo::Mesh;
+
+pub use crate::memo::Unimproved;
 
 /// Settings of the pass.
 #[derive(Clone, Copy, Debug)]
@@ -34,27 +36,60 @@ fn improves(mesh: &Mesh, plan: &Plan) -> bool {
 
 /// Runs the pass; returns how many flips it applied.
 pub fn improve_by_flips(mesh: &mut Mesh, ops: &mut TetOps, opts: &ImproveOptions) -> usize {
+    improve_by_flips_with(mesh, ops, opts, &mut Unimproved::default())
+}
+
+/// [`improve_by_flips`], skipping the tets `memo` remembers as unimprovable while nothing near
+/// them changed, and remembering those that fail now: the same mesh, less work when the pass runs
+/// again after other changes (smoothing, node insertion).
+pub fn improve_by_flips_with(mesh: &mut Mesh, ops: &mut TetOps, opts: &ImproveOptions, memo: &mut Unimproved) -> usize {
     let mut applied = 0;
+    let mut tets: Vec<TetId> = Vec::new();
     for _ in 0..opts.max_sweeps {
-        let mut bad: Vec<(f64, TetId)> = mesh
-            .tet_ids()
-            .map(|t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
-            .filter(|&(q, _)| q < opts.threshold)
-            .collect();
-        // Worst first, ties by id, so the pass is deterministic.
-        bad.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        let mut this_sweep = 0;
-        for (_, t) in bad {
-            if !mesh.tet_exists(t) || tet_scaled_jacobian(&mesh.tet_points(t)) >= opts.threshold {
-                continue;
-            }
-            if try_flips(mesh, ops, t) {
-                this_sweep += 1;
-            }
-        }
+        tets.clear();
+        tets.extend(mesh.tet_ids());
+        let this_sweep = improve_listed(mesh, ops, &tets, opts.threshold, true, Some(&mut *memo));
         applied += this_sweep;
         if this_sweep == 0 {
             break;
+        }
+    }
+    applied
+}
+
+/// Offers each tet of `tets` whose scaled Jacobian is below `threshold` (worst first, ties by id,
+/// so the pass is deterministic; a tet is skipped if an earlier flip removed it or lifted it
+/// above the threshold) the flips of [`flips_of`], and applies the one that raises the worst
+/// quality of the tets it replaces most, if any does. With `memo`, tets it remembers are skipped
+/// and the failures of this call remembered (see [`Unimproved`]). Returns the flips applied.
+/// The mesh stays valid: every flip is a checked plan.
+pub fn improve_listed(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    tets: &[TetId],
+    threshold: f64,
+    swap22: bool,
+    mut memo: Option<&mut Unimproved>,
+) -> usize {
+    let mut bad: Vec<(f64, TetId)> = tets
+        .iter()
+        .filter(|&&t| mesh.tet_exists(t))
+        .map(|&t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
+        .filter(|&(q, _)| q < threshold)
+        .collect();
+    bad.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let mut applied = 0;
+    for (_, t) in bad {
+        if !mesh.tet_exists(t) || tet_scaled_jacobian(&mesh.tet_points(t)) >= threshold {
+            continue;
+        }
+        if memo.as_deref_mut().is_some_and(|m| m.tet_still(mesh, t)) {
+            continue;
+        }
+        let improved = try_flips(mesh, ops, t, swap22);
+        applied += usize::from(improved);
+        if let Some(m) = memo.as_deref_mut() {
+            m.set_tet(mesh, t, improved);
         }
     }
     applied
@@ -76,10 +111,24 @@ pub fn flips_of(mesh: &Mesh, t: TetId, swap22: bool) -> Vec<Plan> {
     out
 }
 
-fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId) -> bool {
+/// The flips of [`flips_of`] that raise the worst quality of the tets they replace.
+fn improving_flips_of(mesh: &Mesh, t: TetId, swap22: bool) -> Vec<Plan> {
+    let v = mesh.tet(t).v;
+    let mut out: Vec<Plan> =
+        (0..4u8).filter_map(|f| plan_swap23(mesh, t, f).ok()).filter(|p| improves(mesh, p)).collect();
+    for [i, j] in TET_EDGES {
+        out.extend(plan_edge_suppress_improving(mesh, v[i], v[j]).ok());
+        if swap22 {
+            out.extend(plan_swap22(mesh, v[i], v[j]).ok().filter(|p| improves(mesh, p)));
+        }
+    }
+    out
+}
+
+fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId, swap22: bool) -> bool {
     let mut best: Option<(f64, Plan)> = None;
-    for p in flips_of(mesh, t, true) {
-        if improves(mesh, &p) {
+    for p in improving_flips_of(mesh, t, swap22) {
+        {
             let q = p.worst_quality(mesh);
             if best.as_ref().is_none_or(|(b, _)| q > *b) {
                 best = Some((q, p));
@@ -122,12 +171,32 @@ fn star_worst_above(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec
 /// node, each later one only the neighbours of nodes that moved in the sweep before (nothing
 /// else around them changed). Returns the number of moves.
 pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usize {
+    smooth_interior_with(mesh, ops, sweeps, f64::INFINITY, &mut Unimproved::default())
+}
+
+/// [`smooth_interior`] starting from the nodes of the tets whose scaled Jacobian is below `below`
+/// (every movable node with `f64::INFINITY`; see `docs/tetmesh.md` for why the tet stage smooths
+/// them all although the bad tets' nodes alone give it the same quality), skipping the nodes `memo` remembers as left in place
+/// while nothing in their star changed, and remembering those it leaves now (see
+/// [`Unimproved`]): the same mesh as without the memo, less work when smoothing runs again after
+/// other changes.
+pub fn smooth_interior_with(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    sweeps: usize,
+    below: f64,
+    memo: &mut Unimproved,
+) -> usize {
     let mut moved = 0;
     let mut nodes: Vec<NodeId> = mesh
-        .node_ids()
+        .tet_ids()
+        .filter(|&t| tet_scaled_jacobian_unscaled(&mesh.tet_points(t)) < below)
+        .flat_map(|t| mesh.tet(t).v)
         .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
-        .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
         .collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    nodes.retain(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet));
     let mut star: Vec<TetId> = Vec::new();
     let mut nb: Vec<NodeId> = Vec::new();
     let mut next: Vec<NodeId> = Vec::new();
@@ -135,6 +204,9 @@ pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usiz
         let mut this_sweep = 0;
         next.clear();
         for &n in &nodes {
+            if memo.node_still(mesh, n) {
+                continue;
+            }
             star.clear();
             star.extend(mesh.tets_around(n));
             nb.clear();
@@ -168,14 +240,17 @@ pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usiz
                     }
                 }
             }
+            let mut moved_now = false;
             if best.1 != old {
                 if let Ok((plan, _)) = hmorph_tetops::plan_relocate(mesh, n, best.1) {
                     if ops.apply(mesh, &plan).is_ok() {
+                        moved_now = true;
                         this_sweep += 1;
                         next.extend(nb.iter().copied().filter(|&m| mesh.node(m).tag == hmorph_topo::NodeTag::Interior));
                     }
                 }
             }
+            memo.set_node(mesh, n, moved_now);
         }
         moved += this_sweep;
         if this_sweep == 0 {

@@ -5,11 +5,13 @@
 pub mod boundary;
 pub mod exterior;
 pub mod improve;
+pub mod memo;
 pub mod recovery;
 pub mod refine;
 pub mod segment;
 pub mod split;
 pub mod tetmesh;
 
+pub use memo::Unimproved;
 pub use recovery::{recover_edge, recover_triangle, RecoveryError, RecoveryOptions, RecoveryStats};
-pub use tetmesh::{tetmesh, TetMeshError, TetMeshReport};
+pub use tetmesh::{tetmesh, tetmesh_with, TetMeshError, TetMeshOptions, TetMeshReport};

@@ -11,6 +11,8 @@ use hmorph_tetops::{locate_by_walk, Inserter, Location, TetOps};
 use hmorph_topo::mesh::*;
 use hmorph_topo::surface::SurfaceMesh;
 use hmorph_topo::{DVec3, Mesh};
+use rstar::primitives::GeomWithData;
+use rstar::RTree;
 
 /// Settings of the refinement.
 #[derive(Clone, Copy, Debug)]
@@ -24,11 +26,44 @@ pub struct RefineOptions {
     pub max_nodes_factor: usize,
     /// Most sweeps over the tets.
     pub max_sweeps: usize,
+    /// How fast the size grows away from the surface: with `g > 0` the size at a point is that of
+    /// the nearest surface node plus `g` times the distance to it, so the interior of a large
+    /// part fills with larger tets (a size field graded at rate `g`). `0` (the default) is the
+    /// paper's field: the boundary sizes interpolated linearly, the local quad size everywhere.
+    pub grading: f64,
 }
 
 impl Default for RefineOptions {
     fn default() -> Self {
-        RefineOptions { radius_factor: 0.9, min_distance_factor: 0.6, max_nodes_factor: 20, max_sweeps: 30 }
+        RefineOptions {
+            radius_factor: 0.9,
+            min_distance_factor: 0.6,
+            max_nodes_factor: 20,
+            max_sweeps: 30,
+            grading: 0.0,
+        }
+    }
+}
+
+/// The size field the refinement reads: the sizes of the nodes so far (by node id), interpolated
+/// over the tet that holds a point, or, when graded, the size of the nearest surface node grown
+/// linearly with the distance to it.
+struct Field<'a> {
+    size: &'a mut Vec<f64>,
+    graded: Option<(SurfaceSizes, f64)>,
+}
+
+/// The surface nodes' positions, each with its size, for nearest-node queries.
+type SurfaceSizes = RTree<GeomWithData<[f64; 3], f64>>;
+
+impl Field<'_> {
+    fn at(&self, mesh: &Mesh, t: TetId, p: DVec3) -> f64 {
+        match &self.graded {
+            Some((tree, rate)) => tree
+                .nearest_neighbor(&p.to_array())
+                .map_or(0.0, |s| s.data + rate * DVec3::from_array(*s.geom()).distance(p)),
+            None => size_at(mesh, self.size, t, p),
+        }
     }
 }
 
@@ -85,13 +120,24 @@ fn size_at(mesh: &Mesh, size: &[f64], t: TetId, p: DVec3) -> f64 {
 /// Adds interior nodes until the tets match the size field; `size` holds the size of every
 /// node so far (by node id) and grows with the new ones. Returns how many nodes were added.
 pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &RefineOptions) -> usize {
+    let graded = (opts.grading > 0.0).then(|| {
+        let surface: Vec<GeomWithData<[f64; 3], f64>> = mesh
+            .node_ids()
+            .filter(|&n| mesh.node(n).tag == NodeTag::Boundary)
+            .map(|n| GeomWithData::new(mesh.pos(n).to_array(), size.get(n as usize).copied().unwrap_or(0.0)))
+            .collect();
+        (RTree::bulk_load(surface), opts.grading)
+    });
+    let field = Field { size, graded };
     let budget = opts.max_nodes_factor * mesh.node_count().max(1);
     let mut kernel = Inserter::default();
     let mut added = 0;
+    let mut candidates: Vec<TetId> = Vec::new();
     for _ in 0..opts.max_sweeps {
-        let candidates: Vec<TetId> = mesh.tet_ids().collect();
         let mut this_sweep = 0;
-        for t in candidates {
+        candidates.clear();
+        candidates.extend(mesh.tet_ids());
+        for &t in &candidates {
             if added >= budget {
                 return added;
             }
@@ -103,7 +149,7 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
                 continue;
             };
             let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
-            let h = size_at(mesh, size, t, centroid);
+            let h = field.at(mesh, t, centroid);
             if h <= 0.0 || r <= opts.radius_factor * h {
                 continue;
             }
@@ -113,7 +159,7 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
                 let Ok(Location::Tet(holder)) = locate_by_walk(mesh, p, t) else {
                     continue;
                 };
-                let hp = size_at(mesh, size, holder, p);
+                let hp = field.at(mesh, holder, p);
                 let near = mesh.tet(holder).v.iter().any(|&n| mesh.pos(n).distance(p) < opts.min_distance_factor * hp);
                 if near {
                     continue;
@@ -124,10 +170,10 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
                 }
             }
             if let Some((n, hp)) = placed {
-                if size.len() <= n as usize {
-                    size.resize(n as usize + 1, 0.0);
+                if field.size.len() <= n as usize {
+                    field.size.resize(n as usize + 1, 0.0);
                 }
-                size[n as usize] = hp;
+                field.size[n as usize] = hp;
                 ops.counters.insert += 1;
                 added += 1;
                 this_sweep += 1;

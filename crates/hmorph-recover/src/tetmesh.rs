@@ -87,6 +87,26 @@ fn inward_of(mesh: &Mesh, f: &Face) -> DVec3 {
 /// goes first. So the stage is rerun, up to [`MAX_RERUNS`] times, with those quads first, and the
 /// run that changed the volume least is kept.
 pub fn tetmesh(surface: &SurfaceMesh, volume: f64, ops: &mut TetOps) -> Result<(Mesh, TetMeshReport), TetMeshError> {
+    tetmesh_with(surface, volume, ops, &TetMeshOptions::default())
+}
+
+/// Settings of the stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TetMeshOptions {
+    /// The size field's growth away from the surface (see
+    /// [`RefineOptions::grading`](crate::refine::RefineOptions::grading)): `0`, the default, keeps
+    /// the local quad size everywhere (the paper's 3.3); a large model's interior takes far fewer
+    /// tets at `0.2` to `0.5`.
+    pub grading: f64,
+}
+
+/// [`tetmesh`] with settings.
+pub fn tetmesh_with(
+    surface: &SurfaceMesh,
+    volume: f64,
+    ops: &mut TetOps,
+    opts: &TetMeshOptions,
+) -> Result<(Mesh, TetMeshReport), TetMeshError> {
     let start = ops.counters;
     let mut sliver_first: Vec<ConstraintId> = Vec::new();
     let mut best: Option<(Mesh, TetMeshReport, hmorph_tetops::Counters)> = None;
@@ -109,13 +129,19 @@ pub fn tetmesh(surface: &SurfaceMesh, volume: f64, ops: &mut TetOps) -> Result<(
     }
     let (mut mesh, mut report, counters) = best.ok_or(TetMeshError::Delaunay(Refusal::NotApplicable("no run")))?;
     ops.counters = counters;
-    refine_and_improve(&mut mesh, surface, ops, &mut report);
+    refine_and_improve(&mut mesh, surface, ops, opts, &mut report);
     Ok((mesh, report))
 }
 
 /// Interior nodes to the size field (paper 3.3), then the quality pass: flips and smoothing
 /// taking turns, each opening moves for the other.
-fn refine_and_improve(mesh: &mut Mesh, surface: &SurfaceMesh, ops: &mut TetOps, report: &mut TetMeshReport) {
+fn refine_and_improve(
+    mesh: &mut Mesh,
+    surface: &SurfaceMesh,
+    ops: &mut TetOps,
+    opts: &TetMeshOptions,
+    report: &mut TetMeshReport,
+) {
     let t = Instant::now();
     let mut size = crate::refine::surface_sizes(surface);
     // Steiner points take the mean size of the surface nodes next to them.
@@ -131,13 +157,20 @@ fn refine_and_improve(mesh: &mut Mesh, surface: &SurfaceMesh, ops: &mut TetOps, 
             .collect();
         size[n as usize] = if nb.is_empty() { 0.0 } else { nb.iter().sum::<f64>() / nb.len() as f64 };
     }
-    report.interior_nodes = crate::refine::refine(mesh, ops, &mut size, &crate::refine::RefineOptions::default());
+    report.interior_nodes = crate::refine::refine(
+        mesh,
+        ops,
+        &mut size,
+        &crate::refine::RefineOptions { grading: opts.grading, ..Default::default() },
+    );
     report.seconds_refinement = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let flips = crate::improve::ImproveOptions::default();
+    // The second round retries only what the first one's changes reach.
+    let mut memo = crate::Unimproved::default();
     for round in 0..2 {
-        report.improvement_flips += crate::improve::improve_by_flips(mesh, ops, &flips);
-        report.smoothing_moves += crate::improve::smooth_interior(mesh, ops, 2);
+        report.improvement_flips += crate::improve::improve_by_flips_with(mesh, ops, &flips, &mut memo);
+        report.smoothing_moves += crate::improve::smooth_interior_with(mesh, ops, 2, f64::INFINITY, &mut memo);
         if round < 1 {
             report.sliver_nodes += crate::improve::split_surface_slivers(mesh, ops, 0.2);
         }

@@ -153,3 +153,48 @@ fn torus_plate_sphere() {
     run_surface("plate", generate::plate_with_holes(&generate::Plate::default()).unwrap());
     run_surface("sphere", generate::sphere(12).unwrap());
 }
+
+/// A graded size field fills the interior of a sphere with larger tets: fewer of them, the mesh
+/// still valid, the surface kept, and the tets near the surface as small as without grading.
+#[test]
+fn grading_coarsens_the_interior_only() {
+    use hmorph_recover::{tetmesh_with, TetMeshOptions};
+    let s = hmorph_topo::surface::generate::sphere(12).unwrap();
+    let p = prepare_surface(s, &CheckOptions::default()).unwrap();
+    let mesh_with = |grading: f64| {
+        let mut ops = TetOps::default();
+        tetmesh_with(&p.mesh, p.report.enclosed_volume, &mut ops, &TetMeshOptions { grading }).unwrap().0
+    };
+    let uniform = mesh_with(0.0);
+    let graded = mesh_with(0.5);
+    assert!(validate(&graded).is_empty());
+    assert!(
+        graded.tet_count() * 3 < uniform.tet_count() * 2,
+        "graded {} against uniform {} tets",
+        graded.tet_count(),
+        uniform.tet_count()
+    );
+    let surface_nodes = p.mesh.points.len() as u32;
+    assert!((0..surface_nodes).all(|n| graded.pos(n) == p.mesh.points[n as usize]));
+    // The mean edge of the tets at the surface and of those deepest inside (the unit sphere's
+    // centre region), graded against uniform.
+    let mean_edge = |m: &hmorph_topo::Mesh, pick: &dyn Fn(&[hmorph_topo::DVec3; 4]) -> bool| {
+        let (mut sum, mut count) = (0.0, 0usize);
+        for t in m.tet_ids() {
+            let q = m.tet_points(t);
+            if pick(&q) {
+                for [i, j] in hmorph_topo::mesh::TET_EDGES {
+                    sum += q[i].distance(q[j]);
+                    count += 1;
+                }
+            }
+        }
+        sum / count.max(1) as f64
+    };
+    let deep = |q: &[hmorph_topo::DVec3; 4]| q.iter().all(|x| x.length() < 0.4);
+    let at_surface = |q: &[hmorph_topo::DVec3; 4]| q.iter().filter(|x| x.length() > 0.999).count() >= 3;
+    let (u_deep, g_deep) = (mean_edge(&uniform, &deep), mean_edge(&graded, &deep));
+    let (u_surf, g_surf) = (mean_edge(&uniform, &at_surface), mean_edge(&graded, &at_surface));
+    assert!(g_deep > 1.5 * u_deep, "deep tets: graded {g_deep} against uniform {u_deep}");
+    assert!(g_surf < 1.2 * u_surf, "surface tets: graded {g_surf} against uniform {u_surf}");
+}

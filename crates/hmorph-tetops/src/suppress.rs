@@ -19,13 +19,16 @@ pub const MAX_RING: usize = 32;
 /// Quality of the two tets a ring triangle makes: the worse Verdict scaled Jacobian, or
 /// `-inf` if either is not positive by the exact predicate.
 pub fn ring_triangle_quality(mesh: &Mesh, shell: &Shell, tri: [usize; 3]) -> f64 {
-    let mut q = f64::INFINITY;
-    for t in ring_triangle_tets(shell, tri) {
-        let p = t.map(|n| mesh.pos(n));
-        if !is_positive(p[0], p[1], p[2], p[3]) {
-            return f64::NEG_INFINITY;
-        }
-        q = q.min(tet_scaled_jacobian(&p));
+    ring_triangle_quality_above(mesh, shell, tri, f64::NEG_INFINITY)
+}
+
+/// [`ring_triangle_quality`], but `-inf` as well when the quality is at most `bar`: the exact
+/// predicate (the costly part) then runs only for triangles that can matter.
+fn ring_triangle_quality_above(mesh: &Mesh, shell: &Shell, tri: [usize; 3], bar: f64) -> f64 {
+    let tets = ring_triangle_tets(shell, tri).map(|t| t.map(|n| mesh.pos(n)));
+    let q = tet_scaled_jacobian(&tets[0]).min(tet_scaled_jacobian(&tets[1]));
+    if q <= bar || tets.iter().any(|p| !is_positive(p[0], p[1], p[2], p[3])) {
+        return f64::NEG_INFINITY;
     }
     q
 }
@@ -47,6 +50,18 @@ fn chords_cross(i: usize, j: usize, r: usize, s: usize) -> bool {
 /// `required` (ring indices): no triangle may cross one. This is how recovery asks edge suppress
 /// for an edge or face that must appear.
 pub fn best_ring_triangulation_with(mesh: &Mesh, shell: &Shell, required: &[(usize, usize)]) -> (Vec<[usize; 3]>, f64) {
+    best_ring_triangulation_above(mesh, shell, required, f64::NEG_INFINITY)
+}
+
+/// [`best_ring_triangulation_with`] where only a worst quality above `bar` matters: the same
+/// triangulation and quality when that is above `bar`, otherwise `-inf`. A triangle at or below
+/// the bar cannot be in a triangulation above it, so its tets need no exact test.
+fn best_ring_triangulation_above(
+    mesh: &Mesh,
+    shell: &Shell,
+    required: &[(usize, usize)],
+    bar: f64,
+) -> (Vec<[usize; 3]>, f64) {
     let n = shell.ring.len();
     if n < 3 {
         return (Vec::new(), f64::NEG_INFINITY);
@@ -66,7 +81,12 @@ pub fn best_ring_triangulation_with(mesh: &Mesh, shell: &Shell, required: &[(usi
                 if crosses {
                     continue;
                 }
-                let q = best[i * n + k].min(best[k * n + j]).min(ring_triangle_quality(mesh, shell, [i, k, j]));
+                let sub = best[i * n + k].min(best[k * n + j]);
+                if sub <= b {
+                    // Not better than the apex found already, whatever this triangle is.
+                    continue;
+                }
+                let q = sub.min(ring_triangle_quality_above(mesh, shell, [i, k, j], bar.max(b)));
                 if q > b {
                     b = q;
                     arg = k;
@@ -95,6 +115,22 @@ pub fn best_ring_triangulation_with(mesh: &Mesh, shell: &Shell, required: &[(usi
 /// face or edge (`a-b` itself, or a face of the shell) would be lost.
 pub fn plan_edge_suppress(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
     plan_edge_suppress_requiring(mesh, a, b, &[])
+}
+
+/// [`plan_edge_suppress`] only where it raises the worst scaled Jacobian of the shell's tets:
+/// the same plan when it does, a refusal otherwise, found with far fewer exact tests (a quality
+/// pass asks this of every edge of every bad tet, and most answers are no).
+pub fn plan_edge_suppress_improving(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
+    let s = closed_shell_any(mesh, a, b)?;
+    if s.len() > MAX_RING {
+        return Err(Refusal::NotApplicable("shell too large to suppress"));
+    }
+    let now = s.tets.iter().map(|&t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
+    let (tris, worst) = best_ring_triangulation_above(mesh, &s, &[], now);
+    if worst == f64::NEG_INFINITY {
+        return Err(Refusal::NotApplicable("no ring triangulation raises the shell's worst quality"));
+    }
+    shell_plan(mesh, &s, OpKind::EdgeSuppress, &tris)
 }
 
 /// edge_suppress of `a-b` whose ring triangulation must contain the edges `required` (pairs of
@@ -169,4 +205,50 @@ pub fn plan_shell_chord(mesh: &Mesh, a: NodeId, b: NodeId, u: NodeId, v: NodeId)
         }
     }
     best.map(|(_, p)| p).ok_or(last_err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmorph_topo::mesh::build::kuhn_grid;
+
+    /// The pruned search gives the full search's plan wherever that plan raises the shell's worst
+    /// quality, and refuses everywhere else: over every interior edge of a jittered grid.
+    #[test]
+    fn improving_suppress_is_the_full_one_where_it_improves() {
+        let mut mesh = kuhn_grid(4);
+        // Jitter the interior nodes (deterministically) so the shells differ in quality.
+        for n in mesh.node_ids().collect::<Vec<_>>() {
+            let p = mesh.pos(n);
+            if mesh.node(n).tag == NodeTag::Interior {
+                let k = n as f64;
+                let d = hmorph_topo::DVec3::new((k * 0.37).sin(), (k * 0.71).cos(), (k * 1.13).sin()) * 0.3;
+                mesh.set_pos(n, p + d);
+            }
+        }
+        let mut edges: Vec<(NodeId, NodeId)> =
+            mesh.tet_ids().flat_map(|t| TET_EDGES.map(|[i, j]| (mesh.tet(t).v[i], mesh.tet(t).v[j]))).collect();
+        edges.iter_mut().for_each(|e| *e = (e.0.min(e.1), e.0.max(e.1)));
+        edges.sort_unstable();
+        edges.dedup();
+        let (mut improving, mut refused) = (0, 0);
+        for (a, b) in edges {
+            let full = plan_edge_suppress(&mesh, a, b);
+            let pruned = plan_edge_suppress_improving(&mesh, a, b);
+            let raises = full.as_ref().is_ok_and(|p| {
+                let before =
+                    p.remove.iter().map(|&t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
+                p.worst_quality(&mesh) > before
+            });
+            if raises {
+                let (f, p) = (full.unwrap(), pruned.expect("an improving suppress must be found"));
+                assert_eq!((&f.remove, &f.create), (&p.remove, &p.create), "edge {a}-{b}");
+                improving += 1;
+            } else {
+                assert!(pruned.is_err(), "edge {a}-{b}: the pruned search offered a non-improving plan");
+                refused += 1;
+            }
+        }
+        assert!(improving > 0 && refused > 0, "{improving} improving, {refused} refused");
+    }
 }

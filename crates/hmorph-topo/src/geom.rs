@@ -24,7 +24,19 @@ fn c(p: DVec3) -> Coord3D<f64> {
 /// The magnitude is approximately six times the signed volume; only the sign is exact.
 #[inline]
 pub fn orient3d(a: DVec3, b: DVec3, c_: DVec3, d: DVec3) -> f64 {
+    // Four points with one coordinate exactly equal lie in an axis plane: exactly coplanar. The
+    // planar faces of CAD parts give many such quadruples, and for each `robust` would otherwise
+    // run its whole adaptive expansion only to find zero (two thirds of the surface check's time
+    // on cube_cyls_fine). The comparisons cost next to nothing on general points.
+    if same(a.x, b.x, c_.x, d.x) || same(a.y, b.y, c_.y, d.y) || same(a.z, b.z, c_.z, d.z) {
+        return 0.0;
+    }
     -robust::orient3d(c(a), c(b), c(c_), c(d))
+}
+
+#[inline(always)]
+fn same(a: f64, b: f64, c: f64, d: f64) -> bool {
+    a == b && b == c && c == d
 }
 
 /// Whether the tet `(a, b, c, d)` is positively oriented, exactly. False for coplanar points and
@@ -139,6 +151,31 @@ mod tests {
     const X: DVec3 = DVec3::X;
     const Y: DVec3 = DVec3::Y;
     const Z: DVec3 = DVec3::Z;
+
+    /// The axis-plane shortcut gives exactly what the adaptive predicate gives: zero for four
+    /// points sharing a coordinate, and the shortcut never fires for points that do not.
+    #[test]
+    fn axis_planes_are_exactly_coplanar() {
+        // A small deterministic generator (xorshift): coordinates on a coarse lattice, so that
+        // shared coordinates and exact coplanarity off the axis planes both occur.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % 5) as f64 * 0.1 - 0.2
+        };
+        let (mut zeros, mut shortcut) = (0, 0);
+        for _ in 0..20_000 {
+            let p: [DVec3; 4] = std::array::from_fn(|_| DVec3::new(next(), next(), next()));
+            let exact = -robust::orient3d(c(p[0]), c(p[1]), c(p[2]), c(p[3]));
+            let ours = orient3d(p[0], p[1], p[2], p[3]);
+            assert_eq!(ours.signum() * f64::from(ours != 0.0), exact.signum() * f64::from(exact != 0.0), "{p:?}");
+            zeros += usize::from(exact == 0.0);
+            shortcut += usize::from((0..3).any(|k| p.iter().all(|q| q[k] == p[0][k])));
+        }
+        assert!(shortcut > 50 && zeros > shortcut, "the draw must exercise both kinds: {shortcut} {zeros}");
+    }
 
     #[test]
     fn orientation_follows_vtk_order() {

@@ -8,7 +8,7 @@ use super::quality::KindStats;
 use crate::error::CliError;
 use hmorph_front::{advance, FrontOptions, FrontReport};
 use hmorph_pyramid::{form_pyramids, PyramidReport};
-use hmorph_recover::{tetmesh, TetMeshReport};
+use hmorph_recover::{tetmesh_with, TetMeshOptions, TetMeshReport};
 use hmorph_tetops::TetOps;
 use hmorph_topo::surface::{prepare_surface, CheckOptions};
 use hmorph_topo::{validate_with, ValidateOptions};
@@ -63,7 +63,12 @@ pub struct MeshSummary {
 }
 
 /// Runs the pipeline on `surface`, writes `output` and, if asked, the JSON `report`.
-pub fn run(surface: &Path, output: &Path, report: Option<&Path>) -> Result<ExitCode, CliError> {
+pub fn run(
+    surface: &Path,
+    output: &Path,
+    report: Option<&Path>,
+    tet_opts: &TetMeshOptions,
+) -> Result<ExitCode, CliError> {
     let mut seconds = Seconds::default();
     let t = Instant::now();
     let s = hmorph_io::read_surface(surface)?;
@@ -73,7 +78,7 @@ pub fn run(surface: &Path, output: &Path, report: Option<&Path>) -> Result<ExitC
 
     let t = Instant::now();
     let mut ops = TetOps::default();
-    let (mut mesh, tet_report) = tetmesh(&prepared.mesh, prepared.report.enclosed_volume, &mut ops)
+    let (mut mesh, tet_report) = tetmesh_with(&prepared.mesh, prepared.report.enclosed_volume, &mut ops, tet_opts)
         .map_err(|e| CliError::input(surface, e.to_string()))?;
     seconds.tetmesh = t.elapsed().as_secs_f64();
 

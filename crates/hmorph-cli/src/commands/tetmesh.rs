@@ -2,7 +2,7 @@
 //! 2-3), validated before it is written.
 
 use crate::error::CliError;
-use hmorph_recover::{tetmesh, TetMeshReport};
+use hmorph_recover::{tetmesh_with, TetMeshOptions, TetMeshReport};
 use hmorph_tetops::{Counters, TetOps};
 use hmorph_topo::quality::tet_dihedral_angles;
 use hmorph_topo::surface::{prepare_surface, CheckOptions};
@@ -42,7 +42,7 @@ pub struct TetMeshSummary {
 }
 
 /// Runs the stage on `surface` and writes `output`.
-pub fn run(surface: &Path, output: &Path, json: bool) -> Result<ExitCode, CliError> {
+pub fn run(surface: &Path, output: &Path, json: bool, tet_opts: &TetMeshOptions) -> Result<ExitCode, CliError> {
     let t0 = Instant::now();
     let s = hmorph_io::read_surface(surface)?;
     let prepared = prepare_surface(s, &CheckOptions::default())
@@ -50,7 +50,7 @@ pub fn run(surface: &Path, output: &Path, json: bool) -> Result<ExitCode, CliErr
     let seconds_check = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let mut ops = TetOps::default();
-    let (mesh, report) = tetmesh(&prepared.mesh, prepared.report.enclosed_volume, &mut ops)
+    let (mesh, report) = tetmesh_with(&prepared.mesh, prepared.report.enclosed_volume, &mut ops, tet_opts)
         .map_err(|e| CliError::input(surface, e.to_string()))?;
     let seconds_total = t1.elapsed().as_secs_f64();
     let violations = validate(&mesh);
