@@ -6,6 +6,7 @@ mod error;
 
 use clap::{Parser, Subcommand};
 use error::CliError;
+use hmorph_recover::refine::RefineOptions;
 use hmorph_recover::TetMeshOptions;
 use std::io::Write;
 use std::path::PathBuf;
@@ -95,13 +96,18 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Quality { mesh, json } => commands::quality::run(&mesh, json),
         Command::Convert { input, output } => commands::convert::run(&input, &output),
         Command::Tetmesh { surface, output, json, grading } => {
-            commands::tetmesh::run(&surface, &output, json, &TetMeshOptions { grading })
+            commands::tetmesh::run(&surface, &output, json, &tet_options(grading))
         }
         Command::Mesh { surface, output, report, grading } => {
-            commands::mesh::run(&surface, &output, report.as_deref(), &TetMeshOptions { grading })
+            commands::mesh::run(&surface, &output, report.as_deref(), &tet_options(grading))
         }
         Command::Generate { shape, output } => commands::generate::run(&shape, &output),
     }
+}
+
+/// The tet stage's settings for a grading rate.
+fn tet_options(grading: f64) -> TetMeshOptions {
+    TetMeshOptions { refine: RefineOptions { grading, ..RefineOptions::default() } }
 }
 
 /// A grading rate: finite and not negative.

@@ -15,7 +15,7 @@ use rstar::primitives::GeomWithData;
 use rstar::RTree;
 
 /// Settings of the refinement.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RefineOptions {
     /// A tet is refined when its circumradius exceeds `radius_factor` times the local size.
     pub radius_factor: f64,

@@ -93,11 +93,11 @@ pub fn tetmesh(surface: &SurfaceMesh, volume: f64, ops: &mut TetOps) -> Result<(
 /// Settings of the stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TetMeshOptions {
-    /// The size field's growth away from the surface (see
-    /// [`RefineOptions::grading`](crate::refine::RefineOptions::grading)): `0`, the default, keeps
-    /// the local quad size everywhere (the paper's 3.3); a large model's interior takes far fewer
-    /// tets at `0.2` to `0.5`.
-    pub grading: f64,
+    /// The interior nodes (3.3): among them the size field's growth away from the surface
+    /// ([`RefineOptions::grading`](crate::refine::RefineOptions::grading)): `0`, the default,
+    /// keeps the local quad size everywhere (the paper's field); a large model's interior takes
+    /// far fewer tets at `0.2` to `0.5`.
+    pub refine: crate::refine::RefineOptions,
 }
 
 /// [`tetmesh`] with settings.
@@ -157,12 +157,7 @@ fn refine_and_improve(
             .collect();
         size[n as usize] = if nb.is_empty() { 0.0 } else { nb.iter().sum::<f64>() / nb.len() as f64 };
     }
-    report.interior_nodes = crate::refine::refine(
-        mesh,
-        ops,
-        &mut size,
-        &crate::refine::RefineOptions { grading: opts.grading, ..Default::default() },
-    );
+    report.interior_nodes = crate::refine::refine(mesh, ops, &mut size, &opts.refine);
     report.seconds_refinement = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let flips = crate::improve::ImproveOptions::default();

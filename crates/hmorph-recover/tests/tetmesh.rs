@@ -163,7 +163,14 @@ fn grading_coarsens_the_interior_only() {
     let p = prepare_surface(s, &CheckOptions::default()).unwrap();
     let mesh_with = |grading: f64| {
         let mut ops = TetOps::default();
-        tetmesh_with(&p.mesh, p.report.enclosed_volume, &mut ops, &TetMeshOptions { grading }).unwrap().0
+        tetmesh_with(
+            &p.mesh,
+            p.report.enclosed_volume,
+            &mut ops,
+            &TetMeshOptions { refine: hmorph_recover::refine::RefineOptions { grading, ..Default::default() } },
+        )
+        .unwrap()
+        .0
     };
     let uniform = mesh_with(0.0);
     let graded = mesh_with(0.5);
