@@ -121,6 +121,7 @@ impl Advancer {
         // tet mesh as the tet stage left it (already improved there).
         if let Some(l) = self.fronts.next_level() {
             if self.level.is_some_and(|done| l > done) && self.opts.level_cleanup {
+                self.fronts.forget_adjacency();
                 let (flips, moves) = crate::cleanup::improve_all(mesh, ops, &mut self.unimproved);
                 self.report.cleanup_flips += flips as u64;
                 self.report.cleanup_moves += moves as u64;
@@ -134,6 +135,8 @@ impl Advancer {
             }
         }
         if let Some(seamed) = self.seam_pending(mesh, ops) {
+            // A seam moves and merges front nodes.
+            self.fronts.forget_adjacency();
             return Some(seamed);
         }
         let picked = self.fronts.pop()?;
@@ -151,6 +154,8 @@ impl Advancer {
                 let base = formed.proto.base;
                 let hex = formed.hex;
                 self.finish(mesh, ops, formed);
+                // The local smoothing of 3.11 moved front nodes.
+                self.fronts.forget_adjacency();
                 Some(Step::Hex { hex, picked, base })
             }
             Err(reason) => {

@@ -2,7 +2,7 @@
 //! fronts, the modifier chi and the quad metric beta of eq. 3.
 
 use crate::front::FrontId;
-use crate::state::{adjacents, STATE_ANGLE};
+use crate::state::STATE_ANGLE;
 use crate::store::Fronts;
 use hmorph_topo::mesh::NodeId;
 use hmorph_topo::quality::quad_beta;
@@ -73,7 +73,7 @@ impl Lambda {
             if visits > LAMBDA_VISITS {
                 break;
             }
-            for (g, alpha) in adjacents(mesh, fronts, f).into_iter().flatten() {
+            for (g, alpha) in fronts.adjacents_cached(mesh, f).into_iter().flatten() {
                 // A reflex edge (the front folds away from the tets) leads out of the plane, not
                 // along it: see `REFLEX_ANGLE`.
                 if alpha > REFLEX_ANGLE {

@@ -6,6 +6,8 @@ use crate::front::{Front, FrontId, FrontStatus};
 use hmorph_topo::mesh::{ConstrainedFace, ConstraintId, ConstraintKind, NodeId};
 use hmorph_topo::surface::Face;
 use hmorph_topo::Mesh;
+use rustc_hash::FxHashMap;
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 
 /// Every front ever made (done ones stay, so ids are stable), the live fronts at each node, and
@@ -18,7 +20,13 @@ pub struct Fronts {
     /// level -> the five state lists (index = number of edges with alpha < 3pi/4), each a stack
     /// of (front, stamp); an entry whose stamp is not the front's current one is stale.
     lists: BTreeMap<u32, [Vec<(FrontId, u32)>; 5]>,
+    /// The adjacent fronts and alphas (`state::adjacents`) of the fronts lambda traversals have
+    /// visited since the fronts or their nodes last changed: see [`Fronts::adjacents_cached`].
+    adjacency: RefCell<FxHashMap<FrontId, Adjacents>>,
 }
+
+/// The adjacent front and alpha at each of a front's four edges.
+pub type Adjacents = [Option<(FrontId, f64)>; 4];
 
 impl Fronts {
     /// The initial front (3.4): one per boundary quad constraint, oriented into the volume, at
@@ -62,6 +70,7 @@ impl Fronts {
 
     /// Adds a front (live) and indexes it at its nodes; returns its id.
     pub fn insert(&mut self, front: Front) -> FrontId {
+        self.forget_adjacency();
         let id = self.fronts.len() as FrontId;
         for &n in &front.quad {
             let n = n as usize;
@@ -76,6 +85,7 @@ impl Fronts {
 
     /// Marks front `f` done and drops it from the node index.
     pub fn retire(&mut self, f: FrontId) {
+        self.forget_adjacency();
         let Some(front) = self.fronts.get_mut(f as usize) else {
             return;
         };
@@ -90,6 +100,7 @@ impl Fronts {
     /// Gives live front `f` a new quad and constraint (a seam merged one of its nodes into
     /// another), keeping the node index in step.
     pub fn rename(&mut self, f: FrontId, quad: [NodeId; 4], constraint: ConstraintId) {
+        self.forget_adjacency();
         let Some(front) = self.fronts.get_mut(f as usize) else {
             return;
         };
@@ -111,6 +122,30 @@ impl Fronts {
                 list.insert(at, f);
             }
         }
+    }
+
+    /// `state::adjacents` of front `f`, remembered until [`Fronts::forget_adjacency`] (or a
+    /// front is inserted, retired or renamed). The lambda traversal of every attempt visits up to
+    /// 256 fronts, and the attempts between two hexes visit mostly the same ones (on
+    /// cube_cyls_fine the traversals were a fifth of the front's time). The caller must forget
+    /// whenever a front node may have moved (the advancer does after every hex and seam, and a
+    /// failed attempt puts every node back). Debug builds check every answer against a fresh one.
+    pub fn adjacents_cached(&self, mesh: &Mesh, f: FrontId) -> Adjacents {
+        if let Some(&a) = self.adjacency.borrow().get(&f) {
+            debug_assert!(
+                same_adjacents(&a, &crate::state::adjacents(mesh, self, f)),
+                "front {f}: remembered adjacents are stale"
+            );
+            return a;
+        }
+        let a = crate::state::adjacents(mesh, self, f);
+        self.adjacency.borrow_mut().insert(f, a);
+        a
+    }
+
+    /// Forgets every remembered [`Fronts::adjacents_cached`] answer.
+    pub fn forget_adjacency(&self) {
+        self.adjacency.borrow_mut().clear();
     }
 
     /// Front `f`, if it exists.
@@ -216,6 +251,15 @@ pub fn front_constraint(quad: [NodeId; 4], diagonal: hmorph_topo::geom::Diagonal
 /// facing tets), as opposed to the input surface's.
 pub fn is_front_constraint(mesh: &Mesh, c: ConstraintId) -> bool {
     mesh.constraint_exists(c) && mesh.constraint(c).kind == ConstraintKind::Front
+}
+
+/// Whether two adjacency answers agree exactly (alphas compared bit for bit).
+fn same_adjacents(a: &Adjacents, b: &Adjacents) -> bool {
+    a.iter().zip(b).all(|(x, y)| match (x, y) {
+        (None, None) => true,
+        (Some((f, p)), Some((g, q))) => f == g && p.to_bits() == q.to_bits(),
+        _ => false,
+    })
 }
 
 #[cfg(test)]
