@@ -144,13 +144,26 @@ fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId, swap22: bool) -> bool 
 /// The worst Verdict scaled Jacobian of tets `star` (those at node `n`) with `n` at `p`, if it is
 /// above `bar`; `None` as soon as one tet is at or below `bar` or not positive by the exact
 /// predicate (the test that rejects most candidates, so it runs last).
-fn star_worst_above(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3, bar: f64) -> Option<f64> {
+/// `first` is where the look round the star starts, left at the tet that gave up (see
+/// `star_angles_within`; the answer does not depend on it).
+fn star_worst_above(
+    mesh: &Mesh,
+    star: &[TetId],
+    n: NodeId,
+    p: hmorph_topo::DVec3,
+    bar: f64,
+    first: &mut usize,
+) -> Option<f64> {
     let mut w = f64::INFINITY;
-    for &t in star {
-        let v = mesh.tet(t).v;
+    let len = star.len();
+    let start = if *first < len { *first } else { 0 };
+    for i in 0..len {
+        let k = (start + i) % len;
+        let v = mesh.tet(star[k]).v;
         let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
         let sj = tet_scaled_jacobian_unscaled(&q);
         if sj <= bar {
+            *first = k;
             return None;
         }
         w = w.min(sj);
@@ -221,9 +234,10 @@ pub fn smooth_interior_with(
             let now =
                 star.iter().map(|&t| tet_scaled_jacobian_unscaled(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
             let mut best = (now, old);
+            let mut first = 0;
             for f in [1.0, 0.5, 0.25] {
                 let p = old.lerp(target, f);
-                if let Some(q) = star_worst_above(mesh, &star, n, p, best.0 + 1e-12) {
+                if let Some(q) = star_worst_above(mesh, &star, n, p, best.0 + 1e-12, &mut first) {
                     best = (q, p);
                 }
             }
@@ -234,7 +248,7 @@ pub fn smooth_interior_with(
                     let h = nb.iter().map(|&m| mesh.pos(m).distance(old)).fold(f64::INFINITY, f64::min);
                     for f in [0.3, 0.15, 0.05] {
                         let p = old + away * (f * h);
-                        if let Some(q) = star_worst_above(mesh, &star, n, p, best.0 + 1e-12) {
+                        if let Some(q) = star_worst_above(mesh, &star, n, p, best.0 + 1e-12, &mut first) {
                             best = (q, p);
                         }
                     }
@@ -372,7 +386,7 @@ fn min_dihedral_cos(p: &[hmorph_topo::DVec3; 4]) -> f64 {
 /// [`min_dihedral_cos`]; smaller is better), with their worst scaled Jacobian; `None` if a tet
 /// would not be positive by the exact predicate.
 fn star_angles_at(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3) -> Option<(f64, f64)> {
-    star_angles_within(mesh, star, n, p, f64::INFINITY, f64::NEG_INFINITY)
+    star_angles_within(mesh, star, n, p, f64::INFINITY, f64::NEG_INFINITY, &mut 0)
 }
 
 /// [`star_angles_at`], giving up (`None`) as soon as one tet's min-dihedral cosine reaches
@@ -385,13 +399,21 @@ fn star_angles_within(
     p: hmorph_topo::DVec3,
     cos_bar: f64,
     sj_bar: f64,
+    first: &mut usize,
 ) -> Option<(f64, f64)> {
+    // The tets are looked at from `first` on, round the star, and `first` is left at the one
+    // that gave up: the nearby candidates of a pattern search mostly fail on the same tet, so it
+    // goes first next time. The answer does not depend on the order (a maximum and a minimum).
     let (mut cos, mut sj) = (-1.0f64, f64::INFINITY);
-    for &t in star {
-        let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });
+    let len = star.len();
+    let start = if *first < len { *first } else { 0 };
+    for i in 0..len {
+        let k = (start + i) % len;
+        let q = mesh.tet(star[k]).v.map(|m| if m == n { p } else { mesh.pos(m) });
         cos = cos.max(min_dihedral_cos(&q));
         sj = sj.min(tet_scaled_jacobian_unscaled(&q));
         if cos >= cos_bar || sj <= sj_bar {
+            *first = k;
             return None;
         }
     }
@@ -517,11 +539,12 @@ fn polish_node(
             .map(|m| mesh.pos(m).distance(old))
             .fold(f64::INFINITY, f64::min);
         let mut best = (aim.score(now), old);
+        let mut first = 0;
         for step in [0.25, 0.1, 0.04] {
             for &d in dirs {
                 let p = old + d * (step * h);
                 let (cos_bar, sj_bar) = aim.bars(best.0);
-                if let Some(cand) = star_angles_within(mesh, star, n, p, cos_bar, sj_bar) {
+                if let Some(cand) = star_angles_within(mesh, star, n, p, cos_bar, sj_bar, &mut first) {
                     let score = aim.score(cand);
                     if score > best.0 + 1e-12 && aim.allows(now, cand) {
                         best = (score, p);
@@ -600,19 +623,26 @@ pub fn insert_at_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj
         let own: Vec<NodeId> = mesh.tet(t).v.into_iter().filter(|&n| movable(mesh, n)).collect();
         let mut best: Option<(f64, usize)> = None;
         let candidates = flat_tet_candidates(&mesh.tet_points(t));
+        let mut kept = false;
         for (k, &c) in candidates.iter().enumerate() {
-            if let Some(score) = try_flat_tet_node(mesh, ops, t, c, &own, aim, &dirs, &mut star, false) {
+            // A try that meets both goals ends the search, so it is kept on the spot rather than
+            // rolled back and made again (the same mesh: a try is a function of the mesh, and a
+            // rollback restores it exactly).
+            if let Some((score, k_kept)) = try_flat_tet_node(mesh, ops, t, c, &own, aim, &dirs, &mut star, Keep::IfDone)
+            {
+                if k_kept {
+                    kept = true;
+                    break;
+                }
                 if best.is_none_or(|(b, _)| score > b) {
                     best = Some((score, k));
                 }
-                // Both goals met: no later candidate is needed.
-                if score >= 1.0 {
-                    break;
-                }
             }
         }
-        if let Some((_, k)) = best {
-            if try_flat_tet_node(mesh, ops, t, candidates[k], &own, aim, &dirs, &mut star, true).is_some() {
+        if kept {
+            added += 1;
+        } else if let Some((_, k)) = best {
+            if try_flat_tet_node(mesh, ops, t, candidates[k], &own, aim, &dirs, &mut star, Keep::Always).is_some() {
                 added += 1;
             }
         }
@@ -620,9 +650,18 @@ pub fn insert_at_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj
     added
 }
 
+/// When a try of [`insert_at_flat_tets`] that improves is kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Keep {
+    /// Always.
+    Always,
+    /// When it meets both goals (a score of at least 1).
+    IfDone,
+}
+
 /// One try of [`insert_at_flat_tets`]: the new node at `c`, then the polish of it and of `own`.
-/// Returns the touched tets' largest [`min_dihedral_cos`] if the try is an improvement; kept only
-/// with `keep`, otherwise (and whenever it is no improvement) rolled back, counters included.
+/// Returns the try's score and whether it was kept, if the try is an improvement; kept as `keep`
+/// says, otherwise (and whenever it is no improvement) rolled back, counters included.
 #[allow(clippy::too_many_arguments)]
 fn try_flat_tet_node(
     mesh: &mut Mesh,
@@ -633,8 +672,8 @@ fn try_flat_tet_node(
     aim: Aim,
     dirs: &[hmorph_topo::DVec3],
     star: &mut Vec<TetId>,
-    keep: bool,
-) -> Option<f64> {
+    keep: Keep,
+) -> Option<(f64, bool)> {
     let hint = match hmorph_tetops::locate_by_walk(mesh, c, t).ok()? {
         hmorph_tetops::Location::Tet(u) => u,
         hmorph_tetops::Location::Node(_) => return None,
@@ -675,14 +714,16 @@ fn try_flat_tet_node(
     after.sort_unstable();
     after.dedup();
     let now = angles_of(mesh, after.iter().copied());
-    let better = aim.score(now) > aim.score(before) + 1e-9;
-    if better && keep {
+    let score = aim.score(now);
+    let better = score > aim.score(before) + 1e-9;
+    let keep = better && (keep == Keep::Always || score >= 1.0);
+    if keep {
         mesh.commit(cp);
     } else {
         mesh.rollback(cp);
         ops.counters = counters;
     }
-    better.then_some(aim.score(now))
+    better.then_some((score, keep))
 }
 
 /// The best improving fan, from a new node, of the shell of sliver `t`'s edge that lies on none of
