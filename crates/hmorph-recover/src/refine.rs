@@ -133,6 +133,11 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
     let mut kernel = Inserter::default();
     let mut added = 0;
     let mut candidates: Vec<TetId> = Vec::new();
+    // The tets found small enough for the field (or flat), by id, with their nodes: nodes never
+    // move here and the field at a point never changes, so such a tet, while it stands with the
+    // same nodes, would be found so again. Later sweeps skip them (the same mesh, and on a large
+    // model the difference between a sweep over every tet and one over the few that are new).
+    let mut settled: Vec<[NodeId; 4]> = Vec::new();
     for _ in 0..opts.max_sweeps {
         let mut this_sweep = 0;
         candidates.clear();
@@ -141,18 +146,22 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
             if added >= budget {
                 return added;
             }
-            if !mesh.tet_exists(t) {
+            if !mesh.tet_exists(t) || settled.get(t as usize) == Some(&mesh.tet(t).v) {
                 continue;
             }
             let q = mesh.tet_points(t);
-            let Some((c, r)) = circumcentre(q) else {
+            let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
+            let fits = circumcentre(q).and_then(|(c, r)| {
+                let h = field.at(mesh, t, centroid);
+                (h > 0.0 && r > opts.radius_factor * h).then_some(c)
+            });
+            let Some(c) = fits else {
+                if settled.len() <= t as usize {
+                    settled.resize(t as usize + 1, [NONE; 4]);
+                }
+                settled[t as usize] = mesh.tet(t).v;
                 continue;
             };
-            let centroid = (q[0] + q[1] + q[2] + q[3]) / 4.0;
-            let h = field.at(mesh, t, centroid);
-            if h <= 0.0 || r <= opts.radius_factor * h {
-                continue;
-            }
             // The circumcentre if it is inside the tets, else the centroid.
             let mut placed = None;
             for p in [c, centroid] {

@@ -24,14 +24,49 @@ fn c(p: DVec3) -> Coord3D<f64> {
 /// The magnitude is approximately six times the signed volume; only the sign is exact.
 #[inline]
 pub fn orient3d(a: DVec3, b: DVec3, c_: DVec3, d: DVec3) -> f64 {
-    // Four points with one coordinate exactly equal lie in an axis plane: exactly coplanar. The
-    // planar faces of CAD parts give many such quadruples, and for each `robust` would otherwise
-    // run its whole adaptive expansion only to find zero (two thirds of the surface check's time
-    // on cube_cyls_fine). The comparisons cost next to nothing on general points.
-    if same(a.x, b.x, c_.x, d.x) || same(a.y, b.y, c_.y, d.y) || same(a.z, b.z, c_.z, d.z) {
+    // Shewchuk's floating-point filter first, the same arithmetic as `robust`'s own first stage
+    // (so the value returned is the same to the bit): it decides nearly every call.
+    let (adx, bdx, cdx) = (a.x - d.x, b.x - d.x, c_.x - d.x);
+    let (ady, bdy, cdy) = (a.y - d.y, b.y - d.y, c_.y - d.y);
+    let (adz, bdz, cdz) = (a.z - d.z, b.z - d.z, c_.z - d.z);
+    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
+    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
+    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    let errbound = O3D_ERRBOUND_A * permanent;
+    if det > errbound || -det > errbound {
+        return -det;
+    }
+    // Where the filter cannot tell, the points are often exactly degenerate in a way plain
+    // comparisons see: all four in an axis plane, or three on an axis-parallel line (the planar
+    // faces and lattice nodes of CAD parts and generated surfaces). For each `robust` would run
+    // its whole adaptive expansion only to find zero (most of the surface check's time on a
+    // 100,000-quad cube).
+    if exactly_degenerate(a, b, c_, d) {
         return 0.0;
     }
     -robust::orient3d(c(a), c(b), c(c_), c(d))
+}
+
+/// Shewchuk's error bound of the filter stage of orient3d, `(7 + 56 eps) eps` with eps = 2^-53.
+const O3D_ERRBOUND_A: f64 = (7.0 + 56.0 * (f64::EPSILON / 2.0)) * (f64::EPSILON / 2.0);
+
+/// Four points that are coplanar for a reason comparisons show: one coordinate shared by all
+/// four, or three of them sharing two coordinates (on one axis-parallel line, or coincident).
+#[inline]
+fn exactly_degenerate(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> bool {
+    if same(a.x, b.x, c.x, d.x) || same(a.y, b.y, c.y, d.y) || same(a.z, b.z, c.z, d.z) {
+        return true;
+    }
+    let on_axis_line = |p: DVec3, q: DVec3, r: DVec3| {
+        // At least two of the three coordinates shared.
+        let shared = [p.x == q.x && q.x == r.x, p.y == q.y && q.y == r.y, p.z == q.z && q.z == r.z];
+        shared.iter().filter(|&&s| s).count() >= 2
+    };
+    on_axis_line(a, b, c) || on_axis_line(a, b, d) || on_axis_line(a, c, d) || on_axis_line(b, c, d)
 }
 
 #[inline(always)]
@@ -152,8 +187,9 @@ mod tests {
     const Y: DVec3 = DVec3::Y;
     const Z: DVec3 = DVec3::Z;
 
-    /// The axis-plane shortcut gives exactly what the adaptive predicate gives: zero for four
-    /// points sharing a coordinate, and the shortcut never fires for points that do not.
+    /// The filter and the degenerate shortcuts give exactly what the adaptive predicate gives:
+    /// the same sign everywhere, zero for four points sharing a coordinate or three on an
+    /// axis-parallel line, and the same value to the bit where the filter decides.
     #[test]
     fn axis_planes_are_exactly_coplanar() {
         // A small deterministic generator (xorshift): coordinates on a coarse lattice, so that
@@ -170,6 +206,7 @@ mod tests {
             let p: [DVec3; 4] = std::array::from_fn(|_| DVec3::new(next(), next(), next()));
             let exact = -robust::orient3d(c(p[0]), c(p[1]), c(p[2]), c(p[3]));
             let ours = orient3d(p[0], p[1], p[2], p[3]);
+            assert!(ours == 0.0 || ours.to_bits() == exact.to_bits(), "{p:?}: {ours} against {exact}");
             assert_eq!(ours.signum() * f64::from(ours != 0.0), exact.signum() * f64::from(exact != 0.0), "{p:?}");
             zeros += usize::from(exact == 0.0);
             shortcut += usize::from((0..3).any(|k| p.iter().all(|q| q[k] == p[0][k])));

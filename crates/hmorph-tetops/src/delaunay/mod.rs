@@ -209,6 +209,8 @@ pub struct Inserter {
     boundary: Vec<([NodeId; 3], FaceRef)>,
     fan: Vec<([NodeId; 2], FaceRef)>,
     drops: Vec<TetId>,
+    /// The edges of the cavity's boundary faces, as sorted (low, high) pairs.
+    boundary_edges: Vec<(NodeId, NodeId)>,
     max_cavity: Option<usize>,
     local_search: Option<usize>,
 }
@@ -289,7 +291,18 @@ impl Inserter {
 
     /// A cavity tet (other than `t0` where possible) at a constrained edge that no boundary face
     /// of the cavity contains, if there is one.
-    fn tet_hiding_constrained_edge(&self, mesh: &Mesh, t0: TetId) -> Option<TetId> {
+    fn tet_hiding_constrained_edge(&mut self, mesh: &Mesh, t0: TetId) -> Option<TetId> {
+        // The boundary's edges once, sorted, instead of a scan of the boundary per constrained
+        // edge: a cavity at the surface has hundreds of each.
+        self.boundary_edges.clear();
+        for (f, _) in &self.boundary {
+            for k in 0..3 {
+                let (a, b) = (f[k], f[(k + 1) % 3]);
+                self.boundary_edges.push((a.min(b), a.max(b)));
+            }
+        }
+        self.boundary_edges.sort_unstable();
+        self.boundary_edges.dedup();
         for &t in &self.cavity {
             let v = mesh.tet(t).v;
             for [i, j] in TET_EDGES {
@@ -297,7 +310,7 @@ impl Inserter {
                 if !mesh.is_constrained_edge(a, b) {
                     continue;
                 }
-                let kept = self.boundary.iter().any(|(f, _)| f.contains(&a) && f.contains(&b));
+                let kept = self.boundary_edges.binary_search(&(a.min(b), a.max(b))).is_ok();
                 if !kept {
                     // Prefer a tet other than the one holding the point.
                     let other = self

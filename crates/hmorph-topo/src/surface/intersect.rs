@@ -8,6 +8,7 @@ use super::bvh::{Aabb, Bvh};
 use super::exact::{edge_neighbours_overlap, node_neighbours_overlap, triangles_intersect};
 use super::Face;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// The surface's triangles: quads split on diagonal 0-2, each with the id of its face.
 pub fn triangles(faces: &[Face]) -> Vec<([u32; 3], usize)> {
@@ -55,20 +56,22 @@ pub fn find_self_intersection(points: &[DVec3], faces: &[Face]) -> Option<(usize
     let tris = triangles(faces);
     let boxes: Vec<Aabb> = tris.iter().map(|(t, _)| pos(points, *t).map_or(Aabb::EMPTY, |p| Aabb::of(&p))).collect();
     let bvh = Bvh::build(&boxes);
-    let mut cand = Vec::new();
-    for (i, (ti, fi)) in tris.iter().enumerate() {
-        cand.clear();
-        bvh.query(&boxes[i], &mut cand);
-        cand.retain(|&j| j as usize > i);
-        cand.sort_unstable();
-        for &j in &cand {
-            let (tj, fj) = tris[j as usize];
-            if pair_intersects(points, *ti, tj) {
-                return Some(((*fi).min(fj), (*fi).max(fj)));
-            }
-        }
-    }
-    None
+    // The triangles are shared out among threads; `find_map_first` still answers with the pair
+    // of the lowest triangle index, so the result does not depend on the thread count.
+    (0..tris.len())
+        .into_par_iter()
+        .map_init(Vec::new, |cand, i| {
+            let (ti, fi) = tris[i];
+            cand.clear();
+            bvh.query(&boxes[i], cand);
+            cand.retain(|&j| j as usize > i);
+            cand.sort_unstable();
+            cand.iter().find_map(|&j| {
+                let (tj, fj) = tris[j as usize];
+                pair_intersects(points, ti, tj).then(|| (fi.min(fj), fi.max(fj)))
+            })
+        })
+        .find_map_first(|x| x)
 }
 
 #[cfg(test)]
