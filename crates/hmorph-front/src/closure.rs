@@ -8,6 +8,7 @@ use hmorph_topo::mesh::NodeId;
 use hmorph_topo::quality::quad_beta;
 use hmorph_topo::{DVec3, Mesh};
 use rustc_hash::FxHashMap;
+use std::cell::RefCell;
 use std::collections::VecDeque;
 
 /// The three conditions of a candidate edge `N_k - N_m` (3.8.2).
@@ -51,53 +52,115 @@ pub const LAMBDA_VISITS: usize = 256;
 /// whether lambda is 0 and whether it is below 2, so fronts at 2 and fronts not reached both hold
 /// `u8::MAX` (at least 2), and the traversal never expands a front at 2. The search pops fronts
 /// in order of lambda, so leaving those out does not change any value at 0 or 1, only the time.
+///
+/// The search runs only as far as the questions asked need (see [`Lambda::is_zero`] and
+/// [`Lambda::reached`]), and every answer is the one the whole search would give: values only
+/// fall, a value once 0 stays 0, a front once reached stays reached, and once the search pops a
+/// front at 1 no front can reach 0 any more (the 0-1 search keeps its fronts at 0 ahead of those
+/// at 1). Most questions are about fronts next to the base, answered within a few steps of the
+/// up to [`LAMBDA_VISITS`] the whole search takes.
 #[derive(Clone, Debug, Default)]
 pub struct Lambda {
+    search: RefCell<Search>,
+}
+
+/// The state of the 0-1 breadth-first search of [`Lambda`].
+#[derive(Clone, Debug, Default)]
+struct Search {
     /// Looked up only, never iterated, so the hash order cannot reach any output.
     values: FxHashMap<FrontId, u8>,
+    queue: VecDeque<(FrontId, u8)>,
+    visits: usize,
+    /// The search is over.
+    done: bool,
+    /// A front at 1 has been popped: no value becomes 0 from now on.
+    past_zeros: bool,
 }
 
 impl Lambda {
-    /// Runs the traversal from `base` (a 0-1 breadth-first search, at most [`LAMBDA_VISITS`]
-    /// fronts).
-    pub fn from_base(mesh: &Mesh, fronts: &Fronts, base: FrontId) -> Lambda {
-        let mut lam: FxHashMap<FrontId, u8> = FxHashMap::default();
-        lam.insert(base, 0);
-        let mut queue = VecDeque::from([(base, 0u8)]);
-        let mut visits = 0;
-        while let Some((f, l)) = queue.pop_front() {
-            if lam.get(&f).is_some_and(|&x| x < l) {
-                continue;
-            }
-            visits += 1;
-            if visits > LAMBDA_VISITS {
-                break;
-            }
-            for (g, alpha) in fronts.adjacents_cached(mesh, f).into_iter().flatten() {
-                // A reflex edge (the front folds away from the tets) leads out of the plane, not
-                // along it: see `REFLEX_ANGLE`.
-                if alpha > REFLEX_ANGLE {
-                    continue;
-                }
-                let w = u8::from(alpha < STATE_ANGLE);
-                let nl = l + w;
-                if nl > 1 || lam.get(&g).is_some_and(|&x| x <= nl) {
-                    continue;
-                }
-                lam.insert(g, nl);
-                if w == 0 {
-                    queue.push_front((g, nl));
-                } else {
-                    queue.push_back((g, nl));
-                }
-            }
-        }
-        Lambda { values: lam }
+    /// The traversal from `base` (a 0-1 breadth-first search, at most [`LAMBDA_VISITS`] fronts),
+    /// not yet run: it runs as the questions need.
+    pub fn from_base(base: FrontId) -> Lambda {
+        let mut values = FxHashMap::default();
+        values.insert(base, 0);
+        let search = Search { values, queue: VecDeque::from([(base, 0u8)]), ..Search::default() };
+        Lambda { search: RefCell::new(search) }
     }
 
-    /// Lambda of front `f` (`u8::MAX` if not reached).
-    pub fn of(&self, f: FrontId) -> u8 {
-        self.values.get(&f).copied().unwrap_or(u8::MAX)
+    /// Whether lambda of front `f` is 0.
+    pub fn is_zero(&self, mesh: &Mesh, fronts: &Fronts, f: FrontId) -> bool {
+        let mut s = self.search.borrow_mut();
+        loop {
+            if s.values.get(&f) == Some(&0) {
+                return true;
+            }
+            if s.done || s.past_zeros {
+                return false;
+            }
+            s.step(mesh, fronts);
+        }
+    }
+
+    /// Whether lambda of front `f` is below 2 (the traversal reaches it).
+    pub fn reached(&self, mesh: &Mesh, fronts: &Fronts, f: FrontId) -> bool {
+        let mut s = self.search.borrow_mut();
+        loop {
+            if s.values.contains_key(&f) {
+                return true;
+            }
+            if s.done {
+                return false;
+            }
+            s.step(mesh, fronts);
+        }
+    }
+
+    /// Lambda of front `f` (`u8::MAX` if not reached), after the whole search.
+    pub fn of(&self, mesh: &Mesh, fronts: &Fronts, f: FrontId) -> u8 {
+        let mut s = self.search.borrow_mut();
+        while !s.done {
+            s.step(mesh, fronts);
+        }
+        s.values.get(&f).copied().unwrap_or(u8::MAX)
+    }
+}
+
+impl Search {
+    /// One pop of the search.
+    fn step(&mut self, mesh: &Mesh, fronts: &Fronts) {
+        let Some((f, l)) = self.queue.pop_front() else {
+            self.done = true;
+            return;
+        };
+        if l >= 1 {
+            self.past_zeros = true;
+        }
+        if self.values.get(&f).is_some_and(|&x| x < l) {
+            return;
+        }
+        self.visits += 1;
+        if self.visits > LAMBDA_VISITS {
+            self.done = true;
+            return;
+        }
+        for (g, alpha) in fronts.adjacents_cached(mesh, f).into_iter().flatten() {
+            // A reflex edge (the front folds away from the tets) leads out of the plane, not
+            // along it: see `REFLEX_ANGLE`.
+            if alpha > REFLEX_ANGLE {
+                continue;
+            }
+            let w = u8::from(alpha < STATE_ANGLE);
+            let nl = l + w;
+            if nl > 1 || self.values.get(&g).is_some_and(|&x| x <= nl) {
+                continue;
+            }
+            self.values.insert(g, nl);
+            if w == 0 {
+                self.queue.push_front((g, nl));
+            } else {
+                self.queue.push_back((g, nl));
+            }
+        }
     }
 }
 
@@ -108,18 +171,18 @@ impl Lambda {
 /// - Category 2: 1 when any front at `N_m` has lambda below 2 (the node is on the base's plane or
 ///   on a wall next to it, not on an opposite front). Otherwise 0.
 /// - Category 3: 0.
-pub fn chi(fronts: &Fronts, lambda: &Lambda, cat: Category, k: NodeId, m: NodeId) -> f64 {
+pub fn chi(mesh: &Mesh, fronts: &Fronts, lambda: &Lambda, cat: Category, k: NodeId, m: NodeId) -> f64 {
     match cat {
         Category::FrontEdge => {
             let on = fronts.with_edge(k, m);
-            if !on.is_empty() && on.iter().all(|&f| lambda.of(f) == 0) {
+            if !on.is_empty() && on.iter().all(|&f| lambda.is_zero(mesh, fronts, f)) {
                 1.0
             } else {
                 0.0
             }
         }
         Category::FrontNode => {
-            if fronts.at_node(m).iter().any(|&f| lambda.of(f) < 2) {
+            if fronts.at_node(m).iter().any(|&f| lambda.reached(mesh, fronts, f)) {
                 1.0
             } else {
                 0.0

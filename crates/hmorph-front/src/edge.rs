@@ -151,8 +151,8 @@ pub fn determine(
                 if theta >= eps_closure {
                     continue;
                 }
-                let lam = lambda.get_or_init(|| Lambda::from_base(mesh, fronts, proto.base));
-                let b = beta(&quads_with(mesh, proto, k, m)) - chi(fronts, lam, cat, nk, m);
+                let lam = lambda.get_or_init(|| Lambda::from_base(proto.base));
+                let b = beta(&quads_with(mesh, proto, k, m)) - chi(mesh, fronts, lam, cat, nk, m);
                 if b < beta_t {
                     continue;
                 }
