@@ -7,6 +7,7 @@ use hmorph_tetops::{plan_edge_suppress, plan_edge_suppress_improving, plan_swap2
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{tet_scaled_jacobian, tet_scaled_jacobian_unscaled};
 use hmorph_topo::Mesh;
+use rayon::prelude::*;
 
 pub use crate::memo::Unimproved;
 
@@ -71,10 +72,13 @@ pub fn improve_listed(
     swap22: bool,
     mut memo: Option<&mut Unimproved>,
 ) -> usize {
+    // Measured on every tet of the list at each sweep: shared among threads (the list is sorted
+    // after, so the order threads finish in does not matter).
+    let shared: &Mesh = mesh;
     let mut bad: Vec<(f64, TetId)> = tets
-        .iter()
-        .filter(|&&t| mesh.tet_exists(t))
-        .map(|&t| (tet_scaled_jacobian(&mesh.tet_points(t)), t))
+        .par_iter()
+        .filter(|&&t| shared.tet_exists(t))
+        .map(|&t| (tet_scaled_jacobian(&shared.tet_points(t)), t))
         .filter(|&(q, _)| q < threshold)
         .collect();
     bad.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
@@ -201,12 +205,15 @@ pub fn smooth_interior_with(
     memo: &mut Unimproved,
 ) -> usize {
     let mut moved = 0;
-    let mut nodes: Vec<NodeId> = mesh
-        .tet_ids()
-        .filter(|&t| tet_scaled_jacobian_unscaled(&mesh.tet_points(t)) < below)
-        .flat_map(|t| mesh.tet(t).v)
-        .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
-        .collect();
+    let mut nodes: Vec<NodeId> = if below == f64::INFINITY {
+        mesh.node_ids().filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior).collect()
+    } else {
+        mesh.tet_ids()
+            .filter(|&t| tet_scaled_jacobian_unscaled(&mesh.tet_points(t)) < below)
+            .flat_map(|t| mesh.tet(t).v)
+            .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
+            .collect()
+    };
     nodes.sort_unstable();
     nodes.dedup();
     nodes.retain(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet));

@@ -110,9 +110,17 @@ pub fn tetmesh_with(
     let start = ops.counters;
     let mut sliver_first: Vec<ConstraintId> = Vec::new();
     let mut best: Option<(Mesh, TetMeshReport, hmorph_tetops::Counters)> = None;
+    // Every run starts from the same Delaunay tets of the surface nodes: made once, copied.
+    let t0 = Instant::now();
+    let mut delaunay = mesh_of_surface(surface, volume);
+    let nodes: Vec<NodeId> = (0..surface.points.len() as NodeId).collect();
+    let (corners, _) = delaunay_of_nodes(&mut delaunay, &nodes, 0.5).map_err(TetMeshError::Delaunay)?;
+    let seconds_delaunay = t0.elapsed().as_secs_f64();
     for _ in 0..=MAX_RERUNS {
         let mut run_ops = TetOps { counters: start };
-        let (mesh, report, flipped) = tetmesh_once(surface, volume, &mut run_ops, &sliver_first)?;
+        let (mesh, mut report, flipped) =
+            tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first)?;
+        report.seconds_delaunay = seconds_delaunay;
         let better = best.as_ref().is_none_or(|(_, b, _)| report.volume_change.abs() < b.volume_change.abs());
         let done = flipped.is_empty();
         if better {
@@ -204,19 +212,17 @@ pub const VOLUME_BUDGET: f64 = 1e-7;
 pub const MAX_RERUNS: usize = 3;
 
 /// One run of the stage; also returns the warped quads it had to flip.
+/// `mesh` is the Delaunay tets of the surface nodes in the box with corners `corners`.
 fn tetmesh_once(
     surface: &SurfaceMesh,
     volume: f64,
+    mut mesh: Mesh,
+    corners: &[NodeId; 8],
     ops: &mut TetOps,
     sliver_first: &[ConstraintId],
 ) -> Result<(Mesh, TetMeshReport, Vec<ConstraintId>), TetMeshError> {
     let mut flipped_warped = Vec::new();
     let mut report = TetMeshReport::default();
-    let mut mesh = mesh_of_surface(surface, volume);
-    let nodes: Vec<NodeId> = (0..surface.points.len() as NodeId).collect();
-    let t0 = Instant::now();
-    let (corners, _) = delaunay_of_nodes(&mut mesh, &nodes, 0.5).map_err(TetMeshError::Delaunay)?;
-    report.seconds_delaunay = t0.elapsed().as_secs_f64();
 
     let t1 = Instant::now();
     let centroid = surface.points.iter().sum::<DVec3>() / surface.points.len().max(1) as f64;
@@ -350,7 +356,7 @@ fn tetmesh_once(
     report.seconds_recovery = t1.elapsed().as_secs_f64();
 
     let t2 = Instant::now();
-    report.exterior_tets = remove_exterior(&mut mesh, &corners);
+    report.exterior_tets = remove_exterior(&mut mesh, corners);
     report.steiner_points_kept = mesh.node_count() - surface.points.len();
     report.seconds_exterior = t2.elapsed().as_secs_f64();
     Ok((mesh, report, flipped_warped))
