@@ -1,8 +1,12 @@
-//! The whole tet mesh stage per fixture.
+//! The whole tet mesh stage per fixture, and on the large model: the 100,000-quad cube
+//! (`generate::cube(129, 1.0)`) at grading 0.5, the comparison with TetGen (about 30 s a
+//! run: `cargo bench -p hmorph-recover --bench tetmesh -- large`; TetGen's figure comes from
+//! `tools/tetgen_compare.py`, see docs/tetmesh.md).
 #![allow(missing_docs)] // criterion_group! generates an undocumented public function
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use hmorph_recover::tetmesh;
+use hmorph_recover::refine::RefineOptions;
+use hmorph_recover::{tetmesh, tetmesh_with, TetMeshOptions};
 use hmorph_tetops::TetOps;
 use hmorph_topo::surface::{prepare_surface, CheckOptions};
 use std::path::Path;
@@ -21,5 +25,19 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn large(c: &mut Criterion) {
+    let mut g = c.benchmark_group("large");
+    g.sample_size(10);
+    g.measurement_time(std::time::Duration::from_secs(300));
+    let Ok(p) = prepare_surface(hmorph_topo::surface::generate::cube(129, 1.0), &CheckOptions::default()) else {
+        return;
+    };
+    let opts = TetMeshOptions { refine: RefineOptions { grading: 0.5, ..RefineOptions::default() } };
+    g.bench_function("cube_129_grading_0.5", |b| {
+        b.iter(|| tetmesh_with(&p.mesh, p.report.enclosed_volume, &mut TetOps::default(), &opts))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, large);
 criterion_main!(benches);
