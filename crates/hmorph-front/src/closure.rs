@@ -212,3 +212,45 @@ mod tests {
         assert!(beta(&[sq, folded]) < 0.0);
     }
 }
+
+#[cfg(test)]
+mod lambda_tests {
+    use super::*;
+    use crate::{Advancer, FrontOptions};
+    use hmorph_tetops::TetOps;
+    use hmorph_topo::surface::{generate, prepare_surface, CheckOptions};
+
+    /// The search that stops as soon as a question is answered gives, for every front and every
+    /// base, the answers of the whole search: on blocky's fronts part way through the advance
+    /// (walls, steps and folds of every kind), asked in a scrambled order so that answers come
+    /// at every stage of the search.
+    #[test]
+    fn lazy_answers_are_those_of_the_whole_search() {
+        let p = prepare_surface(generate::blocky(), &CheckOptions::default()).unwrap();
+        let mut ops = TetOps::default();
+        let (mut mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+        let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
+        for _ in 0..150 {
+            adv.step(&mut mesh, &mut ops);
+        }
+        let fronts = adv.fronts();
+        let live: Vec<FrontId> =
+            (0..fronts.len() as FrontId).filter(|&f| fronts.get(f).is_some_and(|x| x.is_live())).collect();
+        assert!(live.len() > 100, "{} live fronts", live.len());
+        let (mut zeros, mut ones) = (0, 0);
+        for (i, &base) in live.iter().enumerate().step_by(7) {
+            let whole = Lambda::from_base(base);
+            let lazy_zero = Lambda::from_base(base);
+            let lazy_reached = Lambda::from_base(base);
+            for k in 0..live.len() {
+                let f = live[(k * 31 + i) % live.len()];
+                let v = whole.of(&mesh, fronts, f);
+                assert_eq!(lazy_zero.is_zero(&mesh, fronts, f), v == 0, "base {base}, front {f}");
+                assert_eq!(lazy_reached.reached(&mesh, fronts, f), v < 2, "base {base}, front {f}");
+                zeros += usize::from(v == 0);
+                ones += usize::from(v == 1);
+            }
+        }
+        assert!(zeros > 0 && ones > 0, "{zeros} at 0, {ones} at 1");
+    }
+}
