@@ -580,18 +580,23 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         let targets = if close.is_empty() { elements_at(mesh, &nodes, ElemKind::Hex) } else { close };
         // Ascending and distinct, and nothing else removes hexes here: each is still live.
         let mut dissolved = 0;
+        let mut opened: Vec<hmorph_topo::mesh::NodeId> = Vec::new();
         for h in targets {
+            let v = mesh.hex(h).v;
             if let Ok(d) = crate::dissolve_hex(mesh, h) {
                 dissolved += 1;
                 r.pyramids_undone += d.pyramids;
+                opened.extend(v);
             }
         }
         // Where no hex is near, the pyramids there make room instead (their bases are redone).
         let mut undone = 0;
         if dissolved == 0 {
             for p in elements_at(mesh, &nodes, ElemKind::Pyramid) {
+                let v = mesh.pyramid(p).v;
                 if crate::dissolve::pyramid_to_tets(mesh, p).is_ok() {
                     undone += 1;
+                    opened.extend(v);
                 }
             }
             r.pyramids_undone += undone;
@@ -600,7 +605,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
             break;
         }
         r.hexes_dissolved += dissolved;
-        r.flat_tet_nodes += flat_tets(mesh, ops);
+        r.flat_tet_nodes += flat_tets_near(mesh, ops, &opened);
         rounds(mesh, ops, &mut r);
     }
     r.quads_left = crate::site::quads_facing_tets(mesh).len();
@@ -736,6 +741,21 @@ pub const FLAT_TET_SJ_GOAL: f64 = 0.08;
 
 fn flat_tets(mesh: &mut Mesh, ops: &mut TetOps) -> usize {
     hmorph_recover::improve::insert_at_flat_tets(mesh, ops, FLAT_TET_DEGREES, FLAT_TET_SJ_GOAL)
+}
+
+/// [`flat_tets`] among the tets a rescue opened: those at `nodes` (the corners of the elements it
+/// split back into tets) and one ring further out. The flat tets elsewhere were tried in the pass
+/// before and nothing near them changed; a pass over every tet at each rescue round made each
+/// round cost as much as the first.
+fn flat_tets_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[hmorph_topo::mesh::NodeId]) -> usize {
+    let mut ring: Vec<hmorph_topo::mesh::NodeId> = nodes.to_vec();
+    ring.extend(nodes.iter().flat_map(|&n| mesh.tets_around(n)).flat_map(|t| mesh.tet(t).v));
+    ring.sort_unstable();
+    ring.dedup();
+    let mut tets: Vec<TetId> = ring.iter().flat_map(|&n| mesh.tets_around(n)).collect();
+    tets.sort_unstable();
+    tets.dedup();
+    hmorph_recover::improve::insert_at_flat_tets_among(mesh, ops, FLAT_TET_DEGREES, FLAT_TET_SJ_GOAL, &tets)
 }
 
 /// The slots of the elements of `kind` at any of `nodes`, ascending and distinct.

@@ -615,9 +615,26 @@ fn flat_tet_candidates(p: &[hmorph_topo::DVec3; 4]) -> Vec<hmorph_topo::DVec3> {
 /// and (worst scaled Jacobian / `sj_goal`): the best try that raises it is kept, every other is
 /// rolled back exactly, counters included. Returns the nodes added.
 pub fn insert_at_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_goal: f64) -> usize {
+    let all: Vec<TetId> = mesh.tet_ids().collect();
+    insert_at_flat_tets_among(mesh, ops, min_angle, sj_goal, &all)
+}
+
+/// [`insert_at_flat_tets`] for the flat tets among `tets` only (those that still exist): for a
+/// caller that changed one region and knows the flat tets elsewhere were tried already.
+pub fn insert_at_flat_tets_among(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    min_angle: f64,
+    sj_goal: f64,
+    tets: &[TetId],
+) -> usize {
     let bar = min_angle.to_radians().cos();
-    let mut bad: Vec<(f64, TetId)> =
-        mesh.tet_ids().map(|t| (min_dihedral_cos(&mesh.tet_points(t)), t)).filter(|&(c, _)| c > bar).collect();
+    let mut bad: Vec<(f64, TetId)> = tets
+        .iter()
+        .filter(|&&t| mesh.tet_exists(t))
+        .map(|&t| (min_dihedral_cos(&mesh.tet_points(t)), t))
+        .filter(|&(c, _)| c > bar)
+        .collect();
     bad.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
     let dirs = lattice_directions();
     let aim = Aim::Balanced { angle: min_angle, sj: sj_goal };
