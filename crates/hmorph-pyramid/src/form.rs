@@ -51,6 +51,9 @@ pub struct PyramidReport {
     /// Quads that got their pyramid once the pyramids at their nodes were redone around them (a
     /// hex behind such a quad is kept).
     pub room_retries: usize,
+    /// Quads that got their pyramid only in the last resort, held to [`LAST_RESORT_SJ_FLOOR`]
+    /// instead of [`PYRAMID_SJ_FLOOR`].
+    pub last_resort: usize,
     /// Quads still facing tets at the end (0: the mesh conforms).
     pub quads_left: usize,
     /// Nodes added next to nearly flat tets, before and after the pyramids.
@@ -276,11 +279,22 @@ fn carve_visible(mesh: &Mesh, seed: &[TetId], keep: &[TetId], p: DVec3) -> Optio
 /// transformations and apex fans that make them share one. On failure the mesh is exactly as it
 /// was.
 pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Result<PyramidOutcome, PyramidError> {
+    form_pyramid_with_floor(mesh, ops, id, PYRAMID_SJ_FLOOR)
+}
+
+/// [`form_pyramid`] holding the pyramid to a scaled Jacobian above `floor` instead of
+/// [`PYRAMID_SJ_FLOOR`] (the last resort of [`form_pyramids`]).
+pub fn form_pyramid_with_floor(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    id: ConstraintId,
+    floor: f64,
+) -> Result<PyramidOutcome, PyramidError> {
     let s = site(mesh, id)?;
     if s.mergeable() {
         let cp = mesh.checkpoint();
         match merge(mesh, &s) {
-            Some(p) if pyramid_is_valid(mesh, p) => {
+            Some(p) if pyramid_is_valid(mesh, p, floor) => {
                 mesh.commit(cp);
                 return Ok(PyramidOutcome { pyramid: p, way: Way::Merged, worst: worst_at(mesh, p) });
             }
@@ -294,7 +308,7 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
                 if mesh.node(n).tag == hmorph_topo::NodeTag::Interior {
                     let cp = mesh.checkpoint();
                     let counters = ops.counters;
-                    match lift_and_merge(mesh, &s, n) {
+                    match lift_and_merge(mesh, &s, n, floor) {
                         Some(p) => {
                             ops.counters.record(hmorph_tetops::OpKind::Relocate);
                             mesh.commit(cp);
@@ -313,14 +327,14 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
     // state the rollback restores exactly).
     let mut ways = candidates(mesh, &s);
     ways.extend(delaunay_apexes(mesh, &s));
-    let best = best_way(mesh, &ways, id);
+    let best = best_way(mesh, &ways, id, floor);
     let Some((worst, k)) = best else {
-        return two_flips(mesh, ops, &s, id);
+        return two_flips(mesh, ops, &s, id, floor);
     };
     let (way, plan) = &ways[k];
     let cp = mesh.checkpoint();
     let counters = ops.counters;
-    match try_way(mesh, plan, id) {
+    match try_way(mesh, plan, id, floor) {
         Some(p) => {
             ops.counters.record(plan.kind);
             mesh.commit(cp);
@@ -336,11 +350,11 @@ pub fn form_pyramid(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Resu
 
 /// Of `ways`, each tried in a checkpoint and rolled back, the one whose pyramid and the
 /// tets at its nodes have the best worst scaled Jacobian: (that, its index).
-fn best_way(mesh: &mut Mesh, ways: &[(Way, Plan)], id: ConstraintId) -> Option<(f64, usize)> {
+fn best_way(mesh: &mut Mesh, ways: &[(Way, Plan)], id: ConstraintId, floor: f64) -> Option<(f64, usize)> {
     let mut best: Option<(f64, usize)> = None;
     for (k, (_, plan)) in ways.iter().enumerate() {
         let cp = mesh.checkpoint();
-        if let Some(p) = try_way(mesh, plan, id) {
+        if let Some(p) = try_way(mesh, plan, id, floor) {
             let w = worst_at(mesh, p);
             if best.is_none_or(|(b, _)| w > b) {
                 best = Some((w, k));
@@ -393,6 +407,7 @@ fn two_flips(
     ops: &mut TetOps,
     s: &QuadSite,
     id: ConstraintId,
+    floor: f64,
 ) -> Result<PyramidOutcome, PyramidError> {
     let firsts = site_flips(mesh, s);
     let mut best: Option<(f64, usize, usize)> = None;
@@ -402,7 +417,7 @@ fn two_flips(
             if let Ok(s2) = site(mesh, id) {
                 for (j, second) in site_flips(mesh, &s2).iter().enumerate() {
                     let cp2 = mesh.checkpoint();
-                    if let Some(p) = try_way(mesh, second, id) {
+                    if let Some(p) = try_way(mesh, second, id, floor) {
                         let w = worst_at(mesh, p);
                         if best.is_none_or(|(b, _, _)| w > b) {
                             best = Some((w, i, j));
@@ -423,7 +438,7 @@ fn two_flips(
         ops.counters.record(first.kind);
         let s2 = site(mesh, id).ok()?;
         let second = site_flips(mesh, &s2).into_iter().nth(j)?;
-        let p = try_way(mesh, &second, id)?;
+        let p = try_way(mesh, &second, id, floor)?;
         ops.counters.record(second.kind);
         Some(p)
     })();
@@ -444,22 +459,22 @@ fn two_flips(
 /// whose pyramid would invert (below one of a warped base's splits: the fan was only valid from
 /// low down) is lifted by node relocation, which keeps its tets positive, and the merge tried
 /// again.
-fn try_way(mesh: &mut Mesh, plan: &Plan, id: ConstraintId) -> Option<PyramidId> {
+fn try_way(mesh: &mut Mesh, plan: &Plan, id: ConstraintId, floor: f64) -> Option<PyramidId> {
     let change = plan.apply(mesh).ok()?;
     let s = site(mesh, id).ok().filter(QuadSite::mergeable)?;
     let cp = mesh.checkpoint();
-    if let Some(p) = merge(mesh, &s).filter(|&p| pyramid_is_valid(mesh, p)) {
+    if let Some(p) = merge(mesh, &s).filter(|&p| pyramid_is_valid(mesh, p, floor)) {
         mesh.commit(cp);
         return Some(p);
     }
     mesh.rollback(cp);
     let n = change.new_node.filter(|&n| n == s.apex[0])?;
-    lift_and_merge(mesh, &s, n)
+    lift_and_merge(mesh, &s, n, floor)
 }
 
 /// Lifts apex node `n` of mergeable site `s` by node relocation (which keeps its tets positive)
 /// above both splits of a warped base, and merges; `None`, the mesh unchanged, if no height works.
-fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId) -> Option<PyramidId> {
+fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId, floor: f64) -> Option<PyramidId> {
     let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, s);
     let here = mesh.pos(n);
     let over_centroid = [0.1, 0.25, 0.4].map(|k| centroid + normal * (0.5 * warp + k * h));
@@ -470,7 +485,7 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId) -
             // Its other pyramids stay valid and its hexes good (the front's bar for a new hex).
             let others_valid = |mesh: &Mesh| {
                 mesh.star(n).iter().all(|e| match e.kind() {
-                    hmorph_topo::mesh::ElemKind::Pyramid => pyramid_is_valid(mesh, e.slot()),
+                    hmorph_topo::mesh::ElemKind::Pyramid => pyramid_is_valid(mesh, e.slot(), floor),
                     hmorph_topo::mesh::ElemKind::Hex => {
                         let v = mesh.hex(e.slot()).v.map(|m| mesh.pos(m));
                         hmorph_topo::quality::hex_scaled_jacobian(&v) >= HEX_SJ_KEPT
@@ -479,7 +494,7 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId) -
                 })
             };
             if lift.apply(mesh).is_ok() && others_valid(mesh) {
-                if let Some(p) = merge(mesh, s).filter(|&p| pyramid_is_valid(mesh, p)) {
+                if let Some(p) = merge(mesh, s).filter(|&p| pyramid_is_valid(mesh, p, floor)) {
                     mesh.commit(cp);
                     return Some(p);
                 }
@@ -491,14 +506,14 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId) -
 }
 
 /// Every corner of the pyramid positive by the exact predicate (the validator's test), and its
-/// scaled Jacobian above [`PYRAMID_SJ_FLOOR`].
-fn pyramid_is_valid(mesh: &Mesh, p: PyramidId) -> bool {
+/// scaled Jacobian above `floor` ([`PYRAMID_SJ_FLOOR`] but in the last resort).
+fn pyramid_is_valid(mesh: &Mesh, p: PyramidId, floor: f64) -> bool {
     let v = mesh.pyramid(p).v;
     let pts = v.map(|n| mesh.pos(n));
     PYRAMID_CORNERS.iter().all(|c| {
         let [a, b, cc, d] = c.map(|i| pts[i]);
         hmorph_topo::geom::is_positive(a, b, cc, d)
-    }) && pyramid_scaled_jacobian(&pts) > PYRAMID_SJ_FLOOR
+    }) && pyramid_scaled_jacobian(&pts) > floor
 }
 
 /// Tets under this scaled Jacobian after the rounds count as flat, to be rescued (see
@@ -519,6 +534,10 @@ pub const HEX_SJ_KEPT: f64 = 0.2;
 /// and a solver wants more than positive. 1e-2 against 1e-4 costs 0-3 % of the hexes kept
 /// (blocky 580 -> 562, cutblock 855 -> 840, cube the same) and leaves every fixture conforming.
 pub const PYRAMID_SJ_FLOOR: f64 = 1e-2;
+
+/// The floor of the last resort of [`form_pyramids`] for quads that would otherwise be left facing
+/// tets: the floor of the tets ([`TET_SJ_FLOOR`]); the checker asks only for positive.
+pub const LAST_RESORT_SJ_FLOOR: f64 = TET_SJ_FLOOR;
 
 /// Forms a pyramid on every quad constraint that faces tets, so that the mesh conforms. In order:
 /// nodes next to nearly flat tets; rounds over the quads (sliver sites first, then constraint
@@ -607,6 +626,14 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         r.hexes_dissolved += dissolved;
         r.flat_tet_nodes += flat_tets_near(mesh, ops, &opened);
         rounds(mesh, ops, &mut r);
+    }
+    // The last resort: a quad no rescue could close (an input quad in a thin corner of the part,
+    // its tets flatter than any pyramid the floor allows) leaves the mesh unfinished, which is
+    // worse than a flat pyramid: such quads are tried once more with the floor of the tets.
+    for id in crate::site::quads_facing_tets(mesh) {
+        if form_pyramid_with_floor(mesh, ops, id, LAST_RESORT_SJ_FLOOR).is_ok() {
+            r.last_resort += 1;
+        }
     }
     r.quads_left = crate::site::quads_facing_tets(mesh).len();
     let mut sum = 0.0;

@@ -172,3 +172,23 @@ fn a_quad_with_a_hex_or_nothing_behind_it_is_not_a_site() {
     assert!(form_pyramid(&mut m, &mut TetOps::default(), id).is_err());
     assert!(validate(&m).is_empty());
 }
+
+/// The last resort's floor: a quad whose only pyramid is flatter than the usual floor (the two
+/// tets' shared apex 2e-3 over the unit square, every node fixed, no room for another apex) gets
+/// none with `form_pyramid` and the mesh stays as it was, and gets that one with the floor of the
+/// last resort.
+#[test]
+fn a_flat_pyramid_only_in_the_last_resort() {
+    use hmorph_pyramid::form::{LAST_RESORT_SJ_FLOOR, PYRAMID_SJ_FLOOR};
+    let apex = DVec3::new(0.5, 0.5, 2e-3);
+    let (mut m, id) = config(&[apex], &[[0, 1, 2, 4], [0, 2, 3, 4]]);
+    let before = m.clone();
+    let mut ops = TetOps::default();
+    assert!(form_pyramid(&mut m, &mut ops, id).is_err());
+    assert!(m == before, "a refused quad leaves the mesh as it was");
+    let o = hmorph_pyramid::form_pyramid_with_floor(&mut m, &mut ops, id, LAST_RESORT_SJ_FLOOR).unwrap();
+    assert_eq!(o.way, Way::Merged);
+    let sj = pyramid_scaled_jacobian(&m.pyramid(o.pyramid).v.map(|n| m.pos(n)));
+    assert!(sj > LAST_RESORT_SJ_FLOOR && sj <= PYRAMID_SJ_FLOOR, "scaled Jacobian {sj}");
+    assert!(validate(&m).is_empty());
+}
