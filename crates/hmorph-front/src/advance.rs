@@ -10,6 +10,7 @@ use crate::params::FrontOptions;
 use crate::proto::{diagonal_edge, side_diagonal, ProtoHex, BASE_DIAGONAL, TOP_DIAGONAL};
 use crate::report::{counters_since, FrontReport};
 use crate::state::{adjacent, adjacents, classify_all, state_from, STATE_ANGLE};
+use crate::store::Adjacents;
 use crate::store::{is_front_constraint, Fronts};
 use hmorph_recover::recovery::RecoveryStats;
 use hmorph_tetops::{Counters, TetOps};
@@ -244,7 +245,7 @@ impl Advancer {
     /// volume: a seam with an input quad pulls a hex face onto the input surface beside it, and on
     /// cube_cyls_fine that left input quads among pyramids with no room for an apex (10 quads
     /// facing tets at the end).
-    fn queue_seams(&mut self, f: FrontId, adj: &[Option<(FrontId, f64)>; 4]) {
+    fn queue_seams(&mut self, f: FrontId, adj: &Adjacents) {
         let interior = |x: FrontId| self.fronts.get(x).is_some_and(|fr| fr.is_live() && fr.level > 0);
         if !self.opts.seams || !interior(f) {
             return;

@@ -22,15 +22,7 @@ pub fn improve_tets(mesh: &mut Mesh, ops: &mut TetOps, tets: &[TetId]) -> usize 
 
 /// 6c for a front that failed before: the tets at its nodes and at their edge neighbours.
 pub fn improve_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[NodeId]) -> usize {
-    let mut ring: Vec<NodeId> = nodes.to_vec();
-    for &n in nodes {
-        ring.extend(mesh.tets_around(n).flat_map(|t| mesh.tet(t).v));
-    }
-    ring.sort_unstable();
-    ring.dedup();
-    let mut tets: Vec<TetId> = ring.iter().flat_map(|&n| mesh.tets_around(n)).collect();
-    tets.sort_unstable();
-    tets.dedup();
+    let tets = mesh.tets_near(nodes);
     improve_tets(mesh, ops, &tets)
 }
 
@@ -43,7 +35,7 @@ pub fn improve_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[NodeId]) -> usiz
 pub fn improve_all(mesh: &mut Mesh, ops: &mut TetOps, memo: &mut Unimproved) -> (usize, usize) {
     let tets: Vec<TetId> = mesh.tet_ids().collect();
     let flips = improve_listed(mesh, ops, &tets, CLEANUP_THRESHOLD, false, Some(&mut *memo));
-    let moves = hmorph_recover::improve::smooth_interior_with(mesh, ops, 1, f64::INFINITY, memo);
+    let moves = hmorph_recover::improve::smooth_interior_with(mesh, ops, 1, memo);
     (flips, moves)
 }
 

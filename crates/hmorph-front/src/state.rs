@@ -2,6 +2,7 @@
 //! front, and the 4-bit state field of the edges where alpha is below `3 pi / 4`.
 
 use crate::front::FrontId;
+use crate::store::Adjacents;
 use crate::store::Fronts;
 use hmorph_topo::geom::front_alpha;
 use hmorph_topo::{DVec3, Mesh};
@@ -47,14 +48,14 @@ fn adjacent_with_normal(mesh: &Mesh, fronts: &Fronts, f: FrontId, n: DVec3, i: u
 }
 
 /// The adjacent front and alpha at each of the four edges of front `f` (see [`adjacent`]).
-pub fn adjacents(mesh: &Mesh, fronts: &Fronts, f: FrontId) -> [Option<(FrontId, f64)>; 4] {
+pub fn adjacents(mesh: &Mesh, fronts: &Fronts, f: FrontId) -> Adjacents {
     let Some(front) = fronts.get(f) else { return [None; 4] };
     let n = front.normal(mesh);
     [0, 1, 2, 3].map(|i| adjacent_with_normal(mesh, fronts, f, n, i))
 }
 
 /// The state bit field from the adjacent fronts at the four edges (eq. 1 at each).
-pub fn state_from(adj: &[Option<(FrontId, f64)>; 4]) -> u8 {
+pub fn state_from(adj: &Adjacents) -> u8 {
     let mut s = 0u8;
     for (i, a) in adj.iter().enumerate() {
         if a.is_some_and(|(_, alpha)| alpha < STATE_ANGLE) {

@@ -485,7 +485,8 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId, f
             // Its other pyramids stay valid and its hexes good (the front's bar for a new hex).
             let others_valid = |mesh: &Mesh| {
                 mesh.star(n).iter().all(|e| match e.kind() {
-                    hmorph_topo::mesh::ElemKind::Pyramid => pyramid_is_valid(mesh, e.slot(), floor),
+                    // The other pyramids at the node keep the usual floor even in the last resort.
+                    hmorph_topo::mesh::ElemKind::Pyramid => pyramid_is_valid(mesh, e.slot(), PYRAMID_SJ_FLOOR),
                     hmorph_topo::mesh::ElemKind::Hex => {
                         let v = mesh.hex(e.slot()).v.map(|m| mesh.pos(m));
                         hmorph_topo::quality::hex_scaled_jacobian(&v) >= HEX_SJ_KEPT
@@ -775,13 +776,7 @@ fn flat_tets(mesh: &mut Mesh, ops: &mut TetOps) -> usize {
 /// before and nothing near them changed; a pass over every tet at each rescue round made each
 /// round cost as much as the first.
 fn flat_tets_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[hmorph_topo::mesh::NodeId]) -> usize {
-    let mut ring: Vec<hmorph_topo::mesh::NodeId> = nodes.to_vec();
-    ring.extend(nodes.iter().flat_map(|&n| mesh.tets_around(n)).flat_map(|t| mesh.tet(t).v));
-    ring.sort_unstable();
-    ring.dedup();
-    let mut tets: Vec<TetId> = ring.iter().flat_map(|&n| mesh.tets_around(n)).collect();
-    tets.sort_unstable();
-    tets.dedup();
+    let tets = mesh.tets_near(nodes);
     hmorph_recover::improve::insert_at_flat_tets_among(mesh, ops, FLAT_TET_DEGREES, FLAT_TET_SJ_GOAL, &tets)
 }
 

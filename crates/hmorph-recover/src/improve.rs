@@ -104,26 +104,24 @@ pub fn improve_listed(
 /// constrained quad's diagonal). Only those the transformations accept (checked plans); what each
 /// caller keeps is its own measure.
 pub fn flips_of(mesh: &Mesh, t: TetId, swap22: bool) -> Vec<Plan> {
-    let v = mesh.tet(t).v;
-    let mut out: Vec<Plan> = (0..4u8).filter_map(|f| plan_swap23(mesh, t, f).ok()).collect();
-    for [i, j] in TET_EDGES {
-        out.extend(plan_edge_suppress(mesh, v[i], v[j]).ok());
-        if swap22 {
-            out.extend(plan_swap22(mesh, v[i], v[j]).ok());
-        }
-    }
-    out
+    flips_around(mesh, t, swap22, false)
 }
 
-/// The flips of [`flips_of`] that raise the worst quality of the tets they replace.
-fn improving_flips_of(mesh: &Mesh, t: TetId, swap22: bool) -> Vec<Plan> {
+/// [`flips_of`], or with `improving` only those that raise the worst quality of the tets they
+/// replace (edge suppress then searches only for such ring triangulations).
+fn flips_around(mesh: &Mesh, t: TetId, swap22: bool, improving: bool) -> Vec<Plan> {
     let v = mesh.tet(t).v;
-    let mut out: Vec<Plan> =
-        (0..4u8).filter_map(|f| plan_swap23(mesh, t, f).ok()).filter(|p| improves(mesh, p)).collect();
+    let keep = |p: &Plan| !improving || improves(mesh, p);
+    let mut out: Vec<Plan> = (0..4u8).filter_map(|f| plan_swap23(mesh, t, f).ok()).filter(keep).collect();
     for [i, j] in TET_EDGES {
-        out.extend(plan_edge_suppress_improving(mesh, v[i], v[j]).ok());
+        let suppress = if improving {
+            plan_edge_suppress_improving(mesh, v[i], v[j])
+        } else {
+            plan_edge_suppress(mesh, v[i], v[j])
+        };
+        out.extend(suppress.ok());
         if swap22 {
-            out.extend(plan_swap22(mesh, v[i], v[j]).ok().filter(|p| improves(mesh, p)));
+            out.extend(plan_swap22(mesh, v[i], v[j]).ok().filter(keep));
         }
     }
     out
@@ -131,12 +129,10 @@ fn improving_flips_of(mesh: &Mesh, t: TetId, swap22: bool) -> Vec<Plan> {
 
 fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId, swap22: bool) -> bool {
     let mut best: Option<(f64, Plan)> = None;
-    for p in improving_flips_of(mesh, t, swap22) {
-        {
-            let q = p.worst_quality(mesh);
-            if best.as_ref().is_none_or(|(b, _)| q > *b) {
-                best = Some((q, p));
-            }
+    for p in flips_around(mesh, t, swap22, true) {
+        let q = p.worst_quality(mesh);
+        if best.as_ref().is_none_or(|(b, _)| q > *b) {
+            best = Some((q, p));
         }
     }
     match best {
@@ -159,10 +155,7 @@ fn star_worst_above(
     first: &mut usize,
 ) -> Option<f64> {
     let mut w = f64::INFINITY;
-    let len = star.len();
-    let start = if *first < len { *first } else { 0 };
-    for i in 0..len {
-        let k = (start + i) % len;
+    for k in round_from(star.len(), *first) {
         let v = mesh.tet(star[k]).v;
         let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
         let sj = tet_scaled_jacobian_unscaled(&q);
@@ -182,41 +175,34 @@ fn star_worst_above(
     Some(w)
 }
 
+/// The indices `0..len` in order from `first` round to `first - 1` (from 0 if `first` is out of
+/// range): a look round a node's star that starts at the tet that gave up last time.
+fn round_from(len: usize, first: usize) -> impl Iterator<Item = usize> {
+    let start = if first < len { first } else { 0 };
+    (0..len).map(move |i| (start + i) % len)
+}
+
 /// Smooths the interior nodes: each moves towards the centroid of its neighbours (the whole way,
 /// half, or a quarter), and only where that raises the worst quality of its tets. Nodes next to
 /// a hex or pyramid are left to the front's smoothing. The first sweep visits every interior
 /// node, each later one only the neighbours of nodes that moved in the sweep before (nothing
 /// else around them changed). Returns the number of moves.
 pub fn smooth_interior(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize) -> usize {
-    smooth_interior_with(mesh, ops, sweeps, f64::INFINITY, &mut Unimproved::default())
+    smooth_interior_with(mesh, ops, sweeps, &mut Unimproved::default())
 }
 
-/// [`smooth_interior`] starting from the nodes of the tets whose scaled Jacobian is below `below`
-/// (every movable node with `f64::INFINITY`; see `docs/tetmesh.md` for why the tet stage smooths
-/// them all although the bad tets' nodes alone give it the same quality), skipping the nodes `memo` remembers as left in place
-/// while nothing in their star changed, and remembering those it leaves now (see
-/// [`Unimproved`]): the same mesh as without the memo, less work when smoothing runs again after
-/// other changes.
-pub fn smooth_interior_with(
-    mesh: &mut Mesh,
-    ops: &mut TetOps,
-    sweeps: usize,
-    below: f64,
-    memo: &mut Unimproved,
-) -> usize {
+/// [`smooth_interior`], skipping the nodes `memo` remembers as left in place while nothing in
+/// their star changed, and remembering those it leaves now (see [`Unimproved`]): the same mesh as
+/// without the memo, less work when smoothing runs again after other changes. (Every node is
+/// visited: starting from the bad tets' nodes alone was measured and not kept, see
+/// `docs/tetmesh.md`.)
+pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, memo: &mut Unimproved) -> usize {
     let mut moved = 0;
-    let mut nodes: Vec<NodeId> = if below == f64::INFINITY {
-        mesh.node_ids().filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior).collect()
-    } else {
-        mesh.tet_ids()
-            .filter(|&t| tet_scaled_jacobian_unscaled(&mesh.tet_points(t)) < below)
-            .flat_map(|t| mesh.tet(t).v)
-            .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
-            .collect()
-    };
-    nodes.sort_unstable();
-    nodes.dedup();
-    nodes.retain(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet));
+    let mut nodes: Vec<NodeId> = mesh
+        .node_ids()
+        .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
+        .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
+        .collect();
     let mut star: Vec<TetId> = Vec::new();
     let mut nb: Vec<NodeId> = Vec::new();
     let mut next: Vec<NodeId> = Vec::new();
@@ -412,10 +398,7 @@ fn star_angles_within(
     // that gave up: the nearby candidates of a pattern search mostly fail on the same tet, so it
     // goes first next time. The answer does not depend on the order (a maximum and a minimum).
     let (mut cos, mut sj) = (-1.0f64, f64::INFINITY);
-    let len = star.len();
-    let start = if *first < len { *first } else { 0 };
-    for i in 0..len {
-        let k = (start + i) % len;
+    for k in round_from(star.len(), *first) {
         let q = mesh.tet(star[k]).v.map(|m| if m == n { p } else { mesh.pos(m) });
         cos = cos.max(min_dihedral_cos(&q));
         sj = sj.min(tet_scaled_jacobian_unscaled(&q));

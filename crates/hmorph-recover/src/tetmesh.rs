@@ -173,7 +173,7 @@ fn refine_and_improve(
     let mut memo = crate::Unimproved::default();
     for round in 0..2 {
         report.improvement_flips += crate::improve::improve_by_flips_with(mesh, ops, &flips, &mut memo);
-        report.smoothing_moves += crate::improve::smooth_interior_with(mesh, ops, 2, f64::INFINITY, &mut memo);
+        report.smoothing_moves += crate::improve::smooth_interior_with(mesh, ops, 2, &mut memo);
         if round < 1 {
             report.sliver_nodes += crate::improve::split_surface_slivers(mesh, ops, 0.2);
         }

@@ -121,16 +121,22 @@ pub fn plan_edge_suppress(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Ref
 /// the same plan when it does, a refusal otherwise, found with far fewer exact tests (a quality
 /// pass asks this of every edge of every bad tet, and most answers are no).
 pub fn plan_edge_suppress_improving(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
-    let s = closed_shell_any(mesh, a, b)?;
-    if s.len() > MAX_RING {
-        return Err(Refusal::NotApplicable("shell too large to suppress"));
-    }
+    let s = suppressible_shell(mesh, a, b)?;
     let now = s.tets.iter().map(|&t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
     let (tris, worst) = best_ring_triangulation_above(mesh, &s, &[], now);
     if worst == f64::NEG_INFINITY {
         return Err(Refusal::NotApplicable("no ring triangulation raises the shell's worst quality"));
     }
     shell_plan(mesh, &s, OpKind::EdgeSuppress, &tris)
+}
+
+/// The closed shell of `a-b`, if edge suppress takes it on (at most [`MAX_RING`] tets).
+fn suppressible_shell(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Shell, Refusal> {
+    let s = closed_shell_any(mesh, a, b)?;
+    if s.len() > MAX_RING {
+        return Err(Refusal::NotApplicable("shell too large to suppress"));
+    }
+    Ok(s)
 }
 
 /// edge_suppress of `a-b` whose ring triangulation must contain the edges `required` (pairs of
@@ -142,10 +148,7 @@ pub fn plan_edge_suppress_requiring(
     b: NodeId,
     required: &[(NodeId, NodeId)],
 ) -> Result<Plan, Refusal> {
-    let s = closed_shell_any(mesh, a, b)?;
-    if s.len() > MAX_RING {
-        return Err(Refusal::NotApplicable("shell too large to suppress"));
-    }
+    let s = suppressible_shell(mesh, a, b)?;
     let mut chords = Vec::with_capacity(required.len());
     for &(u, v) in required {
         let (Some(i), Some(j)) = (s.ring.iter().position(|&x| x == u), s.ring.iter().position(|&x| x == v)) else {

@@ -186,6 +186,19 @@ impl Mesh {
         self.stars[n as usize].iter().filter_map(|e| e.as_tet())
     }
 
+    /// The tets at any of `nodes` or at a node one tet away from them (the tets a local change
+    /// at those nodes can reach), ascending and distinct.
+    pub fn tets_near(&self, nodes: &[NodeId]) -> Vec<TetId> {
+        let mut ring: Vec<NodeId> = nodes.to_vec();
+        ring.extend(nodes.iter().flat_map(|&n| self.tets_around(n)).flat_map(|t| self.tets[t as usize].v));
+        ring.sort_unstable();
+        ring.dedup();
+        let mut tets: Vec<TetId> = ring.iter().flat_map(|&n| self.tets_around(n)).collect();
+        tets.sort_unstable();
+        tets.dedup();
+        tets
+    }
+
     // ---- tets -----------------------------------------------------------------------------
 
     /// Number of tet slots (live or free).
