@@ -2,7 +2,7 @@
 //! front is marked failed and the mesh is as before).
 
 use hmorph_topo::mesh::ConstraintId;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Input the advancing front cannot start from. Nothing is changed when one is returned.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -19,7 +19,7 @@ pub enum FrontError {
 }
 
 /// Why a proto-hex was given up (the front is then marked failed with this reason).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub enum FailReason {
     /// Step 6b: the fronts around the base cannot bound one hex (inconsistent or repeated nodes).
     Topology,

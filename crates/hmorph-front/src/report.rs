@@ -4,11 +4,11 @@
 use crate::error::FailReason;
 use hmorph_recover::recovery::RecoveryStats;
 use hmorph_tetops::Counters;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Counters of a run (or of the steps taken so far).
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct FrontReport {
     /// Hexes formed.
     pub hexes: u64,

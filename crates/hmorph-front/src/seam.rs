@@ -34,10 +34,10 @@ use hmorph_topo::quality::{
     hex_scaled_jacobian, hex_volume, pyramid_scaled_jacobian, pyramid_volume, tet_scaled_jacobian, tet_volume,
 };
 use hmorph_topo::{DVec3, Mesh, NodeTag};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Why a seam backed off (the mesh is then rolled back by the caller).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub enum SeamRefusal {
     /// The fronts do not share the edges either case needs.
     Shape,

@@ -65,7 +65,8 @@ fn unknown(path: &Path, expected: &'static str) -> IoError {
     )
 }
 
-fn read_bytes(path: &Path) -> Result<Vec<u8>, IoError> {
+/// Reads a whole file; the error names it.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, IoError> {
     std::fs::read(path).map_err(|e| IoError::new(path, ErrorKind::read(&e)))
 }
 
@@ -121,6 +122,12 @@ pub fn write_volume(path: &Path, mesh: &VolumeMesh, cell_data: &[CellData]) -> R
 /// a partial file (reports next to a mesh, say).
 pub fn write_text(path: &Path, text: &str) -> Result<(), IoError> {
     atomic::write_atomic(path, |w| w.write_all(text.as_bytes()).map_err(|e| ErrorKind::write(&e)))
+}
+
+/// Writes `bytes` to `path` atomically (stage snapshots, say): on any error the destination is
+/// left as it was.
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    atomic::write_atomic(path, |w| w.write_all(bytes).map_err(|e| ErrorKind::write(&e)))
 }
 
 /// Writes a surface atomically; the format is chosen by extension: .obj (1-based, round-trip

@@ -6,7 +6,7 @@ use hmorph_tetops::{Plan, TetOps};
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{pyramid_scaled_jacobian, tet_scaled_jacobian};
 use hmorph_topo::{DVec3, Mesh};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How a pyramid was formed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -31,7 +31,7 @@ pub struct PyramidOutcome {
 }
 
 /// Counts and quality of a [`form_pyramids`] run.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PyramidReport {
     /// Quads that faced tets at the start.
     pub quads: usize,

@@ -46,6 +46,7 @@ impl ConstrainedFace {
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(from = "ConstraintsData", into = "ConstraintsData")]
 pub(crate) struct Constraints {
     pub(crate) faces: Vec<ConstrainedFace>,
     pub(crate) alive: Vec<bool>,
@@ -56,6 +57,35 @@ pub(crate) struct Constraints {
     pub(crate) edges: FxHashMap<[NodeId; 2], u32>,
     /// Sorted current diagonal of each constrained quad -> the quad.
     pub(crate) diagonals: FxHashMap<[NodeId; 2], ConstraintId>,
+}
+
+/// What [`Constraints`] saves: the faces alone. The lookup maps are derived from them and are
+/// rebuilt on loading, so the saved bytes do not depend on the maps' iteration order (which
+/// follows their history): equal constraints give equal bytes.
+#[derive(Serialize, Deserialize)]
+struct ConstraintsData {
+    faces: Vec<ConstrainedFace>,
+    alive: Vec<bool>,
+    free: Vec<ConstraintId>,
+}
+
+impl From<Constraints> for ConstraintsData {
+    fn from(c: Constraints) -> Self {
+        ConstraintsData { faces: c.faces, alive: c.alive, free: c.free }
+    }
+}
+
+impl From<ConstraintsData> for Constraints {
+    fn from(d: ConstraintsData) -> Self {
+        let mut c = Constraints { faces: d.faces, alive: d.alive, free: d.free, ..Constraints::default() };
+        // A damaged file may list more live flags than faces; only faces that exist are linked.
+        for id in 0..c.faces.len().min(c.alive.len()) {
+            if c.alive[id] {
+                c.link(id as ConstraintId, true);
+            }
+        }
+        c
+    }
 }
 
 impl Constraints {

@@ -1,0 +1,32 @@
+//! The whole pipeline per bundled fixture: tet mesh, front, pyramids (`cargo bench -p
+//! hmorph-pipeline`). cube_cyls_fine is measured with the CLI's own timings instead (one run takes
+//! some 15 s; see docs/benchmarks.md).
+#![allow(missing_docs)] // criterion_group! generates an undocumented public function
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hmorph_pipeline::{front_stage, pyramid_stage, read_surface, tetmesh_stage, FrontLimits};
+use std::path::Path;
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name)
+}
+
+fn pipeline(c: &mut Criterion) {
+    let mut g = c.benchmark_group("pipeline");
+    g.sample_size(10);
+    for name in ["cube.obj", "penta.obj", "blocky.obj", "cutblock.obj", "cube_cyls.obj"] {
+        let surface = read_surface(&fixture(name)).expect("bundled fixture");
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let tets = tetmesh_stage(&surface, &Default::default()).expect("tet mesh");
+                let front =
+                    front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).expect("front");
+                pyramid_stage(front).expect("pyramids")
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, pipeline);
+criterion_main!(benches);

@@ -1,0 +1,59 @@
+//! The pipeline's one error type. Display is one line that names the file and what is wrong.
+
+use hmorph_topo::Violation;
+
+/// Why a stage could not run or its mesh could not be handed back.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// Reading or writing a file failed (the io crate's message names the file).
+    #[error(transparent)]
+    Io(#[from] hmorph_io::IoError),
+    /// The surface was read but is not one the pipeline accepts (open, non-manifold, inward,
+    /// degenerate, self-intersecting).
+    #[error("{file}: {source}")]
+    Surface {
+        /// The surface file.
+        file: String,
+        /// What is wrong with it.
+        source: hmorph_topo::surface::SurfaceError,
+    },
+    /// The boundary-constrained tet mesh could not be built.
+    #[error("{file}: {source}")]
+    TetMesh {
+        /// The surface file.
+        file: String,
+        /// What failed.
+        source: hmorph_recover::TetMeshError,
+    },
+    /// The advancing front could not start (the tet mesh has no boundary fronts).
+    #[error("{file}: advancing front: {source}")]
+    Front {
+        /// The surface file.
+        file: String,
+        /// What failed.
+        source: hmorph_front::FrontError,
+    },
+    /// A stage left a mesh that fails validation: a bug of hmorph, never a property of the
+    /// input (the mesh is not handed back, so nothing invalid is written).
+    #[error(
+        "{file}: internal error: the mesh after the {stage} stage is invalid ({count} violations, first {first:?})"
+    )]
+    Invalid {
+        /// The surface file.
+        file: String,
+        /// The stage that left it.
+        stage: crate::Stage,
+        /// How many violations.
+        count: usize,
+        /// The first one.
+        first: Violation,
+    },
+    /// A snapshot file is not one this version of hmorph wrote, or is damaged.
+    #[error("{file}: not a usable hmorph snapshot: {what}")]
+    Snapshot {
+        /// The snapshot file.
+        file: String,
+        /// What is wrong.
+        what: String,
+    },
+}

@@ -1,0 +1,49 @@
+//! The whole H-Morph pipeline (Owen & Saigal, 2000) as a library: one function per stage, each
+//! taking the mesh the stage before handed back ([`Snapshot`]) and returning the next.
+//!
+//! 1. [`read_surface`] / [`check_surface`]: a closed, outward, all-quad (or mixed) surface.
+//! 2. [`tetmesh_stage`]: the boundary-constrained tet mesh (paper 3.2-3.3, `hmorph-recover`).
+//! 3. [`front_stage`]: the advancing front that turns tets into hexes (3.4-3.13,
+//!    `hmorph-front`), to the end or to a [`FrontLimits`] (hex count, deadline).
+//! 4. [`pyramid_stage`]: pyramids on the quads still facing tets (3.15, `hmorph-pyramid`), so
+//!    the mesh conforms.
+//!
+//! Every stage validates the mesh it hands back and fails with a [`PipelineError`] rather than
+//! return an invalid one. A [`Snapshot`] writes to and reads from a file (serde + bincode, with a
+//! header and a checksum), so any stage can run alone, later or elsewhere; the bytes carry no
+//! clock reading, so equal runs give equal files.
+//!
+//! ```
+//! use hmorph_pipeline::{check_surface, front_stage, pyramid_stage, tetmesh_stage, FrontLimits, Stage};
+//! use hmorph_topo::surface::generate::cube;
+//!
+//! // A unit cube with 2 x 2 quads on each face.
+//! let surface = check_surface(cube(2, 1.0), "cube")?;
+//! let tets = tetmesh_stage(&surface, &Default::default())?;
+//! assert_eq!(tets.stage, Stage::Tetmesh);
+//! assert_eq!(tets.mesh.hex_count(), 0);
+//!
+//! let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {})?;
+//! let done = pyramid_stage(front)?;
+//! // The 24 input quads are faces of the final mesh, which fills the cube exactly.
+//! let volume: f64 = done.to_volume().cells.iter().map(|c| hmorph_topo::quality::cell_volume(c, &done.to_volume().points)).sum();
+//! assert!((volume - 1.0).abs() < 1e-9);
+//! assert!(done.mesh.hex_count() > 0);
+//!
+//! // A snapshot goes through its bytes unchanged.
+//! let bytes = done.to_bytes().unwrap();
+//! let again = hmorph_pipeline::Snapshot::from_bytes(&bytes, "cube.snap")?;
+//! assert_eq!(again.to_bytes().unwrap(), bytes);
+//! # Ok::<(), hmorph_pipeline::PipelineError>(())
+//! ```
+
+pub mod error;
+pub mod snapshot;
+pub mod stages;
+
+pub use error::PipelineError;
+pub use snapshot::{FrontEnd, Snapshot};
+pub use stages::{
+    check_surface, front_stage, pyramid_stage, read_surface, run_to, tetmesh_stage, FrontLimits, FrontProgress, Stage,
+    Surface,
+};

@@ -1,0 +1,252 @@
+//! One function per stage of the paper, each taking the mesh the one before handed back.
+
+use crate::error::PipelineError;
+use crate::snapshot::{FrontEnd, Snapshot};
+use hmorph_front::{Advancer, FrontOptions};
+use hmorph_recover::{tetmesh_with, TetMeshOptions};
+use hmorph_tetops::TetOps;
+use hmorph_topo::surface::{prepare_surface, CheckOptions, PreparedSurface};
+use hmorph_topo::{validate_with, ValidateOptions, VolumeMesh};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::time::Instant;
+
+/// The stages, in pipeline order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum Stage {
+    /// The boundary-constrained tet mesh (paper steps 2-3).
+    Tetmesh,
+    /// The advancing front that turns tets into hexes (steps 4-6).
+    Front,
+    /// The pyramids on every quad still facing tets (step 8); the mesh then conforms.
+    Pyramids,
+}
+
+impl Stage {
+    /// Every stage, in order.
+    pub const ALL: [Stage; 3] = [Stage::Tetmesh, Stage::Front, Stage::Pyramids];
+
+    /// The stage's name as the CLI spells it (`tetmesh`, `front`, `pyramids`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Tetmesh => "tetmesh",
+            Stage::Front => "front",
+            Stage::Pyramids => "pyramids",
+        }
+    }
+
+    /// The stage named `name` (as [`Stage::name`] spells it).
+    pub fn from_name(name: &str) -> Option<Stage> {
+        Stage::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// The stage after this one.
+    pub fn next(self) -> Option<Stage> {
+        match self {
+            Stage::Tetmesh => Some(Stage::Front),
+            Stage::Front => Some(Stage::Pyramids),
+            Stage::Pyramids => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Stage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A checked input surface, named as it was read.
+#[derive(Clone, Debug)]
+pub struct Surface {
+    /// The file it came from (or any name given to [`check_surface`]).
+    pub file: String,
+    /// The surface with its check report (closed, manifold, outward, enclosed volume).
+    pub prepared: PreparedSurface,
+}
+
+/// Reads a surface file (.obj, .msh, .vtk, .vtu, .gltf, .glb) and checks it: closed, manifold,
+/// outward, no degenerate face, no self-intersection.
+pub fn read_surface(path: &Path) -> Result<Surface, PipelineError> {
+    let mesh = hmorph_io::read_surface(path)?;
+    check_surface(mesh, &path.display().to_string())
+}
+
+/// Checks a surface already in memory; `file` names it in errors.
+pub fn check_surface(mesh: hmorph_topo::SurfaceMesh, file: &str) -> Result<Surface, PipelineError> {
+    let prepared = prepare_surface(mesh, &CheckOptions::default())
+        .map_err(|source| PipelineError::Surface { file: file.to_string(), source })?;
+    Ok(Surface { file: file.to_string(), prepared })
+}
+
+/// The first stage: the boundary-constrained tet mesh of the surface (its quads kept as pairs
+/// of triangles), refined to the surface's size field and improved. The mesh is validated.
+pub fn tetmesh_stage(surface: &Surface, opts: &TetMeshOptions) -> Result<Snapshot, PipelineError> {
+    let mut ops = TetOps::default();
+    let volume = surface.prepared.report.enclosed_volume;
+    let (mesh, tetmesh) = tetmesh_with(&surface.prepared.mesh, volume, &mut ops, opts)
+        .map_err(|source| PipelineError::TetMesh { file: surface.file.clone(), source })?;
+    let snap = Snapshot {
+        stage: Stage::Tetmesh,
+        surface: surface.file.clone(),
+        enclosed_volume: volume,
+        tet_options: *opts,
+        mesh,
+        tetmesh,
+        front: None,
+        front_end: None,
+        pyramids: None,
+    };
+    checked(snap)
+}
+
+/// When the front stops early. The front always ends at a valid mesh, so the pyramids can
+/// follow whenever it stops.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FrontLimits {
+    /// Stop once this many hexes are formed.
+    pub max_hexes: Option<usize>,
+    /// Stop at the first step that ends after this instant (the step under way finishes, so
+    /// the front stops at most one proto-hex late).
+    pub deadline: Option<Instant>,
+}
+
+/// Where the front is, for progress displays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrontProgress {
+    /// Hexes formed so far.
+    pub hexes: u64,
+    /// Proto-hexes tried so far.
+    pub attempts: u64,
+    /// Fronts still facing tets (failed ones included).
+    pub fronts_left: u64,
+    /// The level being processed.
+    pub level: u32,
+}
+
+/// How many front steps pass between two progress reports (counting the live fronts walks them
+/// all, so not after every step).
+const PROGRESS_EVERY: u64 = 32;
+
+/// The second stage: the advancing front (paper steps 4-6) on a tet-stage snapshot, until every
+/// front is processed or failed, or a limit is reached. `progress` hears about the front every
+/// few steps and once at the end. The mesh is valid after every step, so a stop at a limit
+/// hands back a mesh the pyramid stage can finish.
+pub fn front_stage(
+    snap: Snapshot,
+    opts: &FrontOptions,
+    limits: &FrontLimits,
+    progress: &mut dyn FnMut(FrontProgress),
+) -> Result<Snapshot, PipelineError> {
+    let mut snap = expect_stage(snap, Stage::Tetmesh, Stage::Front)?;
+    let mut ops = TetOps::default();
+    let mut opts = *opts;
+    if let Some(m) = limits.max_hexes {
+        opts.max_hexes = opts.max_hexes.min(m);
+    }
+    let mut adv = Advancer::new(&snap.mesh, &ops, opts)
+        .map_err(|source| PipelineError::Front { file: snap.surface.clone(), source })?;
+    let mut end = FrontEnd::Finished;
+    let mut steps = 0u64;
+    let report_now = |adv: &Advancer, ops: &TetOps, progress: &mut dyn FnMut(FrontProgress)| {
+        let r = adv.report(ops);
+        progress(FrontProgress {
+            hexes: r.hexes,
+            attempts: r.attempts,
+            fronts_left: r.fronts_left,
+            level: adv.fronts().next_level().unwrap_or(r.max_level),
+        });
+    };
+    loop {
+        if limits.deadline.is_some_and(|d| Instant::now() >= d) {
+            end = FrontEnd::TimeLimit;
+            break;
+        }
+        if adv.step(&mut snap.mesh, &mut ops).is_none() {
+            break;
+        }
+        steps += 1;
+        if steps % PROGRESS_EVERY == 0 {
+            report_now(&adv, &ops, progress);
+        }
+    }
+    let report = adv.report(&ops);
+    if end == FrontEnd::Finished && report.hexes as usize >= opts.max_hexes {
+        end = FrontEnd::MaxHexes;
+    }
+    report_now(&adv, &ops, progress);
+    snap.stage = Stage::Front;
+    snap.front = Some(report);
+    snap.front_end = Some(end);
+    checked(snap)
+}
+
+/// The last stage: a pyramid on every quad that still faces tets (paper 3.15), so the mesh
+/// conforms with standard elements. The result passes the finished-mesh validation (every input
+/// quad a face of a hex or pyramid, every element positive), or this is an error.
+pub fn pyramid_stage(snap: Snapshot) -> Result<Snapshot, PipelineError> {
+    let mut snap = expect_stage(snap, Stage::Front, Stage::Pyramids)?;
+    let mut ops = TetOps::default();
+    snap.pyramids = Some(hmorph_pyramid::form_pyramids(&mut snap.mesh, &mut ops));
+    snap.stage = Stage::Pyramids;
+    checked(snap)
+}
+
+/// Runs the stages after `snap`'s up to and including `last` (none if `snap` is already there).
+pub fn run_to(
+    mut snap: Snapshot,
+    last: Stage,
+    opts: &FrontOptions,
+    limits: &FrontLimits,
+    progress: &mut dyn FnMut(FrontProgress),
+) -> Result<Snapshot, PipelineError> {
+    while snap.stage < last {
+        snap = match snap.stage {
+            Stage::Tetmesh => front_stage(snap, opts, limits, progress)?,
+            _ => pyramid_stage(snap)?,
+        };
+    }
+    Ok(snap)
+}
+
+/// `snap` if it is at `wanted`, the stage before `running`; else an error naming the stages.
+fn expect_stage(snap: Snapshot, wanted: Stage, running: Stage) -> Result<Snapshot, PipelineError> {
+    if snap.stage == wanted {
+        Ok(snap)
+    } else {
+        Err(PipelineError::Snapshot {
+            file: snap.surface.clone(),
+            what: format!("the {running} stage runs after {wanted}, this mesh is after {}", snap.stage),
+        })
+    }
+}
+
+/// `snap` if its mesh validates for its stage (the finished-mesh checks after the pyramids).
+fn checked(snap: Snapshot) -> Result<Snapshot, PipelineError> {
+    let violations = stage_violations(&snap);
+    match violations.first() {
+        None => Ok(snap),
+        Some(first) => Err(PipelineError::Invalid {
+            file: snap.surface.clone(),
+            stage: snap.stage,
+            count: violations.len(),
+            first: first.clone(),
+        }),
+    }
+}
+
+/// What the validator finds wrong with `snap`'s mesh for its stage: the finished-mesh checks
+/// after the pyramids, the in-progress ones before.
+pub(crate) fn stage_violations(snap: &Snapshot) -> Vec<hmorph_topo::Violation> {
+    let opts = ValidateOptions { finished: snap.stage == Stage::Pyramids, ..ValidateOptions::default() };
+    validate_with(&snap.mesh, &opts)
+}
+
+impl Snapshot {
+    /// The mesh as standard cells (tets, pyramids, hexes; input nodes first). After the front
+    /// stage, hex faces still facing pairs of tets do not conform as standard elements: only the
+    /// pyramid stage's mesh is a finished one.
+    pub fn to_volume(&self) -> VolumeMesh {
+        self.mesh.to_volume()
+    }
+}

@@ -1,0 +1,125 @@
+//! The stages one at a time: a stage run from a snapshot's bytes gives what the straight run
+//! gives, byte for byte; equal runs give equal bytes; the front stops at its limits and the
+//! pyramids still finish the mesh; damaged snapshots are refused with an error.
+
+use hmorph_pipeline::{
+    front_stage, pyramid_stage, read_surface, run_to, tetmesh_stage, FrontEnd, FrontLimits, PipelineError, Snapshot,
+    Stage, Surface,
+};
+use hmorph_topo::quality::cell_volume;
+use std::path::Path;
+use std::time::Instant;
+
+fn fixture(name: &str) -> Surface {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
+    read_surface(&path).expect("bundled fixture")
+}
+
+fn straight(surface: &Surface, limits: &FrontLimits) -> Snapshot {
+    let tets = tetmesh_stage(surface, &Default::default()).expect("tet mesh");
+    run_to(tets, Stage::Pyramids, &Default::default(), limits, &mut |_| {}).expect("front and pyramids")
+}
+
+/// Sum of the cells' volumes.
+fn volume(snap: &Snapshot) -> f64 {
+    let v = snap.to_volume();
+    v.cells.iter().map(|c| cell_volume(c, &v.points)).sum()
+}
+
+#[test]
+fn each_stage_from_a_snapshot_gives_the_straight_runs_bytes() {
+    for name in ["cube.obj", "penta.obj"] {
+        let surface = fixture(name);
+        let whole = straight(&surface, &FrontLimits::default());
+        assert!(whole.front.as_ref().is_some_and(|f| f.hexes > 0), "{name}: the front made hexes");
+
+        // Each stage from the bytes of the one before, as `--from` runs it.
+        let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+        let tets = Snapshot::from_bytes(&tets.to_bytes().unwrap(), "tets").unwrap();
+        let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
+        let front = Snapshot::from_bytes(&front.to_bytes().unwrap(), "front").unwrap();
+        let done = pyramid_stage(front).unwrap();
+        assert!(done.to_bytes().unwrap() == whole.to_bytes().unwrap(), "{name}: resumed and straight differ");
+
+        // And again straight: the same bytes.
+        let again = straight(&surface, &FrontLimits::default());
+        assert!(again.to_bytes().unwrap() == whole.to_bytes().unwrap(), "{name}: two straight runs differ");
+    }
+}
+
+#[test]
+fn the_front_stops_at_max_hexes_and_the_pyramids_still_finish_the_mesh() {
+    let surface = fixture("blocky.obj");
+    let limits = FrontLimits { max_hexes: Some(50), ..FrontLimits::default() };
+    let mut seen = Vec::new();
+    let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    let front = front_stage(tets, &Default::default(), &limits, &mut |p| seen.push(p)).unwrap();
+    let report = front.front.clone().unwrap();
+    assert_eq!(report.hexes, 50);
+    assert_eq!(front.front_end, Some(FrontEnd::MaxHexes));
+    assert_eq!(seen.last().map(|p| p.hexes), Some(50), "the last progress report is the end");
+    assert!(seen.windows(2).all(|w| w[0].hexes <= w[1].hexes && w[0].attempts <= w[1].attempts));
+    let done = pyramid_stage(front).unwrap();
+    // Pyramids may dissolve hexes whose faces take none, never add any.
+    assert!(done.mesh.hex_count() <= 50);
+    assert!(done.mesh.pyramid_count() > 0);
+    let enclosed = surface.prepared.report.enclosed_volume;
+    assert!((volume(&done) - enclosed).abs() <= 1e-9 * enclosed);
+}
+
+#[test]
+fn a_deadline_already_past_stops_the_front_before_its_first_hex() {
+    let surface = fixture("cube.obj");
+    let limits = FrontLimits { deadline: Some(Instant::now()), ..FrontLimits::default() };
+    let done = straight(&surface, &limits);
+    assert_eq!(done.front_end, Some(FrontEnd::TimeLimit));
+    assert_eq!(done.front.as_ref().map(|f| f.hexes), Some(0));
+    // Every input quad is then a pyramid's base.
+    assert_eq!(done.mesh.hex_count(), 0);
+    assert_eq!(done.mesh.pyramid_count(), 6 * 16);
+    assert!((volume(&done) - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn damaged_snapshots_and_stages_out_of_order_are_errors() {
+    let surface = fixture("cube.obj");
+    let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    let bytes = tets.to_bytes().unwrap();
+    let refused = |b: &[u8]| matches!(Snapshot::from_bytes(b, "x.snap"), Err(PipelineError::Snapshot { .. }));
+    assert!(refused(&[]));
+    assert!(refused(b"HMORPHSN"));
+    assert!(refused(&bytes[..bytes.len() - 1]), "truncated");
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 2] ^= 0x10;
+    assert!(refused(&flipped), "a flipped bit");
+    let mut version = bytes.clone();
+    version[8] = 99;
+    assert!(refused(&version), "another format version");
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(refused(&longer), "a byte after the end");
+    let message = Snapshot::from_bytes(&bytes[..40], "x.snap").unwrap_err().to_string();
+    assert!(message.starts_with("x.snap: ") && !message.contains('\n'), "{message}");
+
+    // The pyramids run after the front, not on the tet mesh.
+    let err = pyramid_stage(tets.clone()).unwrap_err();
+    assert!(matches!(err, PipelineError::Snapshot { .. }), "{err}");
+    let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
+    assert!(front_stage(front, &Default::default(), &FrontLimits::default(), &mut |_| {}).is_err());
+}
+
+#[test]
+fn a_snapshot_file_round_trips_and_a_failed_write_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let surface = fixture("penta.obj");
+    let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    let path = dir.path().join("tetmesh.snap");
+    tets.write(&path).unwrap();
+    let back = Snapshot::read(&path).unwrap();
+    assert!(back.to_bytes().unwrap() == tets.to_bytes().unwrap());
+    assert_eq!(back.mesh, tets.mesh);
+    let missing = dir.path().join("no/such/dir/x.snap");
+    let err = tets.write(&missing).unwrap_err().to_string();
+    assert!(err.contains("x.snap"), "{err}");
+    assert!(!missing.exists());
+}
