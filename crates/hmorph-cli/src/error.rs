@@ -25,6 +25,9 @@ pub enum CliError {
         /// What is wrong.
         msg: String,
     },
+    /// A pipeline stage failed (its message names the file).
+    #[error(transparent)]
+    Pipeline(#[from] hmorph_pipeline::PipelineError),
     /// Writing to stdout failed.
     #[error("cannot write output: {0}")]
     Output(String),

@@ -6,6 +6,7 @@ mod error;
 
 use clap::{Parser, Subcommand};
 use error::CliError;
+use hmorph_pipeline::Stage;
 use hmorph_recover::refine::RefineOptions;
 use hmorph_recover::TetMeshOptions;
 use std::io::Write;
@@ -64,20 +65,63 @@ enum Command {
         #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
         grading: f64,
     },
-    /// Mesh a closed quad surface: the tet mesh, then the advancing front that forms hexes.
+    /// Mesh closed quad surfaces: the tet mesh, the advancing front that forms hexes, and the
+    /// pyramids that make the mesh conform. With several surfaces, OUTPUT is a directory and they
+    /// are meshed in parallel, one summary line each.
     Mesh {
-        /// The surface.
-        surface: PathBuf,
-        /// The mesh to write (.vtu, .msh, .vtk).
+        /// The surfaces (.obj, .msh, .vtk, .vtu, .gltf, .glb); none with --from.
+        #[arg(required_unless_present = "from", conflicts_with = "from")]
+        surfaces: Vec<PathBuf>,
+        /// The mesh to write (.vtu, .msh, .vtk), or a directory (ending in / or existing) that
+        /// gets SURFACE-STEM.FORMAT for each surface.
         #[arg(short, long)]
         output: PathBuf,
-        /// Also write the whole summary as JSON to this file.
+        /// Also write the summary and every counter as JSON to this file (a directory of
+        /// SURFACE-STEM.json with several surfaces). No wall-clock figure unless --report-timings,
+        /// so equal runs write equal reports.
         #[arg(long)]
         report: Option<PathBuf>,
+        /// Put the seconds per stage and hexes per second into the --report JSON too.
+        #[arg(long, requires = "report")]
+        report_timings: bool,
+        /// Stop the front after this many hexes (the pyramids still finish the mesh).
+        #[arg(long, value_name = "N")]
+        max_hexes: Option<usize>,
+        /// Stop the front once the run has taken this many seconds (the pyramids still finish
+        /// the mesh, so the whole run takes longer).
+        #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
+        time_limit: Option<f64>,
+        /// The last stage to run: tetmesh, front or pyramids. Only after the pyramids does the
+        /// mesh conform with standard elements (before, hex faces meet pairs of tet triangles).
+        #[arg(long, value_name = "STAGE", default_value = "pyramids", value_parser = parse_stage)]
+        stop_after: Stage,
+        /// Resume from a snapshot written by --snapshot: run the stages after its own.
+        #[arg(long, value_name = "SNAPSHOT")]
+        from: Option<PathBuf>,
+        /// Write the mesh after each stage run as DIR/STAGE.hmorph (DIR/SURFACE-STEM/STAGE.hmorph
+        /// with several surfaces).
+        #[arg(long, value_name = "DIR")]
+        snapshot: Option<PathBuf>,
+        /// No progress bar on stderr (it is also hidden when stderr is not a terminal).
+        #[arg(long, short)]
+        quiet: bool,
+        /// The format written into an output directory.
+        #[arg(long, default_value = "vtu", value_parser = ["vtu", "msh", "vtk"])]
+        format: String,
+        /// How many surfaces to mesh at once (default: one per core).
+        #[arg(long, short, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
         /// Grow the tet size away from the surface at this rate (0: the local quad size
         /// everywhere, the paper's field; 0.2 to 0.5 for large models).
         #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
         grading: f64,
+    },
+    /// Mesh the bundled fixtures of the paper's models and print its Table 2 beside hmorph's
+    /// figures.
+    Table2 {
+        /// Print the rows as one JSON array.
+        #[arg(long)]
+        json: bool,
     },
     /// Write one of the generated fixture surfaces.
     Generate {
@@ -98,9 +142,40 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Tetmesh { surface, output, json, grading } => {
             commands::tetmesh::run(&surface, &output, json, &tet_options(grading))
         }
-        Command::Mesh { surface, output, report, grading } => {
-            commands::mesh::run(&surface, &output, report.as_deref(), &tet_options(grading))
+        Command::Mesh {
+            surfaces,
+            output,
+            report,
+            report_timings,
+            max_hexes,
+            time_limit,
+            stop_after,
+            from,
+            snapshot,
+            quiet,
+            format,
+            jobs,
+            grading,
+        } => {
+            let inputs: Vec<commands::mesh::Input> = match from {
+                Some(snap) => vec![commands::mesh::Input::Snapshot(snap)],
+                None => surfaces.into_iter().map(commands::mesh::Input::Surface).collect(),
+            };
+            let args = commands::mesh::MeshArgs {
+                tet: tet_options(grading),
+                max_hexes,
+                time_limit: time_limit.map(std::time::Duration::from_secs_f64),
+                stop_after,
+                snapshot_dir: snapshot,
+                report,
+                report_timings,
+                quiet,
+                format,
+                jobs: jobs.map(usize::from),
+            };
+            commands::mesh::run(&inputs, &output, &args)
         }
+        Command::Table2 { json } => commands::table2::run(json),
         Command::Generate { shape, output } => commands::generate::run(&shape, &output),
     }
 }
@@ -108,6 +183,21 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
 /// The tet stage's settings for a grading rate.
 fn tet_options(grading: f64) -> TetMeshOptions {
     TetMeshOptions { refine: RefineOptions { grading, ..RefineOptions::default() } }
+}
+
+/// A stage name as `--stop-after` takes it.
+fn parse_stage(s: &str) -> Result<Stage, String> {
+    Stage::from_name(s).ok_or_else(|| format!("`{s}` is not a stage: tetmesh, front or pyramids"))
+}
+
+/// A time limit: a finite number of seconds, more than 0.
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    let t: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if t.is_finite() && t > 0.0 && t < 1e9 {
+        Ok(t)
+    } else {
+        Err(format!("the time limit must be a number of seconds above 0, not {s}"))
+    }
 }
 
 /// A grading rate: finite and not negative.

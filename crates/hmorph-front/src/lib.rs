@@ -6,6 +6,23 @@
 //! proto-hex at a time, for callers that check the mesh in between. Every proto-hex is tried
 //! inside a mesh checkpoint: it is committed whole as one hex, or rolled back whole, so the mixed
 //! mesh is valid after every step. See `docs/front.md`.
+//!
+//! ```
+//! use hmorph_front::{advance, FrontOptions};
+//! use hmorph_recover::tetmesh;
+//! use hmorph_tetops::TetOps;
+//! use hmorph_topo::surface::{generate::cube, prepare_surface, CheckOptions};
+//! use hmorph_topo::validate;
+//!
+//! let surface = prepare_surface(cube(2, 1.0), &CheckOptions::default()).unwrap();
+//! let mut ops = TetOps::default();
+//! let (mut mesh, _) = tetmesh(&surface.mesh, 1.0, &mut ops).unwrap();
+//! let report = advance(&mut mesh, &mut ops, &FrontOptions::default()).unwrap();
+//! // The front turned tets into hexes and left a valid mixed mesh.
+//! assert!(report.hexes > 0);
+//! assert_eq!(mesh.hex_count() as u64, report.hexes);
+//! assert!(validate(&mesh).is_empty());
+//! ```
 
 pub mod advance;
 pub mod cleanup;

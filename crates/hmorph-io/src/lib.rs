@@ -6,6 +6,23 @@
 //! Every writer is atomic (see [`atomic`]): on error nothing is left at the destination.
 //! The per-format functions ([`read_obj`], [`read_msh_volume`], ...) work on bytes and
 //! `Write`rs, for tests and benchmarks. See `docs/io.md` for the choices made.
+//!
+//! ```
+//! use hmorph_io::{read_vtu_volume, write_vtu_volume, VtuEncoding};
+//! use hmorph_topo::{Cell, DVec3, VolumeMesh};
+//!
+//! // A unit hex through VTU and back: the same points to the bit, the same cell.
+//! let points = vec![
+//!     DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(0.0, 1.0, 0.0),
+//!     DVec3::new(0.0, 0.0, 1.0), DVec3::new(1.0, 0.0, 1.0), DVec3::new(1.0, 1.0, 1.0), DVec3::new(0.0, 1.0, 1.0),
+//! ];
+//! let mesh = VolumeMesh { points, cells: vec![Cell::Hex([0, 1, 2, 3, 4, 5, 6, 7])], levels: None };
+//! let mut bytes = Vec::new();
+//! write_vtu_volume(&mut bytes, &mesh, &[], VtuEncoding::AppendedRaw).unwrap();
+//! let back = read_vtu_volume(&bytes).unwrap();
+//! assert_eq!(back.points, mesh.points);
+//! assert_eq!(back.cells, mesh.cells);
+//! ```
 
 mod assemble;
 pub mod atomic;

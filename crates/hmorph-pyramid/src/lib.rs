@@ -12,6 +12,25 @@
 //! it was. Where no way works, the pyramids around the quad are redone to give it room, and else
 //! the hex behind it goes back to the tets its volume is measured on ([`dissolve_hex`]), so that
 //! the final mesh conforms. See `docs/pyramid.md`.
+//!
+//! ```
+//! use hmorph_pyramid::form_pyramids;
+//! use hmorph_recover::tetmesh;
+//! use hmorph_tetops::TetOps;
+//! use hmorph_topo::surface::{generate::cube, prepare_surface, CheckOptions};
+//! use hmorph_topo::{validate_with, ValidateOptions};
+//!
+//! // Straight from the tet mesh, with no hex at all: every boundary quad gets its pyramid, and
+//! // the mesh passes the finished-mesh checks (every input quad a face of a pyramid or hex).
+//! let surface = prepare_surface(cube(2, 1.0), &CheckOptions::default()).unwrap();
+//! let mut ops = TetOps::default();
+//! let (mut mesh, _) = tetmesh(&surface.mesh, 1.0, &mut ops).unwrap();
+//! let report = form_pyramids(&mut mesh, &mut ops);
+//! assert_eq!(report.quads, 24);
+//! assert_eq!(report.quads_left, 0);
+//! assert_eq!(mesh.pyramid_count(), 24);
+//! assert!(validate_with(&mesh, &ValidateOptions::finished()).is_empty());
+//! ```
 
 pub mod dissolve;
 pub mod error;

@@ -10,6 +10,26 @@
 //!   right-hand normal of `(0,1,2)` points to; a hex has bottom `0123` and top `4567` with `0123`
 //!   counterclockwise seen from the top; a pyramid has base `0123`, counterclockwise seen from the apex `4`.
 //! - Surface faces are oriented outward (counterclockwise seen from outside).
+//!
+//! ```
+//! use hmorph_topo::{validate, DVec3, Mesh, NodeTag};
+//! use hmorph_topo::quality::tet_scaled_jacobian;
+//!
+//! // One positive tet: the validator finds nothing wrong, its scaled Jacobian is that of a
+//! // right-angled corner.
+//! let mut mesh = Mesh::new();
+//! let p = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+//! let n = p.map(|q| mesh.add_node(q, NodeTag::Interior));
+//! let t = mesh.add_tet(n).unwrap();
+//! assert!(validate(&mesh).is_empty());
+//! assert!((tet_scaled_jacobian(&mesh.tet_points(t)) - 2f64.sqrt() / 2.0).abs() < 1e-12);
+//!
+//! // The same tet reversed: the validator's exact orientation test finds it.
+//! let mut flipped = Mesh::new();
+//! let m = p.map(|q| flipped.add_node(q, NodeTag::Interior));
+//! flipped.add_tet([m[0], m[2], m[1], m[3]]).unwrap();
+//! assert!(!validate(&flipped).is_empty());
+//! ```
 
 pub mod geom;
 pub mod quality;

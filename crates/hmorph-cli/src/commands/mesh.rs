@@ -1,35 +1,60 @@
-//! `hmorph mesh SURFACE -o OUT [--report R.json]`: the whole pipeline: the boundary-constrained tet
-//! mesh (paper steps 2-3), the advancing front that turns it into hexes (steps 4-6), and the
-//! pyramids on every quad still facing tets (step 8), so the mesh written conforms with standard
-//! elements. The mesh is validated before anything is written; the summary gives, per element
-//! kind, the number and the share by count and by volume, as the paper's Table 2 does.
+//! `hmorph mesh`: the whole pipeline (tet mesh, advancing front, pyramids) on one surface or on
+//! many in parallel, stopping early on request, resuming from and writing stage snapshots. The
+//! mesh written is what the last stage run handed back, validated by that stage; after the
+//! pyramids it conforms with standard elements. The summary is the paper's Table 2 per kind.
 
 use super::quality::KindStats;
 use crate::error::CliError;
-use hmorph_front::{advance, FrontOptions, FrontReport};
-use hmorph_pyramid::{form_pyramids, PyramidReport};
-use hmorph_recover::{tetmesh_with, TetMeshOptions, TetMeshReport};
-use hmorph_tetops::TetOps;
-use hmorph_topo::surface::{prepare_surface, CheckOptions};
-use hmorph_topo::{validate_with, ValidateOptions};
+use hmorph_front::{FrontOptions, FrontReport};
+use hmorph_pipeline::{run_to, FrontEnd, FrontLimits, FrontProgress, Snapshot, Stage};
+use hmorph_pyramid::PyramidReport;
+use hmorph_recover::{TetMeshOptions, TetMeshReport};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-/// Seconds per stage.
-#[derive(Serialize, Debug, Default)]
+/// Everything `mesh` was asked to do, apart from the inputs and outputs.
+#[derive(Clone, Debug)]
+pub struct MeshArgs {
+    /// The tet stage's settings.
+    pub tet: TetMeshOptions,
+    /// Stop the front after this many hexes.
+    pub max_hexes: Option<usize>,
+    /// Stop the front once the run has taken this long.
+    pub time_limit: Option<Duration>,
+    /// The last stage to run.
+    pub stop_after: Stage,
+    /// Write the mesh after each stage run into this directory.
+    pub snapshot_dir: Option<PathBuf>,
+    /// Also write the summary as JSON here (a directory when meshing several surfaces).
+    pub report: Option<PathBuf>,
+    /// Put wall-clock figures into the JSON report too (it then differs between runs).
+    pub report_timings: bool,
+    /// No progress bar.
+    pub quiet: bool,
+    /// The output format in a directory (`vtu`, `msh`, `vtk`).
+    pub format: String,
+    /// Parallel jobs for several surfaces (`None`: one per core).
+    pub jobs: Option<usize>,
+}
+
+/// Seconds per stage (0 for a stage not run here).
+#[derive(Serialize, Debug, Default, Clone)]
 pub struct Seconds {
-    /// Reading and checking the surface.
-    pub check: f64,
+    /// Reading and checking the surface, or reading the snapshot.
+    pub read: f64,
     /// The tet mesh.
     pub tetmesh: f64,
     /// The advancing front.
     pub front: f64,
     /// The pyramids.
     pub pyramids: f64,
-    /// Validating and writing the mesh.
+    /// Writing the mesh (and snapshots).
     pub write: f64,
 }
 
@@ -40,7 +65,11 @@ pub struct MeshSummary {
     pub surface: String,
     /// The mesh written.
     pub output: String,
-    /// Nodes of the final mesh.
+    /// The last stage run (`tetmesh`, `front`, `pyramids`).
+    pub stage: &'static str,
+    /// Why the front stopped (`finished`, `max_hexes`, `time_limit`), once it ran.
+    pub front_end: Option<&'static str>,
+    /// Nodes of the mesh written.
     pub nodes: usize,
     /// Elements of all kinds.
     pub elements: usize,
@@ -50,120 +79,346 @@ pub struct MeshSummary {
     pub volume: f64,
     /// The volume the input surface encloses.
     pub enclosed_volume: f64,
+    /// The tet stage's settings.
+    pub tet_options: TetMeshOptions,
     /// The tet mesh stage's report.
     pub tetmesh: TetMeshReport,
-    /// The advancing front's report.
-    pub front: FrontReport,
-    /// The pyramid stage's report.
-    pub pyramids: PyramidReport,
+    /// The advancing front's report, once it ran.
+    pub front: Option<FrontReport>,
+    /// The pyramid stage's report, once it ran.
+    pub pyramids: Option<PyramidReport>,
     /// Seconds per stage.
     pub seconds: Seconds,
-    /// Hexes formed per second of the front stage.
+    /// Hexes formed per second of the front stage (0 when it did not run here).
     pub hexes_per_second: f64,
 }
 
-/// Runs the pipeline on `surface`, writes `output` and, if asked, the JSON `report`.
-pub fn run(
-    surface: &Path,
+/// One input: a surface file or a snapshot to resume from.
+#[derive(Clone, Debug)]
+pub enum Input {
+    /// A surface, run from the start.
+    Surface(PathBuf),
+    /// A snapshot, run from the stage after its own.
+    Snapshot(PathBuf),
+}
+
+impl Input {
+    fn path(&self) -> &Path {
+        match self {
+            Input::Surface(p) | Input::Snapshot(p) => p,
+        }
+    }
+}
+
+/// Meshes one input into `output`, or several into the directory `output` (one summary line
+/// each, in input order; a failed input does not stop the others; the exit code is 1 if any
+/// failed).
+pub fn run(inputs: &[Input], output: &Path, args: &MeshArgs) -> Result<ExitCode, CliError> {
+    let into_dir = inputs.len() > 1 || output.is_dir() || output.as_os_str().to_string_lossy().ends_with('/');
+    if !into_dir {
+        let input = &inputs[0];
+        let bar = progress_bar(args.quiet, false);
+        let summary = mesh_one(input, output, args.report.as_deref(), args, &bar)?;
+        bar.finish_and_clear();
+        print_summary(&summary)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    std::fs::create_dir_all(output)
+        .map_err(|e| CliError::input(output, format!("cannot create the directory: {e}")))?;
+    if let Some(r) = &args.report {
+        std::fs::create_dir_all(r).map_err(|e| CliError::input(r, format!("cannot create the directory: {e}")))?;
+    }
+    let jobs: Vec<(&Input, PathBuf, Option<PathBuf>)> = {
+        let mut seen = BTreeMap::new();
+        let mut jobs = Vec::new();
+        for input in inputs {
+            let stem = input.path().file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            if let Some(other) = seen.insert(stem.clone(), input.path()) {
+                return Err(CliError::input(
+                    input.path(),
+                    format!("its output name {stem} is that of {} too", other.display()),
+                ));
+            }
+            let out = output.join(format!("{stem}.{}", args.format));
+            let report = args.report.as_ref().map(|r| r.join(format!("{stem}.json")));
+            jobs.push((input, out, report));
+        }
+        jobs
+    };
+    let bar = progress_bar(args.quiet, true);
+    bar.set_length(jobs.len() as u64);
+    let hidden = ProgressBar::hidden();
+    let work = || -> Vec<Result<MeshSummary, CliError>> {
+        jobs.par_iter()
+            .map(|(input, out, report)| {
+                let mut one = args.clone();
+                if let Some(dir) = &args.snapshot_dir {
+                    let stem = input.path().file_stem().unwrap_or_default();
+                    one.snapshot_dir = Some(dir.join(stem));
+                }
+                let r = mesh_one(input, out, report.as_deref(), &one, &hidden);
+                bar.inc(1);
+                r
+            })
+            .collect()
+    };
+    let results = match args.jobs {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| CliError::Output(format!("cannot start {n} jobs: {e}")))?
+            .install(work),
+        None => work(),
+    };
+    bar.finish_and_clear();
+    let mut failed = 0;
+    for r in results {
+        match r {
+            Ok(s) => out!("{}", one_line(&s)),
+            Err(e) => {
+                failed += 1;
+                // Like every error, on stderr; a closed stderr must not stop the other lines.
+                let _ = writeln!(std::io::stderr(), "hmorph: {e}");
+            }
+        }
+    }
+    Ok(if failed == 0 { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// A spinner for one mesh (the stage and the front's counts) or a bar of surfaces done; hidden
+/// with `--quiet` or when stderr is not a terminal.
+fn progress_bar(quiet: bool, batch: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    let style = if batch {
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} surfaces meshed")
+    } else {
+        ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}")
+    };
+    if let Ok(style) = style {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.enable_steady_tick(Duration::from_millis(120));
+    bar
+}
+
+/// The pipeline on one input: read, run the stages up to `--stop-after` (writing snapshots),
+/// write the mesh and the report.
+fn mesh_one(
+    input: &Input,
     output: &Path,
     report: Option<&Path>,
-    tet_opts: &TetMeshOptions,
-) -> Result<ExitCode, CliError> {
+    args: &MeshArgs,
+    bar: &ProgressBar,
+) -> Result<MeshSummary, CliError> {
+    let start = Instant::now();
     let mut seconds = Seconds::default();
-    let t = Instant::now();
-    let s = hmorph_io::read_surface(surface)?;
-    let prepared = prepare_surface(s, &CheckOptions::default())
-        .map_err(|source| CliError::Surface { path: surface.to_path_buf(), source })?;
-    seconds.check = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let mut ops = TetOps::default();
-    let (mut mesh, tet_report) = tetmesh_with(&prepared.mesh, prepared.report.enclosed_volume, &mut ops, tet_opts)
-        .map_err(|e| CliError::input(surface, e.to_string()))?;
-    seconds.tetmesh = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let front = advance(&mut mesh, &mut ops, &FrontOptions::default())
-        .map_err(|e| CliError::input(surface, format!("advancing front: {e}")))?;
-    seconds.front = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let pyramids = form_pyramids(&mut mesh, &mut ops);
-    seconds.pyramids = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    // The finished mesh's checks: every input quad a hex or pyramid face and every element
-    // positive in floating point too, so what is written is what check_mesh and solvers accept.
-    let violations = validate_with(&mesh, &ValidateOptions::finished());
-    if let Some(v) = violations.first() {
-        return Err(CliError::input(
-            surface,
-            format!("internal error: the mesh is invalid ({} violations, first {v:?})", violations.len()),
-        ));
+    let deadline = args.time_limit.map(|d| start + d);
+    let mut snap = match input {
+        Input::Surface(path) => {
+            bar.set_message(format!("{}: checking the surface", path.display()));
+            let surface = hmorph_pipeline::read_surface(path)?;
+            seconds.read = start.elapsed().as_secs_f64();
+            bar.set_message(format!("{}: tet mesh", path.display()));
+            let t = Instant::now();
+            let snap = hmorph_pipeline::tetmesh_stage(&surface, &args.tet)?;
+            seconds.tetmesh = t.elapsed().as_secs_f64();
+            save(&snap, args, &mut seconds)?;
+            snap
+        }
+        Input::Snapshot(path) => {
+            bar.set_message(format!("{}: reading the snapshot", path.display()));
+            let snap = Snapshot::read(path)?;
+            seconds.read = start.elapsed().as_secs_f64();
+            if snap.stage > args.stop_after {
+                return Err(CliError::input(
+                    path,
+                    format!("the snapshot is after the {} stage, past --stop-after {}", snap.stage, args.stop_after),
+                ));
+            }
+            snap
+        }
+    };
+    let limits = FrontLimits { max_hexes: args.max_hexes, deadline };
+    let front_opts = FrontOptions::default();
+    while snap.stage < args.stop_after {
+        let name = snap.surface.clone();
+        let next = snap.stage.next().unwrap_or(Stage::Pyramids);
+        let t = Instant::now();
+        if next == Stage::Pyramids {
+            bar.set_message(format!("{name}: pyramids"));
+        }
+        let mut progress = |p: FrontProgress| {
+            bar.set_message(format!(
+                "{name}: front level {}: {} hexes, {} proto-hexes tried, {} fronts left",
+                p.level, p.hexes, p.attempts, p.fronts_left
+            ))
+        };
+        snap = run_to(snap, next, &front_opts, &limits, &mut progress)?;
+        let took = t.elapsed().as_secs_f64();
+        match next {
+            Stage::Front => seconds.front = took,
+            _ => seconds.pyramids = took,
+        }
+        save(&snap, args, &mut seconds)?;
     }
-    let vol = mesh.to_volume();
+
+    bar.set_message(format!("{}: writing {}", snap.surface, output.display()));
+    let t = Instant::now();
+    let vol = snap.to_volume();
     let stats = super::quality::report(&vol);
     hmorph_io::write_volume(output, &vol, &super::convert::standard_cell_data(&vol))?;
-    seconds.write = t.elapsed().as_secs_f64();
-
-    let hexes_per_second = if seconds.front > 0.0 { front.hexes as f64 / seconds.front } else { 0.0 };
+    seconds.write += t.elapsed().as_secs_f64();
+    let hexes = snap.front.as_ref().map_or(0, |f| f.hexes);
+    let hexes_per_second = if seconds.front > 0.0 { hexes as f64 / seconds.front } else { 0.0 };
     let summary = MeshSummary {
-        surface: surface.display().to_string(),
+        surface: snap.surface.clone(),
         output: output.display().to_string(),
+        stage: snap.stage.name(),
+        front_end: snap.front_end.map(|e| match e {
+            FrontEnd::Finished => "finished",
+            FrontEnd::MaxHexes => "max_hexes",
+            FrontEnd::TimeLimit => "time_limit",
+        }),
         nodes: stats.nodes,
         elements: stats.elements,
         kinds: stats.kinds,
         volume: stats.volume,
-        enclosed_volume: prepared.report.enclosed_volume,
-        tetmesh: tet_report,
-        front,
-        pyramids,
+        enclosed_volume: snap.enclosed_volume,
+        tet_options: snap.tet_options,
+        tetmesh: snap.tetmesh,
+        front: snap.front,
+        pyramids: snap.pyramids,
         seconds,
         hexes_per_second,
     };
     if let Some(r) = report {
-        let json = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Output(e.to_string()))?;
-        hmorph_io::write_text(r, &json)?;
+        hmorph_io::write_text(r, &report_json(&summary, args.report_timings)?)?;
     }
-    print(&summary)?;
-    Ok(ExitCode::SUCCESS)
+    Ok(summary)
 }
 
-fn print(s: &MeshSummary) -> Result<(), CliError> {
-    out!("{} -> {}: {} elements, {} nodes", s.surface, s.output, s.elements, s.nodes);
-    super::quality::print_kinds(&s.kinds, "  ")?;
-    let f = &s.front;
-    out!(
-        "  front: {} hexes, {} attempts, {} failed, {} fronts left, {} levels",
-        f.hexes,
-        f.attempts,
-        f.total_failures(),
-        f.fronts_left,
-        f.max_level
-    );
-    let p = &s.pyramids;
-    out!(
-        "  pyramids: {} quads facing tets: {} merged, {} after a transformation, {} on a new apex; \
-         {} fitted once the pyramids around them were redone; {} hexes back to tets (with {} pyramids) \
-         where no pyramid fit; {} quads left",
-        p.quads,
-        p.merged,
-        p.transformed,
-        p.apex,
-        p.room_retries,
-        p.hexes_dissolved,
-        p.pyramids_undone,
-        p.quads_left
-    );
+/// Writes `snap` as `DIR/<stage>.hmorph` when `--snapshot DIR` was given.
+fn save(snap: &Snapshot, args: &MeshArgs, seconds: &mut Seconds) -> Result<(), CliError> {
+    let Some(dir) = &args.snapshot_dir else { return Ok(()) };
+    let t = Instant::now();
+    std::fs::create_dir_all(dir).map_err(|e| CliError::input(dir, format!("cannot create the directory: {e}")))?;
+    snap.write(&dir.join(format!("{}.hmorph", snap.stage)))?;
+    seconds.write += t.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// The report as pretty JSON. Without `timings`, every wall-clock figure (keys starting with
+/// `seconds`, and `hexes_per_second`) is left out, so equal runs write equal reports.
+fn report_json(summary: &MeshSummary, timings: bool) -> Result<String, CliError> {
+    let mut value = serde_json::to_value(summary).map_err(|e| CliError::Output(e.to_string()))?;
+    if !timings {
+        drop_timings(&mut value);
+    }
+    let mut text = serde_json::to_string_pretty(&value).map_err(|e| CliError::Output(e.to_string()))?;
+    text.push('\n');
+    Ok(text)
+}
+
+fn drop_timings(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(map) => {
+            map.retain(|k, _| !k.starts_with("seconds") && k != "hexes_per_second");
+            map.values_mut().for_each(drop_timings);
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(drop_timings),
+        _ => {}
+    }
+}
+
+/// The batch line: input, output, counts and hex share.
+fn one_line(s: &MeshSummary) -> String {
+    let kind = |k: &str| s.kinds.get(k).map_or((0, 0.0), |k| (k.count, k.share_volume_pct));
+    let (hexes, hex_pct) = kind("hex");
+    format!(
+        "{} -> {}: {} elements ({} hexes, {:.2}% of the volume; {} pyramids; {} tets), {} nodes, {:.1} s",
+        s.surface,
+        s.output,
+        s.elements,
+        hexes,
+        hex_pct,
+        kind("pyramid").0,
+        kind("tet").0,
+        s.nodes,
+        s.seconds.read + s.seconds.tetmesh + s.seconds.front + s.seconds.pyramids + s.seconds.write
+    )
+}
+
+/// The summary as the paper's Table 2 (tets, pyramids, hexes: number, % of elements, % of
+/// volume; total elements; nodes), with the scaled Jacobian per kind, then the stages.
+fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
+    out!("{} -> {} (after the {} stage)", s.surface, s.output, s.stage);
+    print_table2(&s.kinds, s.elements, s.nodes, "  ")?;
+    if let Some(f) = &s.front {
+        let end = match s.front_end {
+            Some("max_hexes") => ", stopped at --max-hexes",
+            Some("time_limit") => ", stopped at --time-limit",
+            _ => "",
+        };
+        out!(
+            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} fronts left, {} levels{end}",
+            f.hexes,
+            f.attempts,
+            f.total_failures(),
+            f.seams,
+            f.fronts_left,
+            f.max_level
+        );
+    }
+    if let Some(p) = &s.pyramids {
+        out!(
+            "  pyramids: {} quads facing tets: {} merged, {} after a transformation, {} on a new apex; \
+             {} hexes back to tets where no pyramid fit",
+            p.quads,
+            p.merged,
+            p.transformed,
+            p.apex,
+            p.hexes_dissolved
+        );
+    }
     let t = &s.seconds;
     out!(
-        "  seconds: check {:.3}, tet mesh {:.3}, front {:.3} ({:.0} hexes/s), pyramids {:.3}, write {:.3}",
-        t.check,
+        "  seconds: read {:.3}, tet mesh {:.3}, front {:.3} ({:.0} hexes/s), pyramids {:.3}, write {:.3}",
+        t.read,
         t.tetmesh,
         t.front,
         s.hexes_per_second,
         t.pyramids,
         t.write
     );
+    Ok(())
+}
+
+/// The paper's Table 2 rows in its order (tets, pyramids, hexes, total, nodes), each kind with
+/// its scaled Jacobian.
+pub fn print_table2(
+    kinds: &BTreeMap<&'static str, KindStats>,
+    elements: usize,
+    nodes: usize,
+    indent: &str,
+) -> Result<(), CliError> {
+    out!("{indent}{:<9} {:>9} {:>8} {:>9} {:>8} {:>8}", "", "number", "%", "% volume", "SJ min", "SJ mean");
+    for (label, key) in [("tets", "tet"), ("pyramids", "pyramid"), ("hexes", "hex")] {
+        match kinds.get(key) {
+            Some(k) => out!(
+                "{indent}{label:<9} {:>9} {:>8.2} {:>9.2} {:>8.4} {:>8.4}",
+                k.count,
+                k.share_count_pct,
+                k.share_volume_pct,
+                k.min_sj,
+                k.mean_sj
+            ),
+            None => out!("{indent}{label:<9} {:>9} {:>8.2} {:>9.2} {:>8} {:>8}", 0, 0.0, 0.0, "-", "-"),
+        }
+    }
+    out!("{indent}{:<9} {:>9}", "elements", elements);
+    out!("{indent}{:<9} {:>9}", "nodes", nodes);
     Ok(())
 }

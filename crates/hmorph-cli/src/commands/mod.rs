@@ -12,6 +12,7 @@ pub mod convert;
 pub mod generate;
 pub mod mesh;
 pub mod quality;
+pub mod table2;
 pub mod tetmesh;
 
 use crate::error::CliError;
