@@ -1,0 +1,135 @@
+//! Per-stage statistics of every bundled fixture, pinned as insta snapshots
+//! (`tests/snapshots/statistics__*.snap`): after each stage, per element kind the number, the
+//! shares by count and by volume and the scaled Jacobian (3 decimals), the nodes, and the stage's
+//! report (every counter: recovery, failed fronts by reason, seams, transformations, pyramids).
+//! Any change in results is a diff a reviewer sees. Besides, each stage's mesh fills exactly the
+//! volume the surface encloses.
+//!
+//! Update with `INSTA_UPDATE=always cargo test -p hmorph-pipeline --test statistics` and review
+//! the `.snap` diff.
+
+use hmorph_pipeline::{front_stage, pyramid_stage, read_surface, tetmesh_stage, FrontLimits, Snapshot};
+use hmorph_topo::quality::{cell_scaled_jacobian, cell_volume};
+use serde::Serialize;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One element kind after a stage.
+#[derive(Serialize)]
+struct Kind {
+    count: usize,
+    pct_count: String,
+    pct_volume: String,
+    min_sj: String,
+    mean_sj: String,
+}
+
+/// One stage's statistics.
+#[derive(Serialize)]
+struct StageStats {
+    kinds: BTreeMap<&'static str, Kind>,
+    nodes: usize,
+    report: Value,
+}
+
+/// The kinds of `snap`'s mesh, checking on the way that they fill the enclosed volume.
+fn stage_stats(snap: &Snapshot, report: Value, name: &str) -> StageStats {
+    let vol = snap.to_volume();
+    let mut sums: BTreeMap<&'static str, (usize, f64, f64, f64)> = BTreeMap::new();
+    let mut total = 0.0;
+    for c in &vol.cells {
+        let (v, sj) = (cell_volume(c, &vol.points), cell_scaled_jacobian(c, &vol.points));
+        assert!(sj > 0.0, "{name}: an element with scaled Jacobian {sj} after {}", snap.stage);
+        let e = sums.entry(c.kind().name()).or_insert((0, 0.0, f64::INFINITY, 0.0));
+        e.0 += 1;
+        e.1 += v;
+        e.2 = e.2.min(sj);
+        e.3 += sj;
+        total += v;
+    }
+    // A warped quad encloses a volume that depends on its diagonal; the tet stage may take the
+    // other diagonal of a nearly planar one within `VOLUME_BUDGET` of the whole (docs/tetmesh.md).
+    let want = snap.enclosed_volume;
+    let tol = hmorph_recover::tetmesh::VOLUME_BUDGET * want;
+    assert!((total - want).abs() <= tol, "{name}: volume {total} vs {want} after {}", snap.stage);
+    let n = vol.cells.len() as f64;
+    let kinds = sums
+        .into_iter()
+        .map(|(k, (count, v, min, sum))| {
+            let kind = Kind {
+                count,
+                pct_count: format!("{:.2}", 100.0 * count as f64 / n),
+                pct_volume: format!("{:.2}", 100.0 * v / total),
+                min_sj: format!("{min:.3}"),
+                mean_sj: format!("{:.3}", sum / count as f64),
+            };
+            (k, kind)
+        })
+        .collect();
+    StageStats { kinds, nodes: vol.points.len(), report }
+}
+
+/// A report as JSON with its wall-clock figures dropped and its other floats rounded, so the
+/// snapshot pins counts and shapes, not clocks or the last bits of a sum.
+fn pinned(report: &impl Serialize) -> Value {
+    fn walk(v: &mut Value) {
+        match v {
+            Value::Object(m) => {
+                m.retain(|k, _| !k.starts_with("seconds"));
+                m.values_mut().for_each(walk);
+            }
+            Value::Number(x) if x.is_f64() => {
+                let f = x.as_f64().unwrap_or(f64::NAN);
+                *v = Value::String(if f == 0.0 || f.abs() >= 1e-3 { format!("{f:.4}") } else { format!("{f:.2e}") });
+            }
+            _ => {}
+        }
+    }
+    let mut v = serde_json::to_value(report).expect("reports serialize");
+    walk(&mut v);
+    v
+}
+
+fn pin_every_stage(name: &str) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
+    let surface = read_surface(&path).expect("bundled fixture");
+    let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    let mut stages = BTreeMap::new();
+    stages.insert("1_tetmesh", stage_stats(&tets, pinned(&tets.tetmesh), name));
+    let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
+    stages.insert("2_front", stage_stats(&front, pinned(&front.front), name));
+    let done = pyramid_stage(front).unwrap();
+    stages.insert("3_pyramids", stage_stats(&done, pinned(&done.pyramids), name));
+    insta::assert_yaml_snapshot!(name.replace('.', "_"), stages);
+}
+
+#[test]
+fn cube() {
+    pin_every_stage("cube.obj");
+}
+
+#[test]
+fn penta() {
+    pin_every_stage("penta.obj");
+}
+
+#[test]
+fn blocky() {
+    pin_every_stage("blocky.obj");
+}
+
+#[test]
+fn cutblock() {
+    pin_every_stage("cutblock.obj");
+}
+
+#[test]
+fn cube_cyls() {
+    pin_every_stage("cube_cyls.obj");
+}
+
+#[test]
+fn cube_cyls_fine() {
+    pin_every_stage("cube_cyls_fine.obj");
+}
