@@ -252,7 +252,7 @@ fn mesh_one(
         }
         let mut progress = |p: FrontProgress| {
             bar.set_message(format!(
-                "{name}: front level {}: {} hexes, {} proto-hexes tried, {} fronts left",
+                "{name}: front, level {}: {} hexes, {} tried, {} fronts left",
                 p.level, p.hexes, p.attempts, p.fronts_left
             ))
         };
