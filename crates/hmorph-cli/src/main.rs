@@ -91,10 +91,14 @@ enum Command {
         /// the mesh, so the whole run takes longer).
         #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
         time_limit: Option<f64>,
-        /// The last stage to run: tetmesh, front or pyramids. Only after the pyramids does the
-        /// mesh conform with standard elements (before, hex faces meet pairs of tet triangles).
-        #[arg(long, value_name = "STAGE", default_value = "pyramids", value_parser = parse_stage)]
+        /// The last stage to run: tetmesh, front, pyramids or smooth. From the pyramids on, the
+        /// mesh conforms with standard elements (before, hex faces meet pairs of tet triangles).
+        #[arg(long, value_name = "STAGE", default_value = "smooth", value_parser = parse_stage)]
         stop_after: Stage,
+        /// Leave out the global smoothing (the last stage, paper 3.14): the mesh as the pyramids
+        /// left it.
+        #[arg(long)]
+        no_global_smooth: bool,
         /// Resume from a snapshot written by --snapshot: run the stages after its own.
         #[arg(long, value_name = "SNAPSHOT")]
         from: Option<PathBuf>,
@@ -150,6 +154,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             max_hexes,
             time_limit,
             stop_after,
+            no_global_smooth,
             from,
             snapshot,
             quiet,
@@ -165,7 +170,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 tet: tet_options(grading),
                 max_hexes,
                 time_limit: time_limit.map(std::time::Duration::from_secs_f64),
-                stop_after,
+                stop_after: if no_global_smooth { stop_after.min(Stage::Pyramids) } else { stop_after },
                 snapshot_dir: snapshot,
                 report,
                 report_timings,
@@ -187,7 +192,7 @@ fn tet_options(grading: f64) -> TetMeshOptions {
 
 /// A stage name as `--stop-after` takes it.
 fn parse_stage(s: &str) -> Result<Stage, String> {
-    Stage::from_name(s).ok_or_else(|| format!("`{s}` is not a stage: tetmesh, front or pyramids"))
+    Stage::from_name(s).ok_or_else(|| format!("`{s}` is not a stage: tetmesh, front, pyramids or smooth"))
 }
 
 /// A time limit: a finite number of seconds, more than 0.

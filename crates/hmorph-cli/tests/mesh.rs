@@ -71,7 +71,7 @@ fn equal_runs_write_equal_meshes_reports_and_snapshots() {
         }
         runs.push(files(&dir));
     }
-    assert_eq!(runs[0].len(), 2 + 2 + 2 * 3, "two meshes, two reports, three snapshots each");
+    assert_eq!(runs[0].len(), 2 + 2 + 2 * 4, "two meshes, two reports, four snapshots each");
     for ((pa, a), (pb, b)) in runs[0].iter().zip(&runs[1]) {
         assert_eq!(pa, pb);
         assert!(a == b, "{} differs between two runs", pa.display());
@@ -80,7 +80,7 @@ fn equal_runs_write_equal_meshes_reports_and_snapshots() {
     let r = read_json(&dir.join("blocky.vtu.json"));
     let text = r.to_string();
     assert!(!text.contains("seconds") && !text.contains("hexes_per_second"), "{text}");
-    assert_eq!(r["stage"], "pyramids");
+    assert_eq!(r["stage"], "smooth");
     assert_eq!(r["front_end"], "finished");
     let timed = root.path().join("timed.json");
     ok(&hmorph(&[
@@ -151,7 +151,7 @@ fn stop_after_and_from_split_the_run_without_changing_it() {
     let q: serde_json::Value = serde_json::from_str(&ok(&hmorph(&["quality", "--json", s(&p("tets.vtu"))]))).unwrap();
     assert!(q["kinds"].get("hex").is_none() && q["kinds"]["tet"]["count"].as_u64().unwrap() > 0);
     // Each later stage from a snapshot gives the whole run's mesh, byte for byte.
-    for (snap, out) in [("tetmesh", "from_tets.vtu"), ("front", "from_front.vtu")] {
+    for (snap, out) in [("tetmesh", "from_tets.vtu"), ("front", "from_front.vtu"), ("pyramids", "from_pyramids.vtu")] {
         let snapshot = p("snap").join(format!("{snap}.hmorph"));
         ok(&hmorph(&["mesh", "--from", s(&snapshot), "-o", s(&p(out))]));
         assert!(std::fs::read(p(out)).unwrap() == std::fs::read(p("whole.vtu")).unwrap(), "from {snap}");
@@ -160,7 +160,7 @@ fn stop_after_and_from_split_the_run_without_changing_it() {
     let back = hmorph(&[
         "mesh",
         "--from",
-        s(&p("snap").join("pyramids.hmorph")),
+        s(&p("snap").join("smooth.hmorph")),
         "-o",
         s(&p("back.vtu")),
         "--stop-after",
@@ -234,4 +234,36 @@ fn table2_prints_the_papers_figures_beside_ours() {
         assert!((sum - 100.0).abs() < 1e-9, "{}: volume shares sum to {sum}", r["model"]);
         assert!(h["hexes"][0].as_u64().unwrap() > 0);
     }
+}
+
+#[test]
+fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n);
+    let run = |name: &str, extra: &[&str]| {
+        let (out, report) = (p(&format!("{name}.vtu")), p(&format!("{name}.json")));
+        let args = ["mesh", &fixture("blocky.obj"), "-o", s(&out), "--report", s(&report)];
+        ok(&hmorph(&[&args[..], extra].concat()));
+        read_json(&report)
+    };
+    let on = run("on", &[]);
+    let off = run("off", &["--no-global-smooth"]);
+    assert_eq!(on["stage"], "smooth");
+    assert_eq!(off["stage"], "pyramids");
+    assert!(off["smoothing"].is_null());
+    let min = |r: &serde_json::Value, k: &str| r["kinds"][k]["min_sj"].as_f64().unwrap();
+    for k in ["tet", "pyramid"] {
+        assert!(min(&on, k) > min(&off, k), "{k}: {} against {}", min(&on, k), min(&off, k));
+    }
+    assert!(min(&on, "hex") >= min(&off, "hex"));
+    // The report's before is the mesh without smoothing, its after the mesh written (to the few
+    // ulps between the smoother's unscaled measure and Verdict's).
+    let g = &on["smoothing"];
+    let close = |a: &serde_json::Value, b: &serde_json::Value| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        (a - b).abs() <= 1e-12 * b.abs()
+    };
+    assert!(close(&g["before"]["tet"]["min_sj"], &off["kinds"]["tet"]["min_sj"]));
+    assert!(close(&g["after"]["pyramid"]["min_sj"], &on["kinds"]["pyramid"]["min_sj"]));
+    assert_eq!(on["kinds"]["hex"]["count"], off["kinds"]["hex"]["count"]);
 }

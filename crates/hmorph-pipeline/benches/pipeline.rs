@@ -1,10 +1,10 @@
-//! The whole pipeline per bundled fixture: tet mesh, front, pyramids (`cargo bench -p
+//! The whole pipeline per bundled fixture: tet mesh, front, pyramids, global smoothing (`cargo bench -p
 //! hmorph-pipeline`). cube_cyls_fine is measured with the CLI's own timings instead (one run takes
 //! some 15 s; see docs/benchmarks.md).
 #![allow(missing_docs)] // criterion_group! generates an undocumented public function
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hmorph_pipeline::{front_stage, pyramid_stage, read_surface, tetmesh_stage, FrontLimits};
+use hmorph_pipeline::{read_surface, run_to, tetmesh_stage, Stage};
 use std::path::Path;
 
 fn fixture(name: &str) -> std::path::PathBuf {
@@ -19,9 +19,7 @@ fn pipeline(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| {
                 let tets = tetmesh_stage(&surface, &Default::default()).expect("tet mesh");
-                let front =
-                    front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).expect("front");
-                pyramid_stage(front).expect("pyramids")
+                run_to(tets, Stage::Smooth, &Default::default(), &mut |_| {}).expect("front, pyramids, smoothing")
             })
         });
     }

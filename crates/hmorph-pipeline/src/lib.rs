@@ -7,6 +7,8 @@
 //!    `hmorph-front`), to the end or to a [`FrontLimits`] (hex count, deadline).
 //! 4. [`pyramid_stage`]: pyramids on the quads still facing tets (3.15, `hmorph-pyramid`), so
 //!    the mesh conforms.
+//! 5. [`smooth_stage`]: global smoothing of every interior node on one measure for every kind
+//!    (3.14, `hmorph_smooth::global`).
 //!
 //! Every stage validates the mesh it hands back and fails with a [`PipelineError`] rather than
 //! return an invalid one. A [`Snapshot`] writes to and reads from a file (serde + bincode, with a
@@ -44,6 +46,6 @@ pub mod stages;
 pub use error::PipelineError;
 pub use snapshot::{FrontEnd, Snapshot};
 pub use stages::{
-    check_surface, front_stage, pyramid_stage, read_surface, run_to, tetmesh_stage, FrontLimits, FrontProgress, Stage,
-    Surface,
+    check_surface, front_stage, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage, FrontLimits,
+    FrontProgress, RunOptions, Stage, Surface,
 };

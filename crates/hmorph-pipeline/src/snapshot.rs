@@ -11,6 +11,7 @@ use crate::Stage;
 use hmorph_front::FrontReport;
 use hmorph_pyramid::PyramidReport;
 use hmorph_recover::{TetMeshOptions, TetMeshReport};
+use hmorph_smooth::GlobalReport;
 use hmorph_topo::Mesh;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -20,7 +21,7 @@ pub const MAGIC: &[u8; 8] = b"HMORPHSN";
 
 /// The snapshot format this build reads and writes; bumped whenever [`Snapshot`] or a type in it
 /// changes shape.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Why the front stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -56,6 +57,8 @@ pub struct Snapshot {
     pub front_end: Option<FrontEnd>,
     /// The pyramid stage's report, once it ran.
     pub pyramids: Option<PyramidReport>,
+    /// The global smoothing's report, once it ran.
+    pub smoothing: Option<GlobalReport>,
 }
 
 /// [`Snapshot`] as written: the same fields in the same order (bincode is positional), borrowed.
@@ -70,6 +73,7 @@ struct Saved<'a> {
     front: Option<&'a FrontReport>,
     front_end: Option<FrontEnd>,
     pyramids: Option<&'a PyramidReport>,
+    smoothing: Option<&'a GlobalReport>,
 }
 
 /// The report with its wall-clock figures zeroed.
@@ -98,6 +102,7 @@ impl Snapshot {
             front: self.front.as_ref(),
             front_end: self.front_end,
             pyramids: self.pyramids.as_ref(),
+            smoothing: self.smoothing.as_ref(),
         };
         let payload = bincode::serde::encode_to_vec(&saved, bincode::config::standard())?;
         let mut out = Vec::with_capacity(payload.len() + 24);

@@ -4,6 +4,7 @@ use crate::error::PipelineError;
 use crate::snapshot::{FrontEnd, Snapshot};
 use hmorph_front::{Advancer, FrontOptions};
 use hmorph_recover::{tetmesh_with, TetMeshOptions};
+use hmorph_smooth::{smooth_globally, GlobalOptions};
 use hmorph_tetops::TetOps;
 use hmorph_topo::surface::{prepare_surface, CheckOptions, PreparedSurface};
 use hmorph_topo::{validate_with, ValidateOptions, VolumeMesh};
@@ -20,18 +21,21 @@ pub enum Stage {
     Front,
     /// The pyramids on every quad still facing tets (step 8); the mesh then conforms.
     Pyramids,
+    /// Global smoothing of every interior node with one measure for every kind (3.14).
+    Smooth,
 }
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Stage; 3] = [Stage::Tetmesh, Stage::Front, Stage::Pyramids];
+    pub const ALL: [Stage; 4] = [Stage::Tetmesh, Stage::Front, Stage::Pyramids, Stage::Smooth];
 
-    /// The stage's name as the CLI spells it (`tetmesh`, `front`, `pyramids`).
+    /// The stage's name as the CLI spells it (`tetmesh`, `front`, `pyramids`, `smooth`).
     pub fn name(self) -> &'static str {
         match self {
             Stage::Tetmesh => "tetmesh",
             Stage::Front => "front",
             Stage::Pyramids => "pyramids",
+            Stage::Smooth => "smooth",
         }
     }
 
@@ -45,7 +49,8 @@ impl Stage {
         match self {
             Stage::Tetmesh => Some(Stage::Front),
             Stage::Front => Some(Stage::Pyramids),
-            Stage::Pyramids => None,
+            Stage::Pyramids => Some(Stage::Smooth),
+            Stage::Smooth => None,
         }
     }
 }
@@ -96,6 +101,7 @@ pub fn tetmesh_stage(surface: &Surface, opts: &TetMeshOptions) -> Result<Snapsho
         front: None,
         front_end: None,
         pyramids: None,
+        smoothing: None,
     };
     checked(snap)
 }
@@ -192,18 +198,41 @@ pub fn pyramid_stage(snap: Snapshot) -> Result<Snapshot, PipelineError> {
     checked(snap)
 }
 
+/// The global smoothing (paper 3.14, `hmorph_smooth::global`) on the finished mesh: every
+/// interior node moved where that raises the worst element around it, on one measure for every
+/// kind; no element inverts and no hex ends below the worst hex before. The mesh still passes
+/// the finished-mesh validation, or this is an error.
+pub fn smooth_stage(snap: Snapshot, opts: &GlobalOptions) -> Result<Snapshot, PipelineError> {
+    let mut snap = expect_stage(snap, Stage::Pyramids, Stage::Smooth)?;
+    let mut ops = TetOps::default();
+    snap.smoothing = Some(smooth_globally(&mut snap.mesh, &mut ops, opts));
+    snap.stage = Stage::Smooth;
+    checked(snap)
+}
+
+/// The settings of every stage after the tet mesh, for [`run_to`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
+    /// The advancing front's settings.
+    pub front: FrontOptions,
+    /// When the front stops early.
+    pub limits: FrontLimits,
+    /// The global smoothing's settings.
+    pub global: GlobalOptions,
+}
+
 /// Runs the stages after `snap`'s up to and including `last` (none if `snap` is already there).
 pub fn run_to(
     mut snap: Snapshot,
     last: Stage,
-    opts: &FrontOptions,
-    limits: &FrontLimits,
+    opts: &RunOptions,
     progress: &mut dyn FnMut(FrontProgress),
 ) -> Result<Snapshot, PipelineError> {
     while snap.stage < last {
         snap = match snap.stage {
-            Stage::Tetmesh => front_stage(snap, opts, limits, progress)?,
-            _ => pyramid_stage(snap)?,
+            Stage::Tetmesh => front_stage(snap, &opts.front, &opts.limits, progress)?,
+            Stage::Front => pyramid_stage(snap)?,
+            _ => smooth_stage(snap, &opts.global)?,
         };
     }
     Ok(snap)
@@ -236,16 +265,16 @@ fn checked(snap: Snapshot) -> Result<Snapshot, PipelineError> {
 }
 
 /// What the validator finds wrong with `snap`'s mesh for its stage: the finished-mesh checks
-/// after the pyramids, the in-progress ones before.
+/// from the pyramids on, the in-progress ones before.
 pub(crate) fn stage_violations(snap: &Snapshot) -> Vec<hmorph_topo::Violation> {
-    let opts = ValidateOptions { finished: snap.stage == Stage::Pyramids, ..ValidateOptions::default() };
+    let opts = ValidateOptions { finished: snap.stage >= Stage::Pyramids, ..ValidateOptions::default() };
     validate_with(&snap.mesh, &opts)
 }
 
 impl Snapshot {
     /// The mesh as standard cells (tets, pyramids, hexes; input nodes first). After the front
-    /// stage, hex faces still facing pairs of tets do not conform as standard elements: only the
-    /// pyramid stage's mesh is a finished one.
+    /// stage, hex faces still facing pairs of tets do not conform as standard elements: the
+    /// meshes from the pyramid stage on are finished ones.
     pub fn to_volume(&self) -> VolumeMesh {
         self.mesh.to_volume()
     }

@@ -3,8 +3,8 @@
 //! pyramids still finish the mesh; damaged snapshots are refused with an error.
 
 use hmorph_pipeline::{
-    front_stage, pyramid_stage, read_surface, run_to, tetmesh_stage, FrontEnd, FrontLimits, PipelineError, Snapshot,
-    Stage, Surface,
+    front_stage, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage, FrontEnd, FrontLimits,
+    PipelineError, RunOptions, Snapshot, Stage, Surface,
 };
 use hmorph_topo::quality::cell_volume;
 use std::path::Path;
@@ -17,7 +17,8 @@ fn fixture(name: &str) -> Surface {
 
 fn straight(surface: &Surface, limits: &FrontLimits) -> Snapshot {
     let tets = tetmesh_stage(surface, &Default::default()).expect("tet mesh");
-    run_to(tets, Stage::Pyramids, &Default::default(), limits, &mut |_| {}).expect("front and pyramids")
+    let opts = RunOptions { limits: *limits, ..RunOptions::default() };
+    run_to(tets, Stage::Smooth, &opts, &mut |_| {}).expect("front, pyramids and smoothing")
 }
 
 /// Sum of the cells' volumes.
@@ -38,7 +39,9 @@ fn each_stage_from_a_snapshot_gives_the_straight_runs_bytes() {
         let tets = Snapshot::from_bytes(&tets.to_bytes().unwrap(), "tets").unwrap();
         let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
         let front = Snapshot::from_bytes(&front.to_bytes().unwrap(), "front").unwrap();
-        let done = pyramid_stage(front).unwrap();
+        let pyramids = pyramid_stage(front).unwrap();
+        let pyramids = Snapshot::from_bytes(&pyramids.to_bytes().unwrap(), "pyramids").unwrap();
+        let done = smooth_stage(pyramids, &Default::default()).unwrap();
         assert!(done.to_bytes().unwrap() == whole.to_bytes().unwrap(), "{name}: resumed and straight differ");
 
         // And again straight: the same bytes.

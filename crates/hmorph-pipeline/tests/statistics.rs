@@ -8,8 +8,11 @@
 //! Update with `INSTA_UPDATE=always cargo test -p hmorph-pipeline --test statistics` and review
 //! the `.snap` diff.
 
-use hmorph_pipeline::{front_stage, pyramid_stage, read_surface, tetmesh_stage, FrontLimits, Snapshot};
+use hmorph_pipeline::{front_stage, pyramid_stage, read_surface, smooth_stage, tetmesh_stage, FrontLimits, Snapshot};
+use hmorph_smooth::global::element_quality;
+use hmorph_topo::mesh::ElemRef;
 use hmorph_topo::quality::{cell_scaled_jacobian, cell_volume};
+use hmorph_topo::{DVec3, NodeTag};
 use serde::Serialize;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -99,9 +102,42 @@ fn pin_every_stage(name: &str) {
     stages.insert("1_tetmesh", stage_stats(&tets, pinned(&tets.tetmesh), name));
     let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
     stages.insert("2_front", stage_stats(&front, pinned(&front.front), name));
-    let done = pyramid_stage(front).unwrap();
-    stages.insert("3_pyramids", stage_stats(&done, pinned(&done.pyramids), name));
+    let pyramids = pyramid_stage(front).unwrap();
+    stages.insert("3_pyramids", stage_stats(&pyramids, pinned(&pyramids.pyramids), name));
+    let smoothed = smooth_stage(pyramids.clone(), &Default::default()).unwrap();
+    global_smoothing_keeps_its_promises(&pyramids, &smoothed, name);
+    stages.insert("4_smooth", stage_stats(&smoothed, pinned(&smoothed.smoothing), name));
     insta::assert_yaml_snapshot!(name.replace('.', "_"), stages);
+}
+
+/// Issue 9's bar: against the mesh as the pyramids left it, the least scaled Jacobian of the tets
+/// and of the pyramids rises, no hex gets worse (so neither does their minimum), no boundary node
+/// moves, and the elements are the same ones (smoothing moves nodes only).
+fn global_smoothing_keeps_its_promises(before: &Snapshot, after: &Snapshot, name: &str) {
+    let (b, a) = (&before.mesh, &after.mesh);
+    let q = |m: &hmorph_topo::Mesh, e: ElemRef| element_quality(m, e, u32::MAX, DVec3::ZERO);
+    let min = |m: &hmorph_topo::Mesh, es: &[ElemRef]| es.iter().map(|&e| q(m, e)).fold(f64::INFINITY, f64::min);
+    let tets: Vec<ElemRef> = b.tet_ids().map(ElemRef::tet).collect();
+    let pyramids: Vec<ElemRef> = b.pyramid_ids().map(ElemRef::pyramid).collect();
+    assert_eq!(tets, a.tet_ids().map(ElemRef::tet).collect::<Vec<_>>(), "{name}: the same tets");
+    assert_eq!(pyramids, a.pyramid_ids().map(ElemRef::pyramid).collect::<Vec<_>>(), "{name}: the same pyramids");
+    for es in [&tets, &pyramids] {
+        if !es.is_empty() {
+            assert!(
+                min(a, es) > min(b, es),
+                "{name}: the least scaled Jacobian rises ({} -> {})",
+                min(b, es),
+                min(a, es)
+            );
+        }
+    }
+    for h in b.hex_ids() {
+        let (qb, qa) = (q(b, ElemRef::hex(h)), q(a, ElemRef::hex(h)));
+        assert!(qa >= qb, "{name}: hex {h} went from {qb} to {qa}");
+    }
+    for n in b.node_ids().filter(|&n| b.node(n).tag == NodeTag::Boundary) {
+        assert_eq!(b.pos(n), a.pos(n), "{name}: boundary node {n} moved");
+    }
 }
 
 #[test]

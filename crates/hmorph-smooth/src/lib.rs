@@ -37,11 +37,13 @@ mod classify;
 pub mod corner;
 mod error;
 pub mod frame;
+pub mod global;
 pub mod row;
 mod smooth;
 
 pub use classify::{classify, surroundings, AllHexEdge, NodeKind, Surroundings};
 pub use error::SmoothError;
+pub use global::{smooth_globally, GlobalOptions, GlobalReport, MeshQuality};
 pub use smooth::{
     corner_target, edge_fan, row_target, smooth_node, smooth_nodes, smooth_with, target, worst_hex_sj_at, Outcome,
     ProtoHex, Refused, SmoothMove, QUALITY_BACKOFFS,

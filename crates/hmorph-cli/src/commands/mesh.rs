@@ -6,9 +6,10 @@
 use super::quality::KindStats;
 use crate::error::CliError;
 use hmorph_front::{FrontOptions, FrontReport};
-use hmorph_pipeline::{run_to, FrontEnd, FrontLimits, FrontProgress, Snapshot, Stage};
+use hmorph_pipeline::{run_to, FrontEnd, FrontLimits, FrontProgress, RunOptions, Snapshot, Stage};
 use hmorph_pyramid::PyramidReport;
 use hmorph_recover::{TetMeshOptions, TetMeshReport};
+use hmorph_smooth::GlobalReport;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -54,6 +55,8 @@ pub struct Seconds {
     pub front: f64,
     /// The pyramids.
     pub pyramids: f64,
+    /// The global smoothing.
+    pub smooth: f64,
     /// Writing the mesh (and snapshots).
     pub write: f64,
 }
@@ -87,6 +90,8 @@ pub struct MeshSummary {
     pub front: Option<FrontReport>,
     /// The pyramid stage's report, once it ran.
     pub pyramids: Option<PyramidReport>,
+    /// The global smoothing's report (quality per kind before and after), once it ran.
+    pub smoothing: Option<GlobalReport>,
     /// Seconds per stage.
     pub seconds: Seconds,
     /// Hexes formed per second of the front stage (0 when it did not run here).
@@ -241,14 +246,19 @@ fn mesh_one(
             snap
         }
     };
-    let limits = FrontLimits { max_hexes: args.max_hexes, deadline };
-    let front_opts = FrontOptions::default();
+    let opts = RunOptions {
+        front: FrontOptions::default(),
+        limits: FrontLimits { max_hexes: args.max_hexes, deadline },
+        ..RunOptions::default()
+    };
     while snap.stage < args.stop_after {
         let name = snap.surface.clone();
-        let next = snap.stage.next().unwrap_or(Stage::Pyramids);
+        let next = snap.stage.next().unwrap_or(Stage::Smooth);
         let t = Instant::now();
-        if next == Stage::Pyramids {
-            bar.set_message(format!("{name}: pyramids"));
+        match next {
+            Stage::Pyramids => bar.set_message(format!("{name}: pyramids")),
+            Stage::Smooth => bar.set_message(format!("{name}: global smoothing")),
+            _ => {}
         }
         let mut progress = |p: FrontProgress| {
             bar.set_message(format!(
@@ -256,11 +266,12 @@ fn mesh_one(
                 p.level, p.hexes, p.attempts, p.fronts_left
             ))
         };
-        snap = run_to(snap, next, &front_opts, &limits, &mut progress)?;
+        snap = run_to(snap, next, &opts, &mut progress)?;
         let took = t.elapsed().as_secs_f64();
         match next {
             Stage::Front => seconds.front = took,
-            _ => seconds.pyramids = took,
+            Stage::Pyramids => seconds.pyramids = took,
+            _ => seconds.smooth = took,
         }
         save(&snap, args, &mut seconds)?;
     }
@@ -291,6 +302,7 @@ fn mesh_one(
         tetmesh: snap.tetmesh,
         front: snap.front,
         pyramids: snap.pyramids,
+        smoothing: snap.smoothing,
         seconds,
         hexes_per_second,
     };
@@ -347,7 +359,7 @@ fn one_line(s: &MeshSummary) -> String {
         kind("pyramid").0,
         kind("tet").0,
         s.nodes,
-        s.seconds.read + s.seconds.tetmesh + s.seconds.front + s.seconds.pyramids + s.seconds.write
+        s.seconds.read + s.seconds.tetmesh + s.seconds.front + s.seconds.pyramids + s.seconds.smooth + s.seconds.write
     )
 }
 
@@ -383,14 +395,29 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             p.hexes_dissolved
         );
     }
+    if let Some(g) = &s.smoothing {
+        let kind = |name: &str, b: &hmorph_smooth::global::KindQuality, a: &hmorph_smooth::global::KindQuality| {
+            format!("{name} min {:.4} -> {:.4}, mean {:.4} -> {:.4}", b.min_sj, a.min_sj, b.mean_sj, a.mean_sj)
+        };
+        let (b, a) = (&g.before, &g.after);
+        out!(
+            "  global smoothing: {} moves in {} sweeps; scaled Jacobian {}; {}; {}",
+            g.laplacian_moves + g.optimisation_moves,
+            g.sweeps,
+            kind("tets", &b.tet, &a.tet),
+            kind("pyramids", &b.pyramid, &a.pyramid),
+            kind("hexes", &b.hex, &a.hex)
+        );
+    }
     let t = &s.seconds;
     out!(
-        "  seconds: read {:.3}, tet mesh {:.3}, front {:.3} ({:.0} hexes/s), pyramids {:.3}, write {:.3}",
+        "  seconds: read {:.3}, tet mesh {:.3}, front {:.3} ({:.0} hexes/s), pyramids {:.3}, smoothing {:.3}, write {:.3}",
         t.read,
         t.tetmesh,
         t.front,
         s.hexes_per_second,
         t.pyramids,
+        t.smooth,
         t.write
     );
     Ok(())

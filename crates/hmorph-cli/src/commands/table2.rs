@@ -3,7 +3,7 @@
 
 use super::quality::{report, QualityReport};
 use crate::error::CliError;
-use hmorph_pipeline::{check_surface, run_to, tetmesh_stage, FrontLimits, Stage};
+use hmorph_pipeline::{check_surface, run_to, tetmesh_stage, Stage};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::process::ExitCode;
@@ -112,7 +112,7 @@ pub fn run(json: bool) -> Result<ExitCode, CliError> {
                 .map_err(|k| hmorph_io::IoError::new(std::path::Path::new(m.fixture), k))?;
             let surface = check_surface(surface, m.fixture)?;
             let tets = tetmesh_stage(&surface, &Default::default())?;
-            let done = run_to(tets, Stage::Pyramids, &Default::default(), &FrontLimits::default(), &mut |_| {})?;
+            let done = run_to(tets, Stage::Smooth, &Default::default(), &mut |_| {})?;
             Ok(Row { model: m.name, fixture: m.fixture, paper: m.paper, hmorph: column(&report(&done.to_volume())) })
         })
         .collect();
