@@ -95,8 +95,8 @@ enum Command {
         /// mesh conforms with standard elements (before, hex faces meet pairs of tet triangles).
         #[arg(long, value_name = "STAGE", default_value = "smooth", value_parser = parse_stage)]
         stop_after: Stage,
-        /// Leave out the global smoothing (the last stage, paper 3.14): the mesh as the pyramids
-        /// left it.
+        /// Leave out the global smoothing (paper 3.14), both the one before the pyramids and the
+        /// last stage.
         #[arg(long)]
         no_global_smooth: bool,
         /// Resume from a snapshot written by --snapshot: run the stages after its own.
@@ -171,6 +171,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 max_hexes,
                 time_limit: time_limit.map(std::time::Duration::from_secs_f64),
                 stop_after: if no_global_smooth { stop_after.min(Stage::Pyramids) } else { stop_after },
+                global_smooth: !no_global_smooth,
                 snapshot_dir: snapshot,
                 report,
                 report_timings,

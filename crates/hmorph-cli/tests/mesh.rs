@@ -256,14 +256,17 @@ fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
         assert!(min(&on, k) > min(&off, k), "{k}: {} against {}", min(&on, k), min(&off, k));
     }
     assert!(min(&on, "hex") >= min(&off, "hex"));
-    // The report's before is the mesh without smoothing, its after the mesh written (to the few
-    // ulps between the smoother's unscaled measure and Verdict's).
+    // The report's after is the mesh written (to the few ulps between the smoother's unscaled
+    // measure and Verdict's).
     let g = &on["smoothing"];
     let close = |a: &serde_json::Value, b: &serde_json::Value| {
         let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
         (a - b).abs() <= 1e-12 * b.abs()
     };
-    assert!(close(&g["before"]["tet"]["min_sj"], &off["kinds"]["tet"]["min_sj"]));
+    assert!(close(&g["after"]["tet"]["min_sj"], &on["kinds"]["tet"]["min_sj"]));
     assert!(close(&g["after"]["pyramid"]["min_sj"], &on["kinds"]["pyramid"]["min_sj"]));
-    assert_eq!(on["kinds"]["hex"]["count"], off["kinds"]["hex"]["count"]);
+    // The smoothing before the pyramids was kept, and kept hexes the pyramids would have given
+    // back.
+    assert_eq!(on["smoothing_before_pyramids"]["kept"], true);
+    assert!(on["kinds"]["hex"]["count"].as_u64() > off["kinds"]["hex"]["count"].as_u64());
 }

@@ -26,7 +26,7 @@
 //! assert_eq!(tets.mesh.hex_count(), 0);
 //!
 //! let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {})?;
-//! let done = pyramid_stage(front)?;
+//! let done = pyramid_stage(front, Some(&Default::default()))?;
 //! // The 24 input quads are faces of the final mesh, which fills the cube exactly.
 //! let volume: f64 = done.to_volume().cells.iter().map(|c| hmorph_topo::quality::cell_volume(c, &done.to_volume().points)).sum();
 //! assert!((volume - 1.0).abs() < 1e-9);
@@ -47,5 +47,5 @@ pub use error::PipelineError;
 pub use snapshot::{FrontEnd, Snapshot};
 pub use stages::{
     check_surface, front_stage, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage, FrontLimits,
-    FrontProgress, RunOptions, Stage, Surface,
+    FrontProgress, PreSmoothing, RunOptions, Stage, Surface,
 };

@@ -7,6 +7,7 @@
 //! later stage. The bytes hold no clock reading: the same input and options give the same file.
 
 use crate::error::PipelineError;
+use crate::stages::PreSmoothing;
 use crate::Stage;
 use hmorph_front::FrontReport;
 use hmorph_pyramid::PyramidReport;
@@ -21,7 +22,7 @@ pub const MAGIC: &[u8; 8] = b"HMORPHSN";
 
 /// The snapshot format this build reads and writes; bumped whenever [`Snapshot`] or a type in it
 /// changes shape.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Why the front stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -57,7 +58,9 @@ pub struct Snapshot {
     pub front_end: Option<FrontEnd>,
     /// The pyramid stage's report, once it ran.
     pub pyramids: Option<PyramidReport>,
-    /// The global smoothing's report, once it ran.
+    /// The global smoothing the pyramid stage ran first, if it did.
+    pub smoothing_before_pyramids: Option<PreSmoothing>,
+    /// The smooth stage's report, once it ran.
     pub smoothing: Option<GlobalReport>,
 }
 
@@ -73,6 +76,7 @@ struct Saved<'a> {
     front: Option<&'a FrontReport>,
     front_end: Option<FrontEnd>,
     pyramids: Option<&'a PyramidReport>,
+    smoothing_before_pyramids: Option<&'a PreSmoothing>,
     smoothing: Option<&'a GlobalReport>,
 }
 
@@ -102,6 +106,7 @@ impl Snapshot {
             front: self.front.as_ref(),
             front_end: self.front_end,
             pyramids: self.pyramids.as_ref(),
+            smoothing_before_pyramids: self.smoothing_before_pyramids.as_ref(),
             smoothing: self.smoothing.as_ref(),
         };
         let payload = bincode::serde::encode_to_vec(&saved, bincode::config::standard())?;

@@ -4,7 +4,7 @@ use crate::error::PipelineError;
 use crate::snapshot::{FrontEnd, Snapshot};
 use hmorph_front::{Advancer, FrontOptions};
 use hmorph_recover::{tetmesh_with, TetMeshOptions};
-use hmorph_smooth::{smooth_globally, GlobalOptions};
+use hmorph_smooth::{smooth_globally, GlobalOptions, GlobalReport};
 use hmorph_tetops::TetOps;
 use hmorph_topo::surface::{prepare_surface, CheckOptions, PreparedSurface};
 use hmorph_topo::{validate_with, ValidateOptions, VolumeMesh};
@@ -101,6 +101,7 @@ pub fn tetmesh_stage(surface: &Surface, opts: &TetMeshOptions) -> Result<Snapsho
         front: None,
         front_end: None,
         pyramids: None,
+        smoothing_before_pyramids: None,
         smoothing: None,
     };
     checked(snap)
@@ -187,21 +188,52 @@ pub fn front_stage(
     checked(snap)
 }
 
-/// The last stage: a pyramid on every quad that still faces tets (paper 3.15), so the mesh
-/// conforms with standard elements. The result passes the finished-mesh validation (every input
-/// quad a face of a hex or pyramid, every element positive), or this is an error.
-pub fn pyramid_stage(snap: Snapshot) -> Result<Snapshot, PipelineError> {
-    let mut snap = expect_stage(snap, Stage::Front, Stage::Pyramids)?;
-    let mut ops = TetOps::default();
-    snap.pyramids = Some(hmorph_pyramid::form_pyramids(&mut snap.mesh, &mut ops));
-    snap.stage = Stage::Pyramids;
-    checked(snap)
+/// The pyramids (paper 3.15): a pyramid on every quad that still faces tets, so the mesh conforms
+/// with standard elements. With `global`, the global smoothing of 3.14 runs first, as in the
+/// paper's order: it fattens the slivers the front leaves against its quads, so more of them take
+/// a pyramid and fewer hexes go back to tets (cutblock keeps 962 hexes instead of 918). The
+/// result passes the finished-mesh validation (every input quad a face of a hex or pyramid, every
+/// element positive), or this is an error.
+///
+/// The smoothing moves nodes next to the quads, and on some meshes that leaves a quad no pyramid
+/// fits (the generated sphere and twisted prism): then the pyramids are formed again on the mesh
+/// as the front left it, without the smoothing, and `smoothing_before_pyramids` says so.
+pub fn pyramid_stage(snap: Snapshot, global: Option<&GlobalOptions>) -> Result<Snapshot, PipelineError> {
+    let snap = expect_stage(snap, Stage::Front, Stage::Pyramids)?;
+    let finish = |mut s: Snapshot| {
+        s.pyramids = Some(hmorph_pyramid::form_pyramids(&mut s.mesh, &mut TetOps::default()));
+        s.stage = Stage::Pyramids;
+        s
+    };
+    if let Some(g) = global {
+        let mut trial = snap.clone();
+        let report = smooth_globally(&mut trial.mesh, &mut TetOps::default(), g);
+        trial.smoothing_before_pyramids = Some(PreSmoothing { report, kept: true });
+        let trial = finish(trial);
+        if stage_violations(&trial).is_empty() {
+            return Ok(trial);
+        }
+        let mut plain = finish(snap);
+        plain.smoothing_before_pyramids = trial.smoothing_before_pyramids.map(|p| PreSmoothing { kept: false, ..p });
+        return checked(plain);
+    }
+    checked(finish(snap))
 }
 
-/// The global smoothing (paper 3.14, `hmorph_smooth::global`) on the finished mesh: every
-/// interior node moved where that raises the worst element around it, on one measure for every
-/// kind; no element inverts and no hex ends below the worst hex before. The mesh still passes
-/// the finished-mesh validation, or this is an error.
+/// The global smoothing the pyramid stage ran before its pyramids.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PreSmoothing {
+    /// What the smoothing did.
+    pub report: GlobalReport,
+    /// Whether its mesh was kept (`false`: some quad took no pyramid on it, and the pyramids were
+    /// formed on the mesh as the front left it).
+    pub kept: bool,
+}
+
+/// The global smoothing (paper 3.14, `hmorph_smooth::global`) on the finished mesh, now with its
+/// pyramids: every interior node moved where that raises the worst element around it, on one
+/// measure for every kind; no element inverts, no hex gets worse. The mesh still passes the
+/// finished-mesh validation, or this is an error.
 pub fn smooth_stage(snap: Snapshot, opts: &GlobalOptions) -> Result<Snapshot, PipelineError> {
     let mut snap = expect_stage(snap, Stage::Pyramids, Stage::Smooth)?;
     let mut ops = TetOps::default();
@@ -211,14 +243,25 @@ pub fn smooth_stage(snap: Snapshot, opts: &GlobalOptions) -> Result<Snapshot, Pi
 }
 
 /// The settings of every stage after the tet mesh, for [`run_to`].
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct RunOptions {
     /// The advancing front's settings.
     pub front: FrontOptions,
     /// When the front stops early.
     pub limits: FrontLimits,
-    /// The global smoothing's settings.
-    pub global: GlobalOptions,
+    /// The global smoothing's settings, before the pyramids and in the smooth stage; `None`:
+    /// no global smoothing at all (and [`run_to`] ends at the pyramids).
+    pub global: Option<GlobalOptions>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            front: FrontOptions::default(),
+            limits: FrontLimits::default(),
+            global: Some(GlobalOptions::default()),
+        }
+    }
 }
 
 /// Runs the stages after `snap`'s up to and including `last` (none if `snap` is already there).
@@ -229,10 +272,11 @@ pub fn run_to(
     progress: &mut dyn FnMut(FrontProgress),
 ) -> Result<Snapshot, PipelineError> {
     while snap.stage < last {
-        snap = match snap.stage {
-            Stage::Tetmesh => front_stage(snap, &opts.front, &opts.limits, progress)?,
-            Stage::Front => pyramid_stage(snap)?,
-            _ => smooth_stage(snap, &opts.global)?,
+        snap = match (snap.stage, &opts.global) {
+            (Stage::Tetmesh, _) => front_stage(snap, &opts.front, &opts.limits, progress)?,
+            (Stage::Front, g) => pyramid_stage(snap, g.as_ref())?,
+            (_, Some(g)) => smooth_stage(snap, g)?,
+            (_, None) => break,
         };
     }
     Ok(snap)

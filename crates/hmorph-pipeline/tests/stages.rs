@@ -3,8 +3,8 @@
 //! pyramids still finish the mesh; damaged snapshots are refused with an error.
 
 use hmorph_pipeline::{
-    front_stage, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage, FrontEnd, FrontLimits,
-    PipelineError, RunOptions, Snapshot, Stage, Surface,
+    check_surface, front_stage, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage, FrontEnd,
+    FrontLimits, PipelineError, RunOptions, Snapshot, Stage, Surface,
 };
 use hmorph_topo::quality::cell_volume;
 use std::path::Path;
@@ -39,7 +39,7 @@ fn each_stage_from_a_snapshot_gives_the_straight_runs_bytes() {
         let tets = Snapshot::from_bytes(&tets.to_bytes().unwrap(), "tets").unwrap();
         let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
         let front = Snapshot::from_bytes(&front.to_bytes().unwrap(), "front").unwrap();
-        let pyramids = pyramid_stage(front).unwrap();
+        let pyramids = pyramid_stage(front, Some(&Default::default())).unwrap();
         let pyramids = Snapshot::from_bytes(&pyramids.to_bytes().unwrap(), "pyramids").unwrap();
         let done = smooth_stage(pyramids, &Default::default()).unwrap();
         assert!(done.to_bytes().unwrap() == whole.to_bytes().unwrap(), "{name}: resumed and straight differ");
@@ -62,7 +62,7 @@ fn the_front_stops_at_max_hexes_and_the_pyramids_still_finish_the_mesh() {
     assert_eq!(front.front_end, Some(FrontEnd::MaxHexes));
     assert_eq!(seen.last().map(|p| p.hexes), Some(50), "the last progress report is the end");
     assert!(seen.windows(2).all(|w| w[0].hexes <= w[1].hexes && w[0].attempts <= w[1].attempts));
-    let done = pyramid_stage(front).unwrap();
+    let done = pyramid_stage(front, Some(&Default::default())).unwrap();
     // Pyramids may dissolve hexes whose faces take none, never add any.
     assert!(done.mesh.hex_count() <= 50);
     assert!(done.mesh.pyramid_count() > 0);
@@ -105,7 +105,7 @@ fn damaged_snapshots_and_stages_out_of_order_are_errors() {
     assert!(message.starts_with("x.snap: ") && !message.contains('\n'), "{message}");
 
     // The pyramids run after the front, not on the tet mesh.
-    let err = pyramid_stage(tets.clone()).unwrap_err();
+    let err = pyramid_stage(tets.clone(), None).unwrap_err();
     assert!(matches!(err, PipelineError::Snapshot { .. }), "{err}");
     let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
     assert!(front_stage(front, &Default::default(), &FrontLimits::default(), &mut |_| {}).is_err());
@@ -125,4 +125,31 @@ fn a_snapshot_file_round_trips_and_a_failed_write_leaves_nothing() {
     let err = tets.write(&missing).unwrap_err().to_string();
     assert!(err.contains("x.snap"), "{err}");
     assert!(!missing.exists());
+}
+
+#[test]
+fn where_the_smoothed_mesh_leaves_a_quad_open_the_pyramids_go_on_the_fronts_mesh() {
+    // The twisted prism (a Schonhardt-like surface, no hex forms): after the smoothing before the
+    // pyramids one of its quads takes no pyramid, so the stage forms them on the mesh as the front
+    // left it, says so, and still hands back a finished mesh.
+    let surface = check_surface(hmorph_topo::surface::generate::twisted_prism(30.0).unwrap(), "twisted").unwrap();
+    let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
+    let plain = pyramid_stage(front.clone(), None).unwrap();
+    let done = pyramid_stage(front, Some(&Default::default())).unwrap();
+    let pre = done.smoothing_before_pyramids.as_ref().expect("the smoothing ran");
+    assert!(!pre.kept);
+    assert!(pre.report.laplacian_moves + pre.report.optimisation_moves > 0);
+    assert_eq!(done.pyramids.as_ref().unwrap().quads_left, 0);
+    assert!(done.mesh == plain.mesh, "the same mesh as without the smoothing");
+
+    // Where it works (blocky), the smoothed mesh is kept and fewer hexes go back to tets.
+    let blocky = fixture("blocky.obj");
+    let tets = tetmesh_stage(&blocky, &Default::default()).unwrap();
+    let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
+    let plain = pyramid_stage(front.clone(), None).unwrap();
+    let done = pyramid_stage(front, Some(&Default::default())).unwrap();
+    assert!(done.smoothing_before_pyramids.as_ref().unwrap().kept);
+    let dissolved = |s: &Snapshot| s.pyramids.as_ref().unwrap().hexes_dissolved;
+    assert!(dissolved(&done) < dissolved(&plain), "{} against {}", dissolved(&done), dissolved(&plain));
 }

@@ -102,7 +102,7 @@ fn pin_every_stage(name: &str) {
     stages.insert("1_tetmesh", stage_stats(&tets, pinned(&tets.tetmesh), name));
     let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
     stages.insert("2_front", stage_stats(&front, pinned(&front.front), name));
-    let pyramids = pyramid_stage(front).unwrap();
+    let pyramids = pyramid_stage(front, Some(&Default::default())).unwrap();
     stages.insert("3_pyramids", stage_stats(&pyramids, pinned(&pyramids.pyramids), name));
     let smoothed = smooth_stage(pyramids.clone(), &Default::default()).unwrap();
     global_smoothing_keeps_its_promises(&pyramids, &smoothed, name);

@@ -9,7 +9,7 @@ use hmorph_front::{FrontOptions, FrontReport};
 use hmorph_pipeline::{run_to, FrontEnd, FrontLimits, FrontProgress, RunOptions, Snapshot, Stage};
 use hmorph_pyramid::PyramidReport;
 use hmorph_recover::{TetMeshOptions, TetMeshReport};
-use hmorph_smooth::GlobalReport;
+use hmorph_smooth::{GlobalOptions, GlobalReport};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -30,6 +30,8 @@ pub struct MeshArgs {
     pub time_limit: Option<Duration>,
     /// The last stage to run.
     pub stop_after: Stage,
+    /// Whether to smooth globally (before the pyramids and as the last stage).
+    pub global_smooth: bool,
     /// Write the mesh after each stage run into this directory.
     pub snapshot_dir: Option<PathBuf>,
     /// Also write the summary as JSON here (a directory when meshing several surfaces).
@@ -90,7 +92,10 @@ pub struct MeshSummary {
     pub front: Option<FrontReport>,
     /// The pyramid stage's report, once it ran.
     pub pyramids: Option<PyramidReport>,
-    /// The global smoothing's report (quality per kind before and after), once it ran.
+    /// The global smoothing the pyramid stage ran first (quality per kind before and after, and
+    /// whether its mesh was kept).
+    pub smoothing_before_pyramids: Option<hmorph_pipeline::PreSmoothing>,
+    /// The smooth stage's report (quality per kind before and after), once it ran.
     pub smoothing: Option<GlobalReport>,
     /// Seconds per stage.
     pub seconds: Seconds,
@@ -249,7 +254,7 @@ fn mesh_one(
     let opts = RunOptions {
         front: FrontOptions::default(),
         limits: FrontLimits { max_hexes: args.max_hexes, deadline },
-        ..RunOptions::default()
+        global: args.global_smooth.then(GlobalOptions::default),
     };
     while snap.stage < args.stop_after {
         let name = snap.surface.clone();
@@ -266,7 +271,12 @@ fn mesh_one(
                 p.level, p.hexes, p.attempts, p.fronts_left
             ))
         };
+        let was = snap.stage;
         snap = run_to(snap, next, &opts, &mut progress)?;
+        if snap.stage == was {
+            // Without global smoothing there is no smooth stage to run.
+            break;
+        }
         let took = t.elapsed().as_secs_f64();
         match next {
             Stage::Front => seconds.front = took,
@@ -302,6 +312,7 @@ fn mesh_one(
         tetmesh: snap.tetmesh,
         front: snap.front,
         pyramids: snap.pyramids,
+        smoothing_before_pyramids: snap.smoothing_before_pyramids,
         smoothing: snap.smoothing,
         seconds,
         hexes_per_second,
@@ -395,19 +406,28 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             p.hexes_dissolved
         );
     }
-    if let Some(g) = &s.smoothing {
-        let kind = |name: &str, b: &hmorph_smooth::global::KindQuality, a: &hmorph_smooth::global::KindQuality| {
-            format!("{name} min {:.4} -> {:.4}, mean {:.4} -> {:.4}", b.min_sj, a.min_sj, b.mean_sj, a.mean_sj)
-        };
-        let (b, a) = (&g.before, &g.after);
-        out!(
-            "  global smoothing: {} moves in {} sweeps; scaled Jacobian {}; {}; {}",
-            g.laplacian_moves + g.optimisation_moves,
-            g.sweeps,
-            kind("tets", &b.tet, &a.tet),
-            kind("pyramids", &b.pyramid, &a.pyramid),
-            kind("hexes", &b.hex, &a.hex)
-        );
+    let kind = |name: &str, b: &hmorph_smooth::global::KindQuality, a: &hmorph_smooth::global::KindQuality| {
+        if b.count == 0 {
+            return format!("no {name}");
+        }
+        format!("{name} min {:.4} -> {:.4}, mean {:.4} -> {:.4}", b.min_sj, a.min_sj, b.mean_sj, a.mean_sj)
+    };
+    let before = s.smoothing_before_pyramids.as_ref();
+    let undone = before.is_some_and(|p| !p.kept);
+    let when =
+        if undone { "before the pyramids (undone: a quad took no pyramid on it)" } else { "before the pyramids" };
+    for (when, g) in [(when, before.map(|p| &p.report)), ("at the end", s.smoothing.as_ref())] {
+        if let Some(g) = g {
+            let (b, a) = (&g.before, &g.after);
+            out!(
+                "  global smoothing {when}: {} moves in {} sweeps; scaled Jacobian {}; {}; {}",
+                g.laplacian_moves + g.optimisation_moves,
+                g.sweeps,
+                kind("tets", &b.tet, &a.tet),
+                kind("pyramids", &b.pyramid, &a.pyramid),
+                kind("hexes", &b.hex, &a.hex)
+            );
+        }
     }
     let t = &s.seconds;
     out!(
