@@ -2,7 +2,7 @@
 
 use crate::error::SmoothError;
 use crate::frame::{hex_frame, local_join, NEIGHBOURS};
-use hmorph_topo::mesh::{ElemKind, ElemRef, HexId, NodeId, TetId, HEX_EDGES};
+use hmorph_topo::mesh::{ElemKind, ElemRef, HexId, NodeId, TetId};
 use hmorph_topo::{Mesh, NodeTag};
 
 /// How a node is smoothed (paper 3.11).
@@ -131,23 +131,10 @@ fn all_hex_edges(mesh: &Mesh, n: NodeId, hexes: &[HexId], tets: &[TetId]) -> Vec
 /// The distinct edge neighbours of `n` for Laplacian smoothing: tet nodes for a tet-only node,
 /// hex edge ends for a hex-only node (ascending).
 pub(crate) fn laplacian_neighbours(mesh: &Mesh, s: &Surroundings) -> Vec<NodeId> {
-    let n = s.node;
-    let mut out: Vec<NodeId> = Vec::new();
-    for &t in &s.tets {
-        out.extend(mesh.tet(t).v.iter().filter(|&&m| m != n));
-    }
-    for &h in &s.hexes {
-        let v = mesh.hex(h).v;
-        for [a, b] in HEX_EDGES {
-            if v[a] == n {
-                out.push(v[b]);
-            } else if v[b] == n {
-                out.push(v[a]);
-            }
-        }
-    }
-    out.sort_unstable();
-    out.dedup();
+    // A node that local smoothing handles has tets and hexes only: its star is `s.tets` and
+    // `s.hexes`, whose edge neighbours the global smoother's helper finds.
+    let mut out = Vec::new();
+    crate::global::edge_neighbours(mesh, s.node, &mut out);
     out
 }
 

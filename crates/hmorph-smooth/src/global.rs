@@ -240,8 +240,8 @@ struct Judged {
     sum: f64,
 }
 
-/// The nodes joined to `n` by an element edge.
-fn edge_neighbours(mesh: &Mesh, n: NodeId, out: &mut Vec<NodeId>) {
+/// The nodes joined to `n` by an element edge (ascending, each once).
+pub(crate) fn edge_neighbours(mesh: &Mesh, n: NodeId, out: &mut Vec<NodeId>) {
     out.clear();
     for &e in mesh.star(n) {
         let v = mesh.elem_nodes(e);
