@@ -5,8 +5,8 @@
 //! 2. [`tetmesh_stage`]: the boundary-constrained tet mesh (paper 3.2-3.3, `hmorph-recover`).
 //! 3. [`front_stage`]: the advancing front that turns tets into hexes (3.4-3.13,
 //!    `hmorph-front`), to the end or to a [`FrontLimits`] (hex count, deadline).
-//! 4. [`pyramid_stage`]: pyramids on the quads still facing tets (3.15, `hmorph-pyramid`), so
-//!    the mesh conforms.
+//! 4. [`pyramid_stage`]: the global smoothing of 3.14 on the front's mesh, then pyramids on the
+//!    quads still facing tets (3.15, `hmorph-pyramid`), so the mesh conforms.
 //! 5. [`smooth_stage`]: global smoothing of every interior node on one measure for every kind
 //!    (3.14, `hmorph_smooth::global`).
 //!
