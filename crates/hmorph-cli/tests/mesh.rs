@@ -270,3 +270,18 @@ fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
     assert_eq!(on["smoothing_before_pyramids"]["kept"], true);
     assert!(on["kinds"]["hex"]["count"].as_u64() > off["kinds"]["hex"]["count"].as_u64());
 }
+
+#[test]
+fn a_bad_output_name_fails_before_the_meshing_and_a_failed_report_takes_the_mesh_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = hmorph(&["mesh", &fixture("cube.obj"), "-o", s(&dir.path().join("cube.foo"))]);
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("cube.foo") && stderr.contains("unknown file extension"), "{stderr}");
+    assert!(run.stdout.is_empty(), "nothing was meshed");
+    let out = dir.path().join("cube.vtu");
+    let run = hmorph(&["mesh", &fixture("cube.obj"), "-o", s(&out), "--report", s(&dir.path().join("no/r.json"))]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("r.json"));
+    assert!(!out.exists(), "no mesh without its report");
+}

@@ -82,6 +82,15 @@ fn unknown(path: &Path, expected: &'static str) -> IoError {
     )
 }
 
+/// `Ok` if [`write_volume`] knows the format of `path` (by extension), else the error it would
+/// give: for checking an output name before the work that produces the mesh.
+pub fn check_volume_output(path: &Path) -> Result<(), IoError> {
+    match ext(path).as_str() {
+        "vtu" | "msh" | "vtk" => Ok(()),
+        _ => Err(unknown(path, VOLUME_EXT)),
+    }
+}
+
 /// Reads a whole file; the error names it.
 pub fn read_bytes(path: &Path) -> Result<Vec<u8>, IoError> {
     std::fs::read(path).map_err(|e| IoError::new(path, ErrorKind::read(&e)))

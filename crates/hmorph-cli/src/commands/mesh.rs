@@ -126,6 +126,8 @@ impl Input {
 pub fn run(inputs: &[Input], output: &Path, args: &MeshArgs) -> Result<ExitCode, CliError> {
     let into_dir = inputs.len() > 1 || output.is_dir() || output.as_os_str().to_string_lossy().ends_with('/');
     if !into_dir {
+        // An output name the writers do not know fails now, not after the meshing.
+        hmorph_io::check_volume_output(output)?;
         let input = &inputs[0];
         let bar = progress_bar(args.quiet, false);
         let summary = mesh_one(input, output, args.report.as_deref(), args, &bar)?;
@@ -318,7 +320,13 @@ fn mesh_one(
         hexes_per_second,
     };
     if let Some(r) = report {
-        hmorph_io::write_text(r, &report_json(&summary, args.report_timings)?)?;
+        // Mesh and report go together: without its report, the mesh is taken back too.
+        let written = report_json(&summary, args.report_timings)
+            .and_then(|json| hmorph_io::write_text(r, &json).map_err(CliError::from));
+        if let Err(e) = written {
+            let _ = std::fs::remove_file(output);
+            return Err(e);
+        }
     }
     Ok(summary)
 }

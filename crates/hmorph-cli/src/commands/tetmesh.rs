@@ -43,6 +43,8 @@ pub struct TetMeshSummary {
 
 /// Runs the stage on `surface` and writes `output`.
 pub fn run(surface: &Path, output: &Path, json: bool, tet_opts: &TetMeshOptions) -> Result<ExitCode, CliError> {
+    // An output name the writers do not know fails now, not after the meshing.
+    hmorph_io::check_volume_output(output)?;
     let t0 = Instant::now();
     let s = hmorph_io::read_surface(surface)?;
     let prepared = prepare_surface(s, &CheckOptions::default())
