@@ -43,6 +43,9 @@ use serde::{Deserialize, Serialize};
 /// rounding, and accepting it would let sweeps run on for nothing).
 pub const MIN_GAIN: f64 = 1e-6;
 
+/// Below this scaled Jacobian a candidate's corners are checked with the exact predicate too.
+const EXACT_BELOW: f64 = 1e-3;
+
 /// Most rounds of the compass search at one node.
 const MAX_ROUNDS: usize = 48;
 
@@ -213,14 +216,18 @@ impl Star {
             if q.partial_cmp(&above.max(0.0)) != Some(std::cmp::Ordering::Greater) || q < floor {
                 return None;
             }
-            let v = mesh.elem_nodes(e);
-            let corners: &[[usize; 4]] = match e.kind() {
-                ElemKind::Tet => &[[0, 1, 2, 3]],
-                ElemKind::Hex => &HEX_CORNERS,
-                ElemKind::Pyramid => &PYRAMID_CORNERS,
-            };
-            if !corners.iter().all(|c| orient3d(at(v[c[0]]), at(v[c[1]]), at(v[c[2]]), at(v[c[3]])) > 0.0) {
-                return None;
+            // A scaled Jacobian this far above 0 leaves no doubt about any corner's sign (the
+            // floating-point error is some 1e-15); only nearly flat elements need the exact test.
+            if q < EXACT_BELOW {
+                let v = mesh.elem_nodes(e);
+                let corners: &[[usize; 4]] = match e.kind() {
+                    ElemKind::Tet => &[[0, 1, 2, 3]],
+                    ElemKind::Hex => &HEX_CORNERS,
+                    ElemKind::Pyramid => &PYRAMID_CORNERS,
+                };
+                if !corners.iter().all(|c| orient3d(at(v[c[0]]), at(v[c[1]]), at(v[c[2]]), at(v[c[3]])) > 0.0) {
+                    return None;
+                }
             }
             j.sum += q;
             if q < j.worst {
