@@ -8,7 +8,7 @@ use crate::front::{rotate, Front, FrontId, FrontStatus};
 use crate::hexform::{corners_positive, flood, quality, replace};
 use crate::params::FrontOptions;
 use crate::proto::{diagonal_edge, side_diagonal, ProtoHex, BASE_DIAGONAL, TOP_DIAGONAL};
-use crate::report::{counters_since, FrontReport};
+use crate::report::FrontReport;
 use crate::state::{adjacent, adjacents, classify_all, state_from, STATE_ANGLE};
 use crate::store::Adjacents;
 use crate::store::{is_front_constraint, Fronts};
@@ -106,7 +106,7 @@ impl Advancer {
     /// The counters so far (transformations since [`Advancer::new`]).
     pub fn report(&self, ops: &TetOps) -> FrontReport {
         let mut r = self.report.clone();
-        r.transformations = counters_since(&self.start, &ops.counters);
+        r.transformations = ops.counters.since(&self.start);
         r.fronts_left = self.fronts.all().iter().filter(|f| f.is_live()).count() as u64;
         r
     }

@@ -67,20 +67,3 @@ impl FrontReport {
         self.failures.values().sum()
     }
 }
-
-/// `after - before`, field by field (the transformations of one run).
-pub fn counters_since(before: &Counters, after: &Counters) -> Counters {
-    Counters {
-        swap23: after.swap23 - before.swap23.min(after.swap23),
-        swap32: after.swap32 - before.swap32.min(after.swap32),
-        swap44: after.swap44 - before.swap44.min(after.swap44),
-        swap22: after.swap22 - before.swap22.min(after.swap22),
-        face_split: after.face_split - before.face_split.min(after.face_split),
-        edge_split: after.edge_split - before.edge_split.min(after.edge_split),
-        tet_split: after.tet_split - before.tet_split.min(after.tet_split),
-        edge_collapse: after.edge_collapse - before.edge_collapse.min(after.edge_collapse),
-        edge_suppress: after.edge_suppress - before.edge_suppress.min(after.edge_suppress),
-        relocate: after.relocate - before.relocate.min(after.relocate),
-        insert: after.insert - before.insert.min(after.insert),
-    }
-}

@@ -62,6 +62,8 @@ pub struct PyramidReport {
     pub min_sj: f64,
     /// Mean scaled Jacobian of the pyramids in the mesh at the end (`0` with none).
     pub mean_sj: f64,
+    /// Every transformation the stage applied and kept.
+    pub transformations: hmorph_tetops::Counters,
 }
 
 impl PyramidReport {
@@ -551,6 +553,7 @@ pub const LAST_RESORT_SJ_FLOOR: f64 = TET_SJ_FLOOR;
 /// round or rescue that goes on removed a hex or a pyramid, so this ends. Quads left are counted
 /// (`quads_left`).
 pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
+    let start = ops.counters;
     let ids = crate::site::quads_facing_tets(mesh);
     let mut r = PyramidReport { quads: ids.len(), ..PyramidReport::default() };
     // Near-flat tets next to a quad leave no room for an apex: fatten them first; and once more
@@ -651,6 +654,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         r.min_sj = min;
         r.mean_sj = sum / n as f64;
     }
+    r.transformations = ops.counters.since(&start);
     r
 }
 

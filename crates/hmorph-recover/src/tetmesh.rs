@@ -66,6 +66,9 @@ pub struct TetMeshReport {
     pub smoothing_moves: usize,
     /// Seconds for the quality pass.
     pub seconds_improvement: f64,
+    /// Every transformation the stage applied and kept (those of the reruns it threw away not
+    /// counted).
+    pub transformations: hmorph_tetops::Counters,
 }
 
 /// The inward direction at a boundary face (for Steiner points), from its outward normal.
@@ -138,6 +141,7 @@ pub fn tetmesh_with(
     let (mut mesh, mut report, counters) = best.ok_or(TetMeshError::Delaunay(Refusal::NotApplicable("no run")))?;
     ops.counters = counters;
     refine_and_improve(&mut mesh, surface, ops, opts, &mut report);
+    report.transformations = ops.counters.since(&start);
     Ok((mesh, report))
 }
 

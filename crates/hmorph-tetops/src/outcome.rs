@@ -106,6 +106,25 @@ pub struct Counters {
 }
 
 impl Counters {
+    /// `self - before`, field by field (saturating at 0): the transformations applied since the
+    /// counters stood at `before`.
+    pub fn since(&self, before: &Counters) -> Counters {
+        let d = |a: u64, b: u64| a.saturating_sub(b);
+        Counters {
+            swap23: d(self.swap23, before.swap23),
+            swap32: d(self.swap32, before.swap32),
+            swap44: d(self.swap44, before.swap44),
+            swap22: d(self.swap22, before.swap22),
+            face_split: d(self.face_split, before.face_split),
+            edge_split: d(self.edge_split, before.edge_split),
+            tet_split: d(self.tet_split, before.tet_split),
+            edge_collapse: d(self.edge_collapse, before.edge_collapse),
+            edge_suppress: d(self.edge_suppress, before.edge_suppress),
+            relocate: d(self.relocate, before.relocate),
+            insert: d(self.insert, before.insert),
+        }
+    }
+
     /// Counts one application of `kind`.
     pub fn record(&mut self, kind: OpKind) {
         let c = match kind {
