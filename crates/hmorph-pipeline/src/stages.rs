@@ -4,8 +4,9 @@ use crate::error::PipelineError;
 use crate::snapshot::{FrontEnd, Snapshot};
 use hmorph_front::{Advancer, FrontOptions};
 use hmorph_recover::{tetmesh_with, TetMeshOptions};
-use hmorph_smooth::{smooth_globally, GlobalOptions, GlobalReport};
+use hmorph_smooth::{smooth_globally, smooth_globally_except, GlobalOptions, GlobalReport};
 use hmorph_tetops::TetOps;
+use hmorph_topo::mesh::NodeId;
 use hmorph_topo::surface::{prepare_surface, CheckOptions, PreparedSurface};
 use hmorph_topo::{validate_with, ValidateOptions, VolumeMesh};
 use serde::{Deserialize, Serialize};
@@ -196,8 +197,9 @@ pub fn front_stage(
 /// element positive), or this is an error.
 ///
 /// The smoothing moves nodes next to the quads, and on some meshes that leaves a quad no pyramid
-/// fits (the generated sphere and twisted prism): then the pyramids are formed again on the mesh
-/// as the front left it, without the smoothing, and `smoothing_before_pyramids` says so.
+/// fits (the generated sphere and twisted prism): then it runs again from the front's mesh with
+/// the interior nodes near the open quads frozen, and if a quad is still left open, the pyramids
+/// are formed on the mesh as the front left it; `smoothing_before_pyramids` says which.
 pub fn pyramid_stage(snap: Snapshot, global: Option<&GlobalOptions>) -> Result<Snapshot, PipelineError> {
     let snap = expect_stage(snap, Stage::Front, Stage::Pyramids)?;
     let finish = |mut s: Snapshot| {
@@ -206,15 +208,23 @@ pub fn pyramid_stage(snap: Snapshot, global: Option<&GlobalOptions>) -> Result<S
         s
     };
     if let Some(g) = global {
-        let mut trial = snap.clone();
-        let report = smooth_globally(&mut trial.mesh, &mut TetOps::default(), g);
-        trial.smoothing_before_pyramids = Some(PreSmoothing { report, kept: true });
-        let trial = finish(trial);
-        if stage_violations(&trial).is_empty() {
-            return Ok(trial);
+        // First everywhere; then, if some quad is left open, with the nodes near the open quads
+        // left where the front put them (where the pyramids closed every quad before).
+        let mut frozen: Vec<NodeId> = Vec::new();
+        let mut last = None;
+        for _ in 0..2 {
+            let mut trial = snap.clone();
+            let report = smooth_globally_except(&mut trial.mesh, &mut TetOps::default(), g, &frozen);
+            trial.smoothing_before_pyramids = Some(PreSmoothing { report, kept: true, frozen: frozen.len() });
+            let trial = finish(trial);
+            if stage_violations(&trial).is_empty() {
+                return Ok(trial);
+            }
+            frozen = near_open_quads(&snap.mesh, &trial.mesh, &frozen);
+            last = trial.smoothing_before_pyramids;
         }
         let mut plain = finish(snap);
-        plain.smoothing_before_pyramids = trial.smoothing_before_pyramids.map(|p| PreSmoothing { kept: false, ..p });
+        plain.smoothing_before_pyramids = last.map(|p| PreSmoothing { kept: false, ..p });
         return checked(plain);
     }
     checked(finish(snap))
@@ -225,9 +235,35 @@ pub fn pyramid_stage(snap: Snapshot, global: Option<&GlobalOptions>) -> Result<S
 pub struct PreSmoothing {
     /// What the smoothing did.
     pub report: GlobalReport,
-    /// Whether its mesh was kept (`false`: some quad took no pyramid on it, and the pyramids were
-    /// formed on the mesh as the front left it).
+    /// Whether its mesh was kept (`false`: some quad took no pyramid on it even with the nodes
+    /// near such quads frozen, and the pyramids were formed on the mesh as the front left it).
     pub kept: bool,
+    /// Nodes left in place because a quad near them took no pyramid in a first try (0: the
+    /// first try closed every quad).
+    pub frozen: usize,
+}
+
+/// The interior nodes of `before` within two element edges of the quads `after` leaves facing
+/// tets, added to `frozen` (ascending, each once). `after` is `before` smoothed and given its
+/// pyramids: its node ids for `before`'s nodes are the same.
+fn near_open_quads(before: &hmorph_topo::Mesh, after: &hmorph_topo::Mesh, frozen: &[NodeId]) -> Vec<NodeId> {
+    let mut near: Vec<NodeId> = frozen.to_vec();
+    for id in hmorph_pyramid::quads_facing_tets(after) {
+        if let hmorph_topo::Face::Quad(q) = after.constraint(id).face {
+            near.extend(q.into_iter().filter(|&n| before.node_exists(n)));
+        }
+    }
+    for _ in 0..2 {
+        let ring: Vec<NodeId> = near
+            .iter()
+            .flat_map(|&n| before.star(n).iter().flat_map(|&e| before.elem_nodes(e).iter().copied()))
+            .collect();
+        near.extend(ring);
+        near.sort_unstable();
+        near.dedup();
+    }
+    near.retain(|&n| before.node(n).tag == hmorph_topo::NodeTag::Interior);
+    near
 }
 
 /// The global smoothing (paper 3.14, `hmorph_smooth::global`) on the finished mesh, now with its

@@ -128,18 +128,21 @@ fn a_snapshot_file_round_trips_and_a_failed_write_leaves_nothing() {
 }
 
 #[test]
-fn where_the_smoothed_mesh_leaves_a_quad_open_the_pyramids_go_on_the_fronts_mesh() {
+fn where_the_smoothed_mesh_leaves_a_quad_open_the_nodes_near_it_stay() {
     // The twisted prism (a Schonhardt-like surface, no hex forms): after the smoothing before the
-    // pyramids one of its quads takes no pyramid, so the stage forms them on the mesh as the front
-    // left it, says so, and still hands back a finished mesh.
+    // pyramids one of its quads takes no pyramid, so the stage tries again with the nodes within
+    // two edges of the open quads frozen: here that is every interior node, so the second try is
+    // the mesh as the front left it, and its pyramids close every quad.
     let surface = check_surface(hmorph_topo::surface::generate::twisted_prism(30.0).unwrap(), "twisted").unwrap();
     let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    let interior = tets.mesh.node_ids().filter(|&n| tets.mesh.node(n).tag == hmorph_topo::NodeTag::Interior).count();
     let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
     let plain = pyramid_stage(front.clone(), None).unwrap();
     let done = pyramid_stage(front, Some(&Default::default())).unwrap();
     let pre = done.smoothing_before_pyramids.as_ref().expect("the smoothing ran");
-    assert!(!pre.kept);
-    assert!(pre.report.laplacian_moves + pre.report.optimisation_moves > 0);
+    assert!(pre.kept);
+    assert_eq!(pre.frozen, interior);
+    assert_eq!(pre.report.laplacian_moves + pre.report.optimisation_moves, 0);
     assert_eq!(done.pyramids.as_ref().unwrap().quads_left, 0);
     assert!(done.mesh == plain.mesh, "the same mesh as without the smoothing");
 

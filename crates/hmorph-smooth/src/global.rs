@@ -282,6 +282,17 @@ fn ascent(mesh: &Mesh, e: ElemRef, n: NodeId, p: DVec3, h: f64) -> Option<DVec3>
 /// before and after. The mesh stays valid after every move; boundary nodes never move; no
 /// element's scaled Jacobian ends at or below 0, no hex below the worst hex before.
 pub fn smooth_globally(mesh: &mut Mesh, ops: &mut TetOps, opts: &GlobalOptions) -> GlobalReport {
+    smooth_globally_except(mesh, ops, opts, &[])
+}
+
+/// [`smooth_globally`], leaving the nodes in `frozen` (sorted ascending) where they are.
+pub fn smooth_globally_except(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    opts: &GlobalOptions,
+    frozen: &[NodeId],
+) -> GlobalReport {
+    let movable = |mesh: &Mesh, n: NodeId| mesh.node(n).tag == NodeTag::Interior && frozen.binary_search(&n).is_err();
     let before = mesh_quality(mesh);
     let mut report = GlobalReport { before, ..GlobalReport::default() };
     let mut hex_floor = vec![f64::INFINITY; mesh.hex_ids().last().map_or(0, |h| h as usize + 1)];
@@ -296,7 +307,7 @@ pub fn smooth_globally(mesh: &mut Mesh, ops: &mut TetOps, opts: &GlobalOptions) 
     // Worst star first, so the worst elements get the first say; ties by node id.
     let mut nodes: Vec<(f64, NodeId)> = mesh
         .node_ids()
-        .filter(|&n| mesh.node(n).tag == NodeTag::Interior && !mesh.star(n).is_empty())
+        .filter(|&n| movable(mesh, n) && !mesh.star(n).is_empty())
         .map(|n| (star_worst(mesh, n), n))
         .collect();
     nodes.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -382,7 +393,7 @@ pub fn smooth_globally(mesh: &mut Mesh, ops: &mut TetOps, opts: &GlobalOptions) 
             } else if from_laplacian {
                 report.laplacian_moves += 1;
             }
-            moved_nb.extend(nb.iter().copied().filter(|&m| mesh.node(m).tag == NodeTag::Interior));
+            moved_nb.extend(nb.iter().copied().filter(|&m| movable(mesh, m)));
             moved_nb.push(n);
         }
         moved_nb.sort_unstable();

@@ -43,7 +43,7 @@ mod smooth;
 
 pub use classify::{classify, surroundings, AllHexEdge, NodeKind, Surroundings};
 pub use error::SmoothError;
-pub use global::{smooth_globally, GlobalOptions, GlobalReport, MeshQuality};
+pub use global::{smooth_globally, smooth_globally_except, GlobalOptions, GlobalReport, MeshQuality};
 pub use smooth::{
     corner_target, edge_fan, row_target, smooth_node, smooth_nodes, smooth_with, target, worst_hex_sj_at, Outcome,
     ProtoHex, Refused, SmoothMove, QUALITY_BACKOFFS,
