@@ -342,8 +342,7 @@ pub fn smooth_globally_except(
                 }
             }
             // The optimisation, where the worst element is bad enough to need it: the worst
-            // element decides, within the mean trade.
-            // The last `pure_sweeps` sweeps let the worst element alone decide.
+            // element decides, within the mean trade (none in the last `pure_sweeps` sweeps).
             let trade = if sweep + opts.pure_sweeps >= opts.sweeps { f64::INFINITY } else { opts.mean_trade };
             let wins = |j: &Judged, best: &Judged| {
                 j.worst > best.worst + MIN_GAIN && j.sum >= best.sum - trade * (j.worst - best.worst)
@@ -384,7 +383,8 @@ pub fn smooth_globally_except(
                 continue;
             }
             let Ok((plan, fraction)) = plan_relocate(mesh, n, best.1) else { continue };
-            // The exact checks above passed at the target, so the move goes the whole way.
+            // The target passed `judge` (exactly where an element is nearly flat; elsewhere no
+            // sign is in doubt), so the relocation's own exact test lets it go the whole way.
             if fraction < 1.0 || ops.apply(mesh, &plan).is_err() {
                 continue;
             }
