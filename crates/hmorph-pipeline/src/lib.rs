@@ -46,6 +46,6 @@ pub mod stages;
 pub use error::PipelineError;
 pub use snapshot::{FrontEnd, Snapshot};
 pub use stages::{
-    check_surface, front_stage, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage, FrontLimits,
-    FrontProgress, PreSmoothing, RunOptions, Stage, Surface,
+    check_surface, front_stage, front_then_pyramids, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage,
+    FrontLimits, FrontProgress, FrontThenPyramids, PreSmoothing, RunOptions, Stage, Surface,
 };

@@ -22,7 +22,7 @@ pub const MAGIC: &[u8; 8] = b"HMORPHSN";
 
 /// The snapshot format this build reads and writes; bumped whenever [`Snapshot`] or a type in it
 /// changes shape.
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 7;
 
 /// Why the front stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -58,6 +58,9 @@ pub struct Snapshot {
     pub front_end: Option<FrontEnd>,
     /// The pyramid stage's report, once it ran.
     pub pyramids: Option<PyramidReport>,
+    /// Times the front was run again with fewer hexes because the pyramids could not finish the
+    /// mesh it left (see `front_then_pyramids`; 0 almost always).
+    pub front_retries: usize,
     /// The global smoothing the pyramid stage ran first, if it did.
     pub smoothing_before_pyramids: Option<PreSmoothing>,
     /// The smooth stage's report, once it ran.
@@ -76,6 +79,7 @@ struct Saved<'a> {
     front: Option<&'a FrontReport>,
     front_end: Option<FrontEnd>,
     pyramids: Option<&'a PyramidReport>,
+    front_retries: usize,
     smoothing_before_pyramids: Option<&'a PreSmoothing>,
     smoothing: Option<&'a GlobalReport>,
 }
@@ -106,6 +110,7 @@ impl Snapshot {
             front: self.front.as_ref(),
             front_end: self.front_end,
             pyramids: self.pyramids.as_ref(),
+            front_retries: self.front_retries,
             smoothing_before_pyramids: self.smoothing_before_pyramids.as_ref(),
             smoothing: self.smoothing.as_ref(),
         };

@@ -102,6 +102,7 @@ pub fn tetmesh_stage(surface: &Surface, opts: &TetMeshOptions) -> Result<Snapsho
         front: None,
         front_end: None,
         pyramids: None,
+        front_retries: 0,
         smoothing_before_pyramids: None,
         smoothing: None,
     };
@@ -230,6 +231,36 @@ pub fn pyramid_stage(snap: Snapshot, global: Option<&GlobalOptions>) -> Result<S
     checked(finish(snap))
 }
 
+/// `open` with the nodes of `before` on the quads `after` leaves facing tets added (ascending,
+/// each once). `after` is `before` given its pyramids: its ids for `before`'s nodes are the same.
+fn open_quad_nodes(before: &hmorph_topo::Mesh, after: &hmorph_topo::Mesh, mut open: Vec<NodeId>) -> Vec<NodeId> {
+    for id in hmorph_pyramid::quads_facing_tets(after) {
+        if let hmorph_topo::Face::Quad(q) = after.constraint(id).face {
+            open.extend(q.into_iter().filter(|&n| before.node_exists(n)));
+        }
+    }
+    open.sort_unstable();
+    open.dedup();
+    open
+}
+
+/// The nodes within `rings` element edges of `nodes` (ascending, each once; `nodes` included).
+fn rings_around(mesh: &hmorph_topo::Mesh, nodes: &[NodeId], rings: usize) -> Vec<NodeId> {
+    let mut near = nodes.to_vec();
+    for _ in 0..rings.min(64) {
+        let before = near.len();
+        let ring: Vec<NodeId> =
+            near.iter().flat_map(|&n| mesh.star(n).iter().flat_map(|&e| mesh.elem_nodes(e).iter().copied())).collect();
+        near.extend(ring);
+        near.sort_unstable();
+        near.dedup();
+        if near.len() == before {
+            break;
+        }
+    }
+    near
+}
+
 /// The global smoothing the pyramid stage ran before its pyramids.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PreSmoothing {
@@ -247,21 +278,8 @@ pub struct PreSmoothing {
 /// tets, added to `frozen` (ascending, each once). `after` is `before` smoothed and given its
 /// pyramids: its node ids for `before`'s nodes are the same.
 fn near_open_quads(before: &hmorph_topo::Mesh, after: &hmorph_topo::Mesh, frozen: &[NodeId]) -> Vec<NodeId> {
-    let mut near: Vec<NodeId> = frozen.to_vec();
-    for id in hmorph_pyramid::quads_facing_tets(after) {
-        if let hmorph_topo::Face::Quad(q) = after.constraint(id).face {
-            near.extend(q.into_iter().filter(|&n| before.node_exists(n)));
-        }
-    }
-    for _ in 0..2 {
-        let ring: Vec<NodeId> = near
-            .iter()
-            .flat_map(|&n| before.star(n).iter().flat_map(|&e| before.elem_nodes(e).iter().copied()))
-            .collect();
-        near.extend(ring);
-        near.sort_unstable();
-        near.dedup();
-    }
+    let open = open_quad_nodes(before, after, frozen.to_vec());
+    let mut near = rings_around(before, &open, 2);
     near.retain(|&n| before.node(n).tag == hmorph_topo::NodeTag::Interior);
     near
 }
@@ -308,6 +326,10 @@ pub fn run_to(
     progress: &mut dyn FnMut(FrontProgress),
 ) -> Result<Snapshot, PipelineError> {
     while snap.stage < last {
+        if snap.stage == Stage::Tetmesh && last >= Stage::Pyramids {
+            snap = front_then_pyramids(snap, opts, progress)?.pyramids;
+            continue;
+        }
         snap = match (snap.stage, &opts.global) {
             (Stage::Tetmesh, _) => front_stage(snap, &opts.front, &opts.limits, progress)?,
             (Stage::Front, g) => pyramid_stage(snap, g.as_ref())?,
@@ -316,6 +338,54 @@ pub fn run_to(
         };
     }
     Ok(snap)
+}
+
+/// The front and then the pyramids on a tet-stage snapshot, both meshes handed back, with the
+/// seconds each took.
+#[derive(Clone, Debug)]
+pub struct FrontThenPyramids {
+    /// The mesh after the front that the pyramids were formed on.
+    pub front: Snapshot,
+    /// The mesh after the pyramids.
+    pub pyramids: Snapshot,
+    /// Seconds of the front stage (every run of it).
+    pub seconds_front: f64,
+    /// Seconds of the pyramid stage (every run of it).
+    pub seconds_pyramids: f64,
+}
+
+/// [`front_stage`], then [`pyramid_stage`]. Where the pyramids cannot close every quad on the
+/// front's mesh even after their rescues (a front that ran into many levels of small hexes can
+/// leave the tets at an input quad so that no pyramid fits it), the front runs again from the tet
+/// mesh, allowed half as many hexes as it made, and so on down to none (a tet mesh takes its
+/// pyramids); `front_retries` in the front report's snapshot counts these runs. So the pipeline
+/// hands back a finished mesh wherever the tet mesh takes pyramids.
+pub fn front_then_pyramids(
+    tets: Snapshot,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(FrontProgress),
+) -> Result<FrontThenPyramids, PipelineError> {
+    let mut limits = opts.limits;
+    let (mut seconds_front, mut seconds_pyramids) = (0.0, 0.0);
+    let mut retries = 0;
+    loop {
+        let t = Instant::now();
+        let mut front = front_stage(tets.clone(), &opts.front, &limits, progress)?;
+        front.front_retries = retries;
+        seconds_front += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let done = pyramid_stage(front.clone(), opts.global.as_ref());
+        seconds_pyramids += t.elapsed().as_secs_f64();
+        match done {
+            Ok(pyramids) => return Ok(FrontThenPyramids { front, pyramids, seconds_front, seconds_pyramids }),
+            Err(PipelineError::Invalid { .. }) if front.mesh.hex_count() > 0 => {
+                let made = front.front.as_ref().map_or(0, |r| r.hexes as usize);
+                limits.max_hexes = Some(made / 2);
+                retries += 1;
+            }
+            Err(e) => return Err(e),
+        }
+    }
 }
 
 /// `snap` if it is at `wanted`, the stage before `running`; else an error naming the stages.

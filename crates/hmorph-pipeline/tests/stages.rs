@@ -3,10 +3,11 @@
 //! pyramids still finish the mesh; damaged snapshots are refused with an error.
 
 use hmorph_pipeline::{
-    check_surface, front_stage, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage, FrontEnd,
-    FrontLimits, PipelineError, RunOptions, Snapshot, Stage, Surface,
+    check_surface, front_stage, front_then_pyramids, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage,
+    FrontEnd, FrontLimits, PipelineError, RunOptions, Snapshot, Stage, Surface,
 };
 use hmorph_topo::quality::cell_volume;
+use hmorph_topo::surface::generate;
 use std::path::Path;
 use std::time::Instant;
 
@@ -155,4 +156,23 @@ fn where_the_smoothed_mesh_leaves_a_quad_open_the_nodes_near_it_stay() {
     assert!(done.smoothing_before_pyramids.as_ref().unwrap().kept);
     let dissolved = |s: &Snapshot| s.pyramids.as_ref().unwrap().hexes_dissolved;
     assert!(dissolved(&done) < dissolved(&plain), "{} against {}", dissolved(&done), dissolved(&plain));
+}
+
+#[test]
+fn a_front_whose_mesh_the_pyramids_cannot_finish_runs_again_with_fewer_hexes() {
+    // Found by the property test: on this star-shaped surface the front runs into 42 levels of
+    // small hexes, and one input quad then takes no pyramid. The front runs again, allowed half
+    // the hexes, and the mesh it leaves is finished.
+    let surface = generate::star_shaped(9_202_506_596_506_034_289, 6).unwrap();
+    let surface = check_surface(surface, "star").unwrap();
+    let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    let opts = RunOptions { global: None, ..RunOptions::default() };
+    let both = front_then_pyramids(tets, &opts, &mut |_| {}).unwrap();
+    assert_eq!(both.front.front_retries, 1);
+    assert_eq!(both.front.front_end, Some(FrontEnd::MaxHexes));
+    let made = both.front.front.as_ref().unwrap().hexes;
+    assert!(made > 0 && made <= 723 / 2, "{made}");
+    assert_eq!(both.pyramids.stage, Stage::Pyramids);
+    assert_eq!(both.pyramids.pyramids.as_ref().unwrap().quads_left, 0);
+    assert!(both.pyramids.mesh.hex_count() > 0);
 }

@@ -74,6 +74,8 @@ pub struct MeshSummary {
     pub stage: &'static str,
     /// Why the front stopped (`finished`, `max_hexes`, `time_limit`), once it ran.
     pub front_end: Option<&'static str>,
+    /// Times the front ran again with fewer hexes because the pyramids could not finish its mesh.
+    pub front_retries: usize,
     /// Nodes of the mesh written.
     pub nodes: usize,
     /// Elements of all kinds.
@@ -273,6 +275,16 @@ fn mesh_one(
                 p.level, p.hexes, p.attempts, p.fronts_left
             ))
         };
+        if snap.stage == Stage::Tetmesh && args.stop_after >= Stage::Pyramids {
+            // Together, so that a front whose mesh the pyramids cannot finish runs again.
+            let both = hmorph_pipeline::front_then_pyramids(snap, &opts, &mut progress)?;
+            seconds.front = both.seconds_front;
+            seconds.pyramids = both.seconds_pyramids;
+            save(&both.front, args, &mut seconds)?;
+            snap = both.pyramids;
+            save(&snap, args, &mut seconds)?;
+            continue;
+        }
         let was = snap.stage;
         snap = run_to(snap, next, &opts, &mut progress)?;
         if snap.stage == was {
@@ -305,6 +317,7 @@ fn mesh_one(
             FrontEnd::MaxHexes => "max_hexes",
             FrontEnd::TimeLimit => "time_limit",
         }),
+        front_retries: snap.front_retries,
         nodes: stats.nodes,
         elements: stats.elements,
         kinds: stats.kinds,
@@ -389,6 +402,9 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
     print_table2(&s.kinds, s.elements, s.nodes, "  ")?;
     if let Some(f) = &s.front {
         let end = match s.front_end {
+            Some("max_hexes") if s.front_retries > 0 => {
+                ", rerun with fewer hexes: the pyramids could not finish the mesh of the full front"
+            }
             Some("max_hexes") => ", stopped at --max-hexes",
             Some("time_limit") => ", stopped at --time-limit",
             _ => "",
