@@ -122,7 +122,7 @@ pub fn tetmesh_with(
     for _ in 0..=MAX_RERUNS {
         let mut run_ops = TetOps { counters: start };
         let (mesh, mut report, flipped) =
-            tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first)?;
+            tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, false)?;
         report.seconds_delaunay = seconds_delaunay;
         let better = best.as_ref().is_none_or(|(_, b, _)| report.volume_change.abs() < b.volume_change.abs());
         let done = flipped.is_empty();
@@ -135,6 +135,21 @@ pub fn tetmesh_with(
         for f in flipped {
             if !sliver_first.contains(&f) {
                 sliver_first.push(f);
+            }
+        }
+    }
+    // Where even the best run changed the volume beyond the budget (a warped quad the face passes
+    // could not recover on its own diagonal, flipped as the last resort), one more run recovers
+    // those quads' own diagonals with the surface's edges, before any face. Only then: it changes
+    // the tets everywhere, and the front is sensitive to them.
+    let over = |r: &TetMeshReport| r.volume_change.abs() > VOLUME_BUDGET * volume.abs();
+    if best.as_ref().is_some_and(|(_, b, _)| over(b)) && !sliver_first.is_empty() {
+        let mut run_ops = TetOps { counters: start };
+        let run = tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, true);
+        if let Ok((mesh, mut report, _)) = run {
+            report.seconds_delaunay = seconds_delaunay;
+            if best.as_ref().is_none_or(|(_, b, _)| report.volume_change.abs() < b.volume_change.abs()) {
+                best = Some((mesh, report, run_ops.counters));
             }
         }
     }
@@ -224,6 +239,7 @@ fn tetmesh_once(
     corners: &[NodeId; 8],
     ops: &mut TetOps,
     sliver_first: &[ConstraintId],
+    diagonals_first: bool,
 ) -> Result<(Mesh, TetMeshReport, Vec<ConstraintId>), TetMeshError> {
     let mut flipped_warped = Vec::new();
     let mut report = TetMeshReport::default();
@@ -242,6 +258,18 @@ fn tetmesh_once(
             let e = edge_key(n[i], n[(i + 1) % n.len()]);
             if seen.insert(e) {
                 edges.push((e, inward_of(&mesh, &c.face)));
+            }
+        }
+    }
+    // With `diagonals_first`, the warped quads an earlier run had to flip get their own diagonals
+    // here too, as edges, while the tets are still the Delaunay ones: a surface of triangles gets
+    // all its edges this way, and some quads it recovers that the face passes cannot.
+    for &id in sliver_first.iter().filter(|_| diagonals_first) {
+        let c = *mesh.constraint(id);
+        if let Face::Quad(q) = c.face {
+            let [a, b] = c.diagonal.ends(q);
+            if seen.insert(edge_key(a, b)) {
+                edges.push((edge_key(a, b), inward_of(&mesh, &c.face)));
             }
         }
     }

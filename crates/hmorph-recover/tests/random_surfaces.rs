@@ -35,3 +35,12 @@ proptest! {
         check(generate::star_shaped(seed, n).unwrap())?;
     }
 }
+
+/// Found by the whole pipeline's property test: a star whose warped quads around one sharp
+/// vertex no face pass recovers on their own diagonals; the run that recovers those diagonals
+/// with the surface's edges keeps the enclosed volume (it used to flip one, 3.6e-5 of the volume
+/// off, which `check_mesh.py` rejects).
+#[test]
+fn a_star_whose_warped_quads_need_their_diagonals_as_edges() {
+    check(generate::star_shaped(9_202_506_596_639_948_384, 6).unwrap()).unwrap();
+}
