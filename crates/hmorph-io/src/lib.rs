@@ -147,7 +147,7 @@ pub fn write_volume(path: &Path, mesh: &VolumeMesh, cell_data: &[CellData]) -> R
 /// Writes `text` to `path` atomically: on any error the destination is left as it was, never
 /// a partial file (reports next to a mesh, say).
 pub fn write_text(path: &Path, text: &str) -> Result<(), IoError> {
-    atomic::write_atomic(path, |w| w.write_all(text.as_bytes()).map_err(|e| ErrorKind::write(&e)))
+    write_bytes(path, text.as_bytes())
 }
 
 /// Writes `bytes` to `path` atomically (stage snapshots, say): on any error the destination is

@@ -132,13 +132,13 @@ impl Snapshot {
             return Err(bad("it does not start as one (no HMORPHSN header)".into()));
         }
         let rest = &bytes[MAGIC.len()..];
-        let (version, rest) = rest.split_at_checked(4).ok_or_else(|| bad("truncated in its header".into()))?;
-        let version = u32::from_le_bytes(version.try_into().expect("4 bytes"));
+        let (version, rest) = rest.split_first_chunk::<4>().ok_or_else(|| bad("truncated in its header".into()))?;
+        let version = u32::from_le_bytes(*version);
         if version != FORMAT_VERSION {
             return Err(bad(format!("format version {version}, this hmorph reads version {FORMAT_VERSION}")));
         }
-        let (len, rest) = rest.split_at_checked(8).ok_or_else(|| bad("truncated in its header".into()))?;
-        let len = u64::from_le_bytes(len.try_into().expect("8 bytes"));
+        let (len, rest) = rest.split_first_chunk::<8>().ok_or_else(|| bad("truncated in its header".into()))?;
+        let len = u64::from_le_bytes(*len);
         if rest.len() as u64 != len.saturating_add(4) {
             return Err(bad(format!("{} bytes of payload and checksum, the header says {len} and 4", rest.len())));
         }

@@ -231,36 +231,6 @@ pub fn pyramid_stage(snap: Snapshot, global: Option<&GlobalOptions>) -> Result<S
     checked(finish(snap))
 }
 
-/// `open` with the nodes of `before` on the quads `after` leaves facing tets added (ascending,
-/// each once). `after` is `before` given its pyramids: its ids for `before`'s nodes are the same.
-fn open_quad_nodes(before: &hmorph_topo::Mesh, after: &hmorph_topo::Mesh, mut open: Vec<NodeId>) -> Vec<NodeId> {
-    for id in hmorph_pyramid::quads_facing_tets(after) {
-        if let hmorph_topo::Face::Quad(q) = after.constraint(id).face {
-            open.extend(q.into_iter().filter(|&n| before.node_exists(n)));
-        }
-    }
-    open.sort_unstable();
-    open.dedup();
-    open
-}
-
-/// The nodes within `rings` element edges of `nodes` (ascending, each once; `nodes` included).
-fn rings_around(mesh: &hmorph_topo::Mesh, nodes: &[NodeId], rings: usize) -> Vec<NodeId> {
-    let mut near = nodes.to_vec();
-    for _ in 0..rings.min(64) {
-        let before = near.len();
-        let ring: Vec<NodeId> =
-            near.iter().flat_map(|&n| mesh.star(n).iter().flat_map(|&e| mesh.elem_nodes(e).iter().copied())).collect();
-        near.extend(ring);
-        near.sort_unstable();
-        near.dedup();
-        if near.len() == before {
-            break;
-        }
-    }
-    near
-}
-
 /// The global smoothing the pyramid stage ran before its pyramids.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PreSmoothing {
@@ -278,8 +248,21 @@ pub struct PreSmoothing {
 /// tets, added to `frozen` (ascending, each once). `after` is `before` smoothed and given its
 /// pyramids: its node ids for `before`'s nodes are the same.
 fn near_open_quads(before: &hmorph_topo::Mesh, after: &hmorph_topo::Mesh, frozen: &[NodeId]) -> Vec<NodeId> {
-    let open = open_quad_nodes(before, after, frozen.to_vec());
-    let mut near = rings_around(before, &open, 2);
+    let mut near = frozen.to_vec();
+    for id in hmorph_pyramid::quads_facing_tets(after) {
+        if let hmorph_topo::Face::Quad(q) = after.constraint(id).face {
+            near.extend(q.into_iter().filter(|&n| before.node_exists(n)));
+        }
+    }
+    for _ in 0..2 {
+        let ring: Vec<NodeId> = near
+            .iter()
+            .flat_map(|&n| before.star(n).iter().flat_map(|&e| before.elem_nodes(e).iter().copied()))
+            .collect();
+        near.extend(ring);
+        near.sort_unstable();
+        near.dedup();
+    }
     near.retain(|&n| before.node(n).tag == hmorph_topo::NodeTag::Interior);
     near
 }

@@ -93,6 +93,17 @@ pub fn tetmesh(surface: &SurfaceMesh, volume: f64, ops: &mut TetOps) -> Result<(
     tetmesh_with(surface, volume, ops, &TetMeshOptions::default())
 }
 
+/// A run of the stage: its mesh, report and transformation counters.
+type Run = (Mesh, TetMeshReport, hmorph_tetops::Counters);
+
+/// Keeps `run` as the best so far if it changed the enclosed volume less than the best (or is
+/// the first).
+fn keep_better(best: &mut Option<Run>, run: Run) {
+    if best.as_ref().is_none_or(|(_, b, _)| run.1.volume_change.abs() < b.volume_change.abs()) {
+        *best = Some(run);
+    }
+}
+
 /// Settings of the stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TetMeshOptions {
@@ -112,7 +123,7 @@ pub fn tetmesh_with(
 ) -> Result<(Mesh, TetMeshReport), TetMeshError> {
     let start = ops.counters;
     let mut sliver_first: Vec<ConstraintId> = Vec::new();
-    let mut best: Option<(Mesh, TetMeshReport, hmorph_tetops::Counters)> = None;
+    let mut best: Option<Run> = None;
     // Every run starts from the same Delaunay tets of the surface nodes: made once, copied.
     let t0 = Instant::now();
     let mut delaunay = mesh_of_surface(surface, volume);
@@ -124,11 +135,8 @@ pub fn tetmesh_with(
         let (mesh, mut report, flipped) =
             tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, false)?;
         report.seconds_delaunay = seconds_delaunay;
-        let better = best.as_ref().is_none_or(|(_, b, _)| report.volume_change.abs() < b.volume_change.abs());
         let done = flipped.is_empty();
-        if better {
-            best = Some((mesh, report, run_ops.counters));
-        }
+        keep_better(&mut best, (mesh, report, run_ops.counters));
         if done || flipped.iter().all(|f| sliver_first.contains(f)) {
             break;
         }
@@ -148,9 +156,7 @@ pub fn tetmesh_with(
         let run = tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, true);
         if let Ok((mesh, mut report, _)) = run {
             report.seconds_delaunay = seconds_delaunay;
-            if best.as_ref().is_none_or(|(_, b, _)| report.volume_change.abs() < b.volume_change.abs()) {
-                best = Some((mesh, report, run_ops.counters));
-            }
+            keep_better(&mut best, (mesh, report, run_ops.counters));
         }
     }
     let (mut mesh, mut report, counters) = best.ok_or(TetMeshError::Delaunay(Refusal::NotApplicable("no run")))?;
