@@ -265,10 +265,11 @@ fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
     };
     assert!(close(&g["after"]["tet"]["min_sj"], &on["kinds"]["tet"]["min_sj"]));
     assert!(close(&g["after"]["pyramid"]["min_sj"], &on["kinds"]["pyramid"]["min_sj"]));
-    // The smoothing before the pyramids was kept, and kept hexes the pyramids would have given
-    // back.
+    // The smoothing before the pyramids was kept. (Whether it keeps more hexes than forming the
+    // pyramids on the unsmoothed mesh varies with the front's result: on blocky it used to, and
+    // since the front flattens faces it does not; cutblock and cube_cyls still gain, see
+    // docs/smoothing.md.)
     assert_eq!(on["smoothing_before_pyramids"]["kept"], true);
-    assert!(on["kinds"]["hex"]["count"].as_u64() > off["kinds"]["hex"]["count"].as_u64());
 }
 
 #[test]

@@ -7,6 +7,7 @@ use crate::faces::{diagonal_matters, recover_quad};
 use crate::front::{rotate, Front, FrontId, FrontStatus};
 use crate::hexform::{corners_positive, flood, quality, replace};
 use crate::params::FrontOptions;
+use crate::planar;
 use crate::proto::{diagonal_edge, side_diagonal, ProtoHex, BASE_DIAGONAL, TOP_DIAGONAL};
 use crate::report::FrontReport;
 use crate::state::{adjacent, adjacents, classify_all, state_from, STATE_ANGLE};
@@ -78,6 +79,8 @@ struct Formed {
     work: EdgeWork,
     recovery: RecoveryStats,
     removed_nodes: u64,
+    /// Reused faces made planar for the hex's split.
+    flattened: u64,
 }
 
 impl Advancer {
@@ -361,12 +364,29 @@ impl Advancer {
         }
         proto.top_front = self.matching_front(proto.top_quad().ok_or(FailReason::Topology)?);
         // The hex's own split must be the one its reused faces have (see `proto::side_diagonal`).
+        let mut flattened = 0;
         if !self.split_agrees(mesh, &proto) {
             let turned = proto.rotated();
-            if !self.split_agrees(mesh, &turned) {
+            if self.split_agrees(mesh, &turned) {
+                proto = turned;
+            } else if self.opts.flatten_mismatched {
+                // The numbering with fewer faces to flatten; those then made planar (`planar`).
+                let (a, b) = (self.disagreeing(mesh, &proto), self.disagreeing(mesh, &turned));
+                let faces = if b.len() < a.len() {
+                    proto = turned;
+                    b
+                } else {
+                    a
+                };
+                for q in faces {
+                    if !planar::flatten_and_pin(mesh, ops, q, self.opts.min_hex_quality) {
+                        return Err(FailReason::DiagonalMismatch);
+                    }
+                    flattened += 1;
+                }
+            } else {
                 return Err(FailReason::DiagonalMismatch);
             }
-            proto = turned;
         }
         let mut consumed: Vec<FrontId> = vec![base];
         let mut new_faces = Vec::new();
@@ -450,12 +470,18 @@ impl Advancer {
                 }
             }
         }
-        Ok(Formed { hex, proto, layer, new_faces, consumed, work, recovery, removed_nodes })
+        Ok(Formed { hex, proto, layer, new_faces, consumed, work, recovery, removed_nodes, flattened })
     }
 
     /// Whether every reused face of the proto-hex (base, side and top fronts) whose diagonal
     /// matters splits its quad as the validator's five-tet split of the hex in this numbering does.
     fn split_agrees(&self, mesh: &Mesh, proto: &ProtoHex) -> bool {
+        self.disagreeing(mesh, proto).is_empty()
+    }
+
+    /// The reused faces of the proto-hex (base, side and top fronts) whose diagonal matters and is
+    /// not the one the hex's five-tet split in this numbering gives them.
+    fn disagreeing(&self, mesh: &Mesh, proto: &ProtoHex) -> Vec<[NodeId; 4]> {
         let mut faces: Vec<(FrontId, [NodeId; 4], Diagonal)> = vec![(proto.base, proto.base_quad(), BASE_DIAGONAL)];
         for k in 0..4 {
             if let (Some(g), Some(q)) = (proto.side_fronts[k], proto.side_quad(k)) {
@@ -465,11 +491,16 @@ impl Advancer {
         if let (Some(g), Some(q)) = (proto.top_front, proto.top_quad()) {
             faces.push((g, q, TOP_DIAGONAL));
         }
-        faces.iter().all(|&(g, q, d)| {
-            let Some(front) = self.fronts.get(g) else { return false };
-            let Some(fd) = front.diagonal(mesh) else { return false };
-            !diagonal_matters(mesh, q) || diagonal_edge(front.quad, fd) == diagonal_edge(q, d)
-        })
+        faces
+            .iter()
+            .filter(|&&(g, q, d)| {
+                let Some(fd) = self.fronts.get(g).and_then(|f| f.diagonal(mesh).map(|fd| (f.quad, fd))) else {
+                    return true;
+                };
+                diagonal_matters(mesh, q) && diagonal_edge(fd.0, fd.1) != diagonal_edge(q, d)
+            })
+            .map(|&(_, q, _)| q)
+            .collect()
     }
 
     /// A live front on the nodes of `q`, oriented the other way (its tets are the hex's side).
@@ -483,8 +514,9 @@ impl Advancer {
     /// After a committed hex: retire the consumed fronts, add the new ones, smooth (3.11) and
     /// reclassify (3.13).
     fn finish(&mut self, mesh: &mut Mesh, ops: &mut TetOps, formed: Formed) {
-        let Formed { proto, layer, new_faces, consumed, work, recovery, removed_nodes, .. } = formed;
+        let Formed { proto, layer, new_faces, consumed, work, recovery, removed_nodes, flattened, .. } = formed;
         self.report.hexes += 1;
+        self.report.flattened_faces += flattened;
         self.report.closures += u64::from(work.closures);
         self.report.relocations += u64::from(work.relocations);
         self.report.nodes_added += u64::from(work.nodes_added);

@@ -33,6 +33,7 @@ pub mod faces;
 pub mod front;
 pub mod hexform;
 pub mod params;
+pub mod planar;
 pub mod proto;
 pub mod report;
 pub mod seam;

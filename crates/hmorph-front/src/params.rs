@@ -46,6 +46,10 @@ pub struct FrontOptions {
     /// The angle `epsilon` of 3.12 below which two adjacent fronts are seamed (`pi/6`, the
     /// paper's `epsilon` of 3.8.1; 3.12 does not give its own value).
     pub seam_angle: f64,
+    /// Whether a proto-hex whose reused faces disagree on its split may make the faces on the
+    /// other diagonal planar and pin their nodes ([`crate::planar`]) instead of failing with
+    /// `DiagonalMismatch`. Not in the paper, whose volume is not measured on a fixed split.
+    pub flatten_mismatched: bool,
 }
 
 impl Default for FrontOptions {
@@ -68,6 +72,7 @@ impl Default for FrontOptions {
             max_hexes: usize::MAX,
             seams: true,
             seam_angle: PI / 6.0,
+            flatten_mismatched: true,
         }
     }
 }

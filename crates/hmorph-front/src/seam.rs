@@ -33,7 +33,7 @@ use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{
     hex_scaled_jacobian, hex_volume, pyramid_scaled_jacobian, pyramid_volume, tet_scaled_jacobian, tet_volume,
 };
-use hmorph_topo::{DVec3, Mesh, NodeTag};
+use hmorph_topo::{DVec3, Mesh};
 use serde::{Deserialize, Serialize};
 
 /// Why a seam backed off (the mesh is then rolled back by the caller).
@@ -120,7 +120,7 @@ fn options() -> RecoveryOptions {
 }
 
 fn fixed(mesh: &Mesh, n: NodeId) -> bool {
-    mesh.node(n).tag == NodeTag::Boundary
+    !mesh.node(n).tag.is_movable()
 }
 
 /// Runs the seam of live fronts `f` and `g`, which meet along edge `i` of `f`

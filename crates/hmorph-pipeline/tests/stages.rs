@@ -2,6 +2,7 @@
 //! gives, byte for byte; equal runs give equal bytes; the front stops at its limits and the
 //! pyramids still finish the mesh; damaged snapshots are refused with an error.
 
+use hmorph_front::FrontOptions;
 use hmorph_pipeline::{
     check_surface, front_stage, front_then_pyramids, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage,
     FrontEnd, FrontLimits, PipelineError, RunOptions, Snapshot, Stage, Surface,
@@ -147,9 +148,9 @@ fn where_the_smoothed_mesh_leaves_a_quad_open_the_nodes_near_it_stay() {
     assert_eq!(done.pyramids.as_ref().unwrap().quads_left, 0);
     assert!(done.mesh == plain.mesh, "the same mesh as without the smoothing");
 
-    // Where it works (blocky), the smoothed mesh is kept and fewer hexes go back to tets.
-    let blocky = fixture("blocky.obj");
-    let tets = tetmesh_stage(&blocky, &Default::default()).unwrap();
+    // Where it works (cutblock), the smoothed mesh is kept and fewer hexes go back to tets.
+    let cutblock = fixture("cutblock.obj");
+    let tets = tetmesh_stage(&cutblock, &Default::default()).unwrap();
     let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
     let plain = pyramid_stage(front.clone(), None).unwrap();
     let done = pyramid_stage(front, Some(&Default::default())).unwrap();
@@ -162,11 +163,14 @@ fn where_the_smoothed_mesh_leaves_a_quad_open_the_nodes_near_it_stay() {
 fn a_front_whose_mesh_the_pyramids_cannot_finish_runs_again_with_fewer_hexes() {
     // Found by the property test: on this star-shaped surface the front runs into 42 levels of
     // small hexes, and one input quad then takes no pyramid. The front runs again, allowed half
-    // the hexes, and the mesh it leaves is finished.
+    // the hexes, and the mesh it leaves is finished. (The front as it was then: since it
+    // flattens faces whose two hexes split them differently, it makes 259 larger hexes in 7
+    // levels there, and the pyramids close every quad at once.)
     let surface = generate::star_shaped(9_202_506_596_506_034_289, 6).unwrap();
     let surface = check_surface(surface, "star").unwrap();
     let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
-    let opts = RunOptions { global: None, ..RunOptions::default() };
+    let front = FrontOptions { flatten_mismatched: false, ..FrontOptions::default() };
+    let opts = RunOptions { global: None, front, ..RunOptions::default() };
     let both = front_then_pyramids(tets, &opts, &mut |_| {}).unwrap();
     assert_eq!(both.front.front_retries, 1);
     assert_eq!(both.front.front_end, Some(FrontEnd::MaxHexes));

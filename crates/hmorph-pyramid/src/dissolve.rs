@@ -6,7 +6,9 @@
 //! is measured on ([`HEX_VOLUME_TETS`]). The front gives every hex face the diagonal of that very
 //! split (docs/front.md, "Volume bookkeeping"), so the five tets meet the elements around the hex
 //! triangle for triangle, and their volumes are exactly the hex's: the mesh stays valid and
-//! conforming wherever it was, and the volume is conserved to the last bit. Pyramids on the hex's
+//! conforming wherever it was, and the volume is conserved to the last bit. The exception is a
+//! planar face (pinned nodes) that the element beyond splits on the other diagonal; a hex with
+//! one goes to a fan of tets from its centroid, which follows every face's own diagonal. Pyramids on the hex's
 //! faces go back to their two tets (on their base's `0-2` split, which is the hex face's diagonal);
 //! faces shared with other hexes become quads facing tets, constrained like fronts, which then
 //! need pyramids of their own.
@@ -27,6 +29,9 @@ pub struct Dissolved {
     pub pyramids: usize,
     /// Faces shared with another hex that now face tets (new front constraints).
     pub opened: Vec<ConstraintId>,
+    /// Whether the hex went to the fan of twelve tets from a new node at its centroid (a planar
+    /// face kept the other diagonal) rather than to its five-tet split.
+    pub fan: bool,
 }
 
 /// The corners of the hex's volume split whose pairs are its face diagonals (`1, 3, 4, 6`).
@@ -34,7 +39,7 @@ const SPLIT_CORNERS: [usize; 4] = [1, 3, 4, 6];
 
 /// What is on the other side of a hex face.
 enum Beyond {
-    Hex,
+    Hex(HexId),
     Pyramid(PyramidId),
     /// Tets on the face's triangles, behind this constraint (a front quad whose pyramid failed).
     Tets(ConstraintId),
@@ -43,53 +48,81 @@ enum Beyond {
 }
 
 /// Splits hex `h` into the five tets of [`HEX_VOLUME_TETS`], and every pyramid on one of its faces
-/// into its two tets. Refused, with the mesh unchanged, when one of those tets would not be
-/// positive by the exact predicate, or when a neighbour does not split the shared face on the
-/// split's diagonal (then the tets would not conform).
+/// into its two tets. A face the element beyond splits on the other diagonal, which the front
+/// allows only for a planar face ([`hmorph_topo::NodeTag::Pinned`], docs/front.md), keeps that
+/// diagonal: the hex then goes to a fan of twelve tets from a new node at its centroid, each
+/// face on its own diagonal, which encloses the same volume (the faces off the split are planar).
+/// A face shared with another hex takes that hex's diagonal the same way, so that the other hex
+/// can go back to tets later too. Refused, with the mesh unchanged, when one of the new tets
+/// would not be positive by the exact predicate, or when a neighbour splits a warped shared face
+/// on the other diagonal (then no tets conform to both).
 pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError> {
     let v = mesh.hex(h).v;
     let p = v.map(|n| mesh.pos(n));
     let refuse = || PyramidError::CannotDissolve(h);
-    if HEX_VOLUME_TETS.iter().any(|t| !is_positive(p[t[0]], p[t[1]], p[t[2]], p[t[3]])) {
-        return Err(refuse());
-    }
     let mut beyond = Vec::with_capacity(6);
+    let mut fan = false;
     for face in HEX_FACES {
         let q = face.map(|i| v[i]);
-        let diag: Vec<NodeId> = face.iter().filter(|i| SPLIT_CORNERS.contains(i)).map(|&i| v[i]).collect();
+        let split = split_diagonal(v, face);
         let b = other_side(mesh, h, q).ok_or_else(refuse)?;
-        let agrees = |d: [NodeId; 2]| (d[0] == diag[0] && d[1] == diag[1]) || (d[0] == diag[1] && d[1] == diag[0]);
-        match b {
+        let agrees = |d: [NodeId; 2]| same_edge(d, split);
+        let planar = hmorph_topo::geom::quad_is_planar(q.map(|n| mesh.pos(n)));
+        let want = match b {
             Beyond::Pyramid(py) => {
                 let pv = mesh.pyramid(py).v;
-                if !agrees([pv[0], pv[2]]) {
-                    return Err(refuse());
-                }
                 let pp = pv.map(|n| mesh.pos(n));
                 if !is_positive(pp[0], pp[1], pp[2], pp[4]) || !is_positive(pp[0], pp[2], pp[3], pp[4]) {
                     return Err(refuse());
                 }
+                [pv[0], pv[2]]
             }
             Beyond::Tets(c) | Beyond::Boundary(c) => {
                 let cf = mesh.constraint(c);
                 let Face::Quad(cq) = cf.face else { return Err(refuse()) };
                 let d = cf.diagonal.ends(cq);
                 // An input quad that is exactly planar and fixed may take the split's diagonal
-                // (both splits enclose the same volume); any other must have it already.
-                let planar = matches!(b, Beyond::Boundary(_)) && {
+                // (both splits enclose the same volume, and nothing is beyond it).
+                let fixed_planar = matches!(b, Beyond::Boundary(_)) && {
                     let cp = cq.map(|n| mesh.pos(n));
                     hmorph_topo::geom::orient3d(cp[0], cp[1], cp[2], cp[3]) == 0.0
                 };
-                if !agrees(d) && !planar {
+                if fixed_planar {
+                    split
+                } else {
+                    d
+                }
+            }
+            Beyond::Hex(g) => match hex_diagonal_on(mesh, g, q) {
+                Some(d) if planar => d,
+                _ => split,
+            },
+        };
+        if !agrees(want) {
+            if !planar {
+                return Err(refuse());
+            }
+            fan = true;
+        }
+        beyond.push((q, want, b));
+    }
+    let centre = p.iter().copied().sum::<hmorph_topo::DVec3>() / 8.0;
+    let tets: Vec<[usize; 4]> = if fan { Vec::new() } else { HEX_VOLUME_TETS.to_vec() };
+    if tets.iter().any(|t| !is_positive(p[t[0]], p[t[1]], p[t[2]], p[t[3]])) {
+        return Err(refuse());
+    }
+    if fan {
+        for (q, want, _) in &beyond {
+            for t in quad_triangles(*q, *want) {
+                let tp = t.map(|n| mesh.pos(n));
+                if !is_positive(tp[0], tp[2], tp[1], centre) {
                     return Err(refuse());
                 }
             }
-            Beyond::Hex => {}
         }
-        beyond.push((q, [diag[0], diag[1]], b));
     }
     let cp = mesh.checkpoint();
-    match rebuild(mesh, h, v, &beyond) {
+    match rebuild(mesh, h, v, &beyond, fan.then_some(centre)) {
         Ok(d) => {
             mesh.commit(cp);
             Ok(d)
@@ -101,15 +134,49 @@ pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError
     }
 }
 
+/// The diagonal of hex face `face` (corner indices) in the hex's five-tet split.
+fn split_diagonal(v: [NodeId; 8], face: [usize; 4]) -> [NodeId; 2] {
+    let mut d = face.iter().filter(|i| SPLIT_CORNERS.contains(i)).map(|&i| v[i]);
+    [d.next().unwrap_or(v[face[0]]), d.next().unwrap_or(v[face[2]])]
+}
+
+/// The diagonal hex `g`'s split gives its face on the nodes of `q`.
+fn hex_diagonal_on(mesh: &Mesh, g: HexId, q: [NodeId; 4]) -> Option<[NodeId; 2]> {
+    let w = mesh.hex(g).v;
+    let key = quad_key(q);
+    HEX_FACES.iter().find(|f| quad_key(f.map(|i| w[i])) == key).map(|&f| split_diagonal(w, f))
+}
+
+fn same_edge(a: [NodeId; 2], b: [NodeId; 2]) -> bool {
+    (a[0] == b[0] && a[1] == b[1]) || (a[0] == b[1] && a[1] == b[0])
+}
+
+/// The two triangles of quad `q` on diagonal `d` (one of its two diagonals), in `q`'s orientation.
+fn quad_triangles(q: [NodeId; 4], d: [NodeId; 2]) -> [[NodeId; 3]; 2] {
+    if same_edge(d, [q[0], q[2]]) {
+        [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]
+    } else {
+        [[q[1], q[2], q[3]], [q[1], q[3], q[0]]]
+    }
+}
+
 fn rebuild(
     mesh: &mut Mesh,
     h: HexId,
     v: [NodeId; 8],
     beyond: &[([NodeId; 4], [NodeId; 2], Beyond)],
+    fan: Option<hmorph_topo::DVec3>,
 ) -> Result<Dissolved, MeshError> {
-    let mut out = Dissolved::default();
+    let mut out = Dissolved { fan: fan.is_some(), ..Dissolved::default() };
     mesh.remove_hex(h)?;
-    let mut new_tets: Vec<[NodeId; 4]> = HEX_VOLUME_TETS.iter().map(|t| t.map(|i| v[i])).collect();
+    let mut new_tets: Vec<[NodeId; 4]> = match fan {
+        None => HEX_VOLUME_TETS.iter().map(|t| t.map(|i| v[i])).collect(),
+        Some(c) => {
+            let x = mesh.add_node(c, hmorph_topo::NodeTag::Interior);
+            // Each face outward from the hex: its triangles and the centre, positive.
+            beyond.iter().flat_map(|(q, d, _)| quad_triangles(*q, *d)).map(|t| [t[0], t[2], t[1], x]).collect()
+        }
+    };
     for (q, diag, b) in beyond {
         match *b {
             Beyond::Pyramid(py) => {
@@ -127,7 +194,7 @@ fn rebuild(
                     mesh.flip_constraint_diagonal(c);
                 }
             }
-            Beyond::Hex => {
+            Beyond::Hex(_) => {
                 // The quad as seen from the new tets (into them), on the split's diagonal.
                 let r = [q[0], q[3], q[2], q[1]];
                 let diagonal = if diag.contains(&r[0]) && diag.contains(&r[2]) { Diagonal::D02 } else { Diagonal::D13 };
@@ -147,8 +214,8 @@ fn rebuild(
 
 /// What lies beyond face `q` (outward from hex `h`).
 fn other_side(mesh: &Mesh, h: HexId, q: [NodeId; 4]) -> Option<Beyond> {
-    if hex_with_face(mesh, q, Some(h)).is_some() {
-        return Some(Beyond::Hex);
+    if let Some(g) = hex_with_face(mesh, q, Some(h)) {
+        return Some(Beyond::Hex(g));
     }
     let key = quad_key(q);
     for e in mesh.star(q[0]).iter().filter(|e| e.kind() == ElemKind::Pyramid) {

@@ -45,6 +45,31 @@ fn every_hex_dissolves_into_a_valid_mesh() {
     assert!(quads.iter().all(|&c| mesh.constraint(c).kind == hmorph_topo::mesh::ConstraintKind::Boundary));
 }
 
+/// The same on blocky, whose front makes faces planar where two hexes split them on different
+/// diagonals (`FrontOptions::flatten_mismatched`): a hex with such a face goes to a fan of tets
+/// from its centroid that follows the neighbour's diagonal there, and the mesh stays valid.
+#[test]
+fn hexes_with_planar_faces_split_on_two_diagonals_dissolve_too() {
+    let mut mesh = after_front("blocky.obj");
+    let hexes: Vec<u32> = mesh.hex_ids().collect();
+    let mut fans = 0;
+    for h in hexes {
+        let d = dissolve_hex(&mut mesh, h).unwrap_or_else(|e| panic!("hex {h}: {e}"));
+        if d.fan {
+            fans += 1;
+            assert_eq!(d.tets.len(), 12 + 2 * d.pyramids);
+            let v = validate(&mesh);
+            assert!(v.is_empty(), "after hex {h}: {:?}", &v[..v.len().min(3)]);
+        } else {
+            assert_eq!(d.tets.len(), 5 + 2 * d.pyramids);
+        }
+    }
+    assert!(fans > 0, "blocky's front flattens faces, so some hex needs the fan");
+    let v = validate(&mesh);
+    assert!(v.is_empty(), "{:?}", &v[..v.len().min(3)]);
+    assert_eq!(mesh.hex_count(), 0);
+}
+
 /// The final mesh's statistics, pinned per fixture: counts, the hex share by volume, quality,
 /// and what the pyramid stage did (rounded so that only a change in the result shows).
 #[derive(serde::Serialize)]

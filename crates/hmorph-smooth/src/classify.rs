@@ -3,7 +3,7 @@
 use crate::error::SmoothError;
 use crate::frame::{hex_frame, local_join, NEIGHBOURS};
 use hmorph_topo::mesh::{ElemKind, ElemRef, HexId, NodeId, TetId};
-use hmorph_topo::{Mesh, NodeTag};
+use hmorph_topo::Mesh;
 
 /// How a node is smoothed (paper 3.11).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -74,7 +74,7 @@ pub fn surroundings(mesh: &Mesh, n: NodeId) -> Result<Surroundings, SmoothError>
         }
     }
     let all_hex_edges = all_hex_edges(mesh, n, &hexes, &tets);
-    let kind = if mesh.node(n).tag == NodeTag::Boundary {
+    let kind = if !mesh.node(n).tag.is_movable() {
         NodeKind::Fixed
     } else if hexes.is_empty() {
         NodeKind::TetLaplacian

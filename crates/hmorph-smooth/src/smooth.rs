@@ -240,7 +240,7 @@ pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) 
         worst_sj_before: before,
         worst_sj_after: before,
     };
-    if s.kind == NodeKind::Fixed || mesh.node(n).tag == hmorph_topo::NodeTag::Boundary {
+    if s.kind == NodeKind::Fixed || !mesh.node(n).tag.is_movable() {
         return Ok(mv);
     }
     let Some(goal) = target(mesh, s, proto).filter(|t| t.is_finite()) else {

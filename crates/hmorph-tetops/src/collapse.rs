@@ -12,7 +12,7 @@ use crate::relocate::star_positive_at;
 use glam::DVec3;
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::tet_scaled_jacobian;
-use hmorph_topo::{Mesh, NodeTag};
+use hmorph_topo::Mesh;
 use rustc_hash::FxHashSet;
 
 fn neighbours(mesh: &Mesh, n: NodeId) -> FxHashSet<NodeId> {
@@ -21,7 +21,7 @@ fn neighbours(mesh: &Mesh, n: NodeId) -> FxHashSet<NodeId> {
 
 /// Plans the collapse of edge `a-b`.
 pub fn plan_edge_collapse(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
-    let fixed = |n: NodeId| mesh.node(n).tag == NodeTag::Boundary;
+    let fixed = |n: NodeId| !mesh.node(n).tag.is_movable();
     let (keep, gone) = match (fixed(a), fixed(b)) {
         (true, true) => return Err(Refusal::FixedNode(b)),
         (false, true) => (b, a),

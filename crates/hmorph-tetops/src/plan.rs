@@ -111,12 +111,12 @@ impl Plan {
             }
         }
         for &(n, _) in &self.moves {
-            if mesh.node(n).tag == NodeTag::Boundary {
+            if !mesh.node(n).tag.is_movable() {
                 return Err(Refusal::FixedNode(n));
             }
         }
         if let Some(n) = self.remove_node {
-            if mesh.node(n).tag == NodeTag::Boundary {
+            if !mesh.node(n).tag.is_movable() {
                 return Err(Refusal::FixedNode(n));
             }
         }

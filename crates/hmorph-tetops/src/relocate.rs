@@ -10,7 +10,7 @@ use crate::plan::Plan;
 use glam::DVec3;
 use hmorph_topo::geom::orient3d;
 use hmorph_topo::mesh::*;
-use hmorph_topo::{Mesh, NodeTag};
+use hmorph_topo::Mesh;
 
 /// Bisection steps when backing off (the fraction found is within `2^-BISECTION_STEPS` of the
 /// largest feasible one).
@@ -43,7 +43,7 @@ pub fn plan_relocate(mesh: &Mesh, n: NodeId, target: DVec3) -> Result<(Plan, f64
     if !mesh.node_exists(n) {
         return Err(Refusal::NotApplicable("no such node"));
     }
-    if mesh.node(n).tag == NodeTag::Boundary {
+    if !mesh.node(n).tag.is_movable() {
         return Err(Refusal::FixedNode(n));
     }
     if !target.is_finite() {

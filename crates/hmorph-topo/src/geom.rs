@@ -155,6 +155,19 @@ pub fn quad_normal(q: [DVec3; 4], d: Diagonal) -> DVec3 {
     (triangle_normal(t0[0], t0[1], t0[2]) + triangle_normal(t1[0], t1[1], t1[2])).normalize_or_zero()
 }
 
+/// Largest `|orient3d|` of a quad counted as planar by [`quad_is_planar`], relative to its mean
+/// edge cubed: the sliver between its two splits (`|orient3d| / 6`) is then some 1e-13 of a hex,
+/// far below the validator's 1e-9 of the volume even summed over many such faces.
+pub const PLANAR_TOLERANCE: f64 = 1e-12;
+
+/// Whether the quad's four points are coplanar to [`PLANAR_TOLERANCE`], so that its two splits
+/// enclose the same volume to within rounding. A quad whose sides disagree on the diagonal must
+/// be planar in this sense (and stay so: its movable nodes are pinned).
+pub fn quad_is_planar(q: [DVec3; 4]) -> bool {
+    let e = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).sum::<f64>() / 4.0;
+    orient3d(q[0], q[1], q[2], q[3]).abs() <= PLANAR_TOLERANCE * e * e * e
+}
+
 /// Area of a quad as the sum of its two triangles on diagonal `d`.
 pub fn quad_area(q: [DVec3; 4], d: Diagonal) -> f64 {
     let [t0, t1] = d.triangles(q);

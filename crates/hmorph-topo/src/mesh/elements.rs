@@ -16,13 +16,27 @@ pub type PyramidId = u32;
 pub const NONE: u32 = u32::MAX;
 
 /// Whether a node may move. Nodes of the input surface are fixed for the whole pipeline
-/// (the input surface is sacred); every node made later is interior.
+/// (the input surface is sacred); every node made later is interior, and stays movable unless
+/// it is pinned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum NodeTag {
     /// A node of the input surface: it never moves and is never removed.
     Boundary,
     /// A node strictly inside the volume: transformations and smoothing may move or remove it.
     Interior,
+    /// A node inside the volume held where it is from now on ([`crate::Mesh::pin_node`]): it is a
+    /// corner of a hex face that was made planar because the elements on its two sides split it
+    /// on different diagonals, which conserves the volume only while the face stays planar.
+    Pinned,
+}
+
+impl NodeTag {
+    /// Whether transformations and smoothing may move (or remove) a node with this tag: only
+    /// interior nodes that are not pinned.
+    #[inline]
+    pub fn is_movable(self) -> bool {
+        self == NodeTag::Interior
+    }
 }
 
 /// A mesh node.

@@ -25,6 +25,8 @@ pub(crate) enum Undo {
     NodeRemoved,
     /// A node moved from `from`.
     Moved { n: NodeId, from: DVec3 },
+    /// A node's tag was `old`.
+    Retagged { n: NodeId, old: NodeTag },
     /// A tet was added in slot `t` (`fresh`: a new slot, else the last freed one).
     TetAdded { t: TetId, fresh: bool },
     /// Tet `tet` was removed from slot `t`; `at[i]` is where it stood in the star of `tet.v[i]`.
@@ -168,6 +170,7 @@ impl Mesh {
                 }
             }
             Undo::Moved { n, from } => self.nodes[n as usize].pos = from,
+            Undo::Retagged { n, old } => self.nodes[n as usize].tag = old,
             Undo::TetAdded { t, fresh } => {
                 let v = self.tets[t as usize].v;
                 for &n in &v {
@@ -266,6 +269,8 @@ mod tests {
         m.set_pos(0, glam::DVec3::splat(-1.0));
         m.remove_node(n).unwrap();
         let n2 = m.add_node(glam::DVec3::splat(7.0), NodeTag::Interior);
+        m.pin_node(n2);
+        assert_eq!(m.node(n2).tag, NodeTag::Pinned);
         let q = [0, 1, 5, 4];
         let c = m.add_constraint(ConstrainedFace {
             face: Face::Quad(q),
@@ -278,6 +283,18 @@ mod tests {
         m.remove_hex(h).unwrap();
         m.remove_constraint(c);
         m.add_enclosed_volume(0.5);
+    }
+
+    #[test]
+    fn pinning_holds_interior_nodes_only() {
+        let mut m = kuhn_grid(2);
+        let inner = m.node_ids().find(|&n| m.node(n).tag == NodeTag::Interior).unwrap();
+        let outer = m.node_ids().find(|&n| m.node(n).tag == NodeTag::Boundary).unwrap();
+        m.pin_node(inner);
+        m.pin_node(outer);
+        assert_eq!(m.node(inner).tag, NodeTag::Pinned);
+        assert!(!m.node(inner).tag.is_movable());
+        assert_eq!(m.node(outer).tag, NodeTag::Boundary);
     }
 
     #[test]

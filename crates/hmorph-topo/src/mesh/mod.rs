@@ -159,6 +159,19 @@ impl Mesh {
         self.touch(n);
     }
 
+    /// Pins interior node `n` (tag [`NodeTag::Pinned`]): from now on every transformation and
+    /// smoothing leaves it where it is. A boundary node stays a boundary node. Undone by a
+    /// rollback like every other change.
+    pub fn pin_node(&mut self, n: NodeId) {
+        let old = self.nodes[n as usize].tag;
+        if old != NodeTag::Interior {
+            return;
+        }
+        self.record(|| journal::Undo::Retagged { n, old });
+        self.nodes[n as usize].tag = NodeTag::Pinned;
+        self.touch(n);
+    }
+
     /// Number of node slots (live or free); node ids are below this.
     #[inline]
     pub fn node_slots(&self) -> usize {
