@@ -251,14 +251,17 @@ fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
     assert_eq!(on["stage"], "smooth");
     assert_eq!(off["stage"], "pyramids");
     assert!(off["smoothing"].is_null());
-    let min = |r: &serde_json::Value, k: &str| r["kinds"][k]["min_sj"].as_f64().unwrap();
+    // The last stage's own before and after: the worst tet and pyramid rise, no hex falls. (Not
+    // against the run without smoothing: the smoothing before the pyramids makes that run's
+    // pyramid stage a different one.)
+    let g = &on["smoothing"];
+    let sj = |when: &str, k: &str| g[when][k]["min_sj"].as_f64().unwrap();
     for k in ["tet", "pyramid"] {
-        assert!(min(&on, k) > min(&off, k), "{k}: {} against {}", min(&on, k), min(&off, k));
+        assert!(sj("after", k) > sj("before", k), "{k}: {} against {}", sj("after", k), sj("before", k));
     }
-    assert!(min(&on, "hex") >= min(&off, "hex"));
+    assert!(sj("after", "hex") >= sj("before", "hex"));
     // The report's after is the mesh written (to the few ulps between the smoother's unscaled
     // measure and Verdict's).
-    let g = &on["smoothing"];
     let close = |a: &serde_json::Value, b: &serde_json::Value| {
         let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
         (a - b).abs() <= 1e-12 * b.abs()

@@ -51,6 +51,9 @@ pub struct PyramidReport {
     /// Quads that got their pyramid once the pyramids at their nodes were redone around them (a
     /// hex behind such a quad is kept).
     pub room_retries: usize,
+    /// Quads that got their pyramid once their corners were pushed into the hex behind them
+    /// (`crate::push`; that hex is kept).
+    pub pushed: usize,
     /// Quads that got their pyramid only in the last resort, held to [`LAST_RESORT_SJ_FLOOR`]
     /// instead of [`PYRAMID_SJ_FLOOR`].
     pub last_resort: usize,
@@ -689,6 +692,11 @@ fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
                 }
             }
             if retry_with_room(mesh, ops, id, r) {
+                continue;
+            }
+            if let Some(o) = crate::push::push_and_form(mesh, ops, id) {
+                r.count(o.way);
+                r.pushed += 1;
                 continue;
             }
             let Some(h) = hex_behind(mesh, id) else { continue };

@@ -35,6 +35,7 @@
 pub mod dissolve;
 pub mod error;
 pub mod form;
+pub mod push;
 pub mod site;
 
 pub use dissolve::{dissolve_hex, pyramid_to_tets, Dissolved};

@@ -199,3 +199,31 @@ fn every_pyramid_goes_back_to_tets_and_comes_again() {
     let v = hmorph_topo::validate_with(&mesh, &hmorph_topo::ValidateOptions::finished());
     assert!(v.is_empty(), "{:?}", &v[..v.len().min(3)]);
 }
+
+/// Pushing a quad into its hex (`push::push_and_form`) either gives it its pyramid with the mesh
+/// valid, or leaves the mesh exactly as it was: on every quad of blocky's front where no way
+/// works at first.
+#[test]
+fn a_pushed_quad_gets_its_pyramid_or_the_mesh_is_as_it_was() {
+    let mut mesh = after_front("blocky.obj");
+    let mut ops = TetOps::default();
+    let (mut formed, mut refused) = (0, 0);
+    for id in quads_facing_tets(&mesh) {
+        if hmorph_pyramid::form_pyramid(&mut mesh, &mut ops, id).is_ok() {
+            continue;
+        }
+        let before = mesh.clone();
+        match hmorph_pyramid::push::push_and_form(&mut mesh, &mut ops, id) {
+            Some(_) => {
+                formed += 1;
+                let v = validate(&mesh);
+                assert!(v.is_empty(), "{:?}", &v[..v.len().min(3)]);
+            }
+            None => {
+                refused += 1;
+                assert!(mesh == before, "a refused push changed the mesh");
+            }
+        }
+    }
+    assert!(formed > 0 && refused > 0, "{formed} formed, {refused} refused");
+}
