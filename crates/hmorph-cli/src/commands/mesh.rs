@@ -410,11 +410,13 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             _ => "",
         };
         out!(
-            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} fronts left, {} levels{end}",
+            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} faces made planar, {} fronts left, \
+             {} levels{end}",
             f.hexes,
             f.attempts,
             f.total_failures(),
             f.seams,
+            f.flattened_faces,
             f.fronts_left,
             f.max_level
         );
@@ -422,11 +424,12 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
     if let Some(p) = &s.pyramids {
         out!(
             "  pyramids: {} quads facing tets: {} merged, {} after a transformation, {} on a new apex; \
-             {} hexes back to tets where no pyramid fit",
+             {} quads pushed into their hex; {} hexes back to tets where no pyramid fit",
             p.quads,
             p.merged,
             p.transformed,
             p.apex,
+            p.pushed,
             p.hexes_dissolved
         );
     }
