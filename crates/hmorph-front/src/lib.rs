@@ -2,7 +2,7 @@
 //! priority of fronts, proto-hexes, side and top faces recovered from the tets, tet deletion and
 //! hex formation, local smoothing and reclassification.
 //!
-//! Entry points: [`advance`] runs the whole front; [`Advancer::step`] forms (or gives up) one
+//! Entry points: [`advance`](fn@advance) runs the whole front; [`Advancer::step`] forms (or gives up) one
 //! proto-hex at a time, for callers that check the mesh in between. Every proto-hex is tried
 //! inside a mesh checkpoint: it is committed whole as one hex, or rolled back whole, so the mixed
 //! mesh is valid after every step. See `docs/front.md`.

@@ -370,7 +370,7 @@ fn best_way(mesh: &mut Mesh, ways: &[(Way, Plan)], id: ConstraintId, floor: f64)
     best
 }
 
-/// Most tets a Delaunay apex (see [`delaunay_apexes`]) may redo: an apex is local work, and
+/// Most tets a Delaunay apex (see `delaunay_apexes`) may redo: an apex is local work, and
 /// the cavities of the flat tets under a quad can reach far.
 pub const MAX_APEX_CAVITY: usize = 128;
 

@@ -3,7 +3,7 @@
 //! so the final mesh of hexes, pyramids and tets conforms with standard elements (no quad face
 //! touches triangles).
 //!
-//! For each such quad ([`site`]): if its two tets share their fourth node, they merge into the
+//! For each such quad ([`site`](fn@site)): if its two tets share their fourth node, they merge into the
 //! pyramid; else transformations of the tets at the quad (swap23, edge suppress, which covers
 //! swap32 and swap44) are tried until they do; else an apex node is placed inside, above the
 //! quad's centroid, and the region of the tets at the quad is fanned from it. Among the ways that

@@ -19,7 +19,7 @@ use hmorph_topo::Mesh;
 /// how far, as a share of each one's hex edge. All four first (the quad moves into its hex), then
 /// the two ends of each edge (the quad turns about the opposite edge, away from a front that
 /// meets it there).
-const PUSHES: [(u8, f64); 6] =
+pub const PUSHES: [(u8, f64); 6] =
     [(0b1111, 0.2), (0b1111, 0.35), (0b0011, 0.35), (0b0110, 0.35), (0b1100, 0.35), (0b1001, 0.35)];
 
 /// Tries the [`PUSHES`] on quad constraint `id` (a quad facing tets with a hex behind it), each in

@@ -589,7 +589,7 @@ fn flat_tet_candidates(p: &[hmorph_topo::DVec3; 4]) -> Vec<hmorph_topo::DVec3> {
 }
 
 /// Tries, for each tet with a dihedral angle still below `min_angle` (degrees) after the polish,
-/// a new interior node at each of [`flat_tet_candidates`], inserted Delaunay-style within the
+/// a new interior node at each of `flat_tet_candidates`, inserted Delaunay-style within the
 /// constraints and then polished together with the tet's own interior nodes. The polish alone
 /// stops where a flat tet's apex is held by its other tets (a chord triangle of three surface
 /// nodes and one interior node); a node next to it gives the apex new tets to move against. Each

@@ -12,7 +12,7 @@ const REF: [DVec3; 4] = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
 
 /// True when `a`, `b`, `c` are exactly collinear (the triangle has zero area).
 ///
-/// A non-degenerate triangle spans one plane, which cannot contain all four [`REF`] points, so
+/// A non-degenerate triangle spans one plane, which cannot contain all four `REF` points, so
 /// the triangle is degenerate exactly when `orient3d(a, b, c, r)` vanishes for every `r` in `REF`.
 pub fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
     REF.iter().all(|&r| orient3d(a, b, c, r) == 0.0)

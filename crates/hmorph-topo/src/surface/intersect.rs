@@ -1,5 +1,5 @@
 //! Self-intersection of a surface: its faces as triangles (quads split on diagonal 0-2), candidate
-//! pairs from a [`Bvh`](super::bvh::Bvh) of their boxes, each pair decided exactly.
+//! pairs from a `Bvh` of their boxes, each pair decided exactly.
 //!
 //! Faces that share nodes legally touch there; such a pair counts as intersecting only when the
 //! triangles meet beyond the shared part (see [`super::exact`]).
