@@ -26,7 +26,8 @@ pub enum FailReason {
     /// 3.8.1: no edge could be selected or formed for a side of the proto-hex.
     EdgeDetermination,
     /// The faces the hex reuses split their quads on diagonals that no split of one hex has, so
-    /// the hex's volume would not match the elements around it once the faces warp.
+    /// the hex's volume would not match the elements around it once the faces warp, and the
+    /// faces on the other diagonal could not be made planar (`crate::planar`), or that is off.
     DiagonalMismatch,
     /// 3.8.3: a side face's edges or triangles could not be recovered.
     SideRecovery,

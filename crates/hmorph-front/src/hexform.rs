@@ -5,7 +5,7 @@ use crate::error::FailReason;
 use hmorph_topo::geom::orient3d;
 use hmorph_topo::mesh::{tri_key, NodeId, TetId, HEX_CORNERS, HEX_FACES};
 use hmorph_topo::quality::hex_scaled_jacobian;
-use hmorph_topo::{DVec3, Mesh, NodeTag};
+use hmorph_topo::{DVec3, Mesh};
 
 /// The twelve triangles of the hex's faces, oriented out of the hex, on the given diagonal of
 /// each face (`HEX_FACES` order).
@@ -77,13 +77,13 @@ pub fn quality(mesh: &Mesh, v: [NodeId; 8]) -> f64 {
 
 /// Deletes `region` (the tets inside the hex) and the interior nodes only they used, then adds the
 /// hex at `level`. Fails, leaving the caller to roll back, if a node inside is used by an element
-/// outside or is an input node.
+/// outside or may not move (an input or pinned node).
 pub fn replace(mesh: &mut Mesh, region: &[TetId], v: [NodeId; 8], level: u32) -> Result<u32, FailReason> {
     let mut inside: Vec<NodeId> = region.iter().flat_map(|&t| mesh.tet(t).v).filter(|n| !v.contains(n)).collect();
     inside.sort_unstable();
     inside.dedup();
     for &n in &inside {
-        if mesh.node(n).tag == NodeTag::Boundary {
+        if !mesh.node(n).tag.is_movable() {
             return Err(FailReason::Enclosure);
         }
         let all_inside = mesh.star(n).iter().all(|e| e.as_tet().is_some_and(|t| region.contains(&t)));

@@ -28,8 +28,9 @@ pub struct FrontReport {
     pub reused_faces: u64,
     /// Faces recovered from the tets (3.8.3, 3.9).
     pub recovered_faces: u64,
-    /// Reused faces of kept hexes made planar because the hex splits them on the other diagonal
-    /// than the element beyond (`FrontOptions::flatten_mismatched`).
+    /// Reused faces of kept hexes made planar (or found planar already) and pinned because the
+    /// hex splits them on the other diagonal than the element beyond
+    /// (`FrontOptions::flatten_mismatched`).
     pub flattened_faces: u64,
     /// Nodes relocated by edge determination to shorten an edge (3.8.1).
     pub relocations: u64,

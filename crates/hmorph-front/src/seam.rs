@@ -12,7 +12,7 @@
 //!   `C` and `D` are closer, edge `C-D` and triangle `B-C-D` are recovered and `C-D` is collapsed
 //!   the same way; the fronts then share two edges and case 2 finishes the seam.
 //!
-//! Input nodes never move, so a merge whose two nodes are both input nodes is refused. A seam is
+//! Input and pinned nodes never move, so a merge whose two nodes are both such is refused. A seam is
 //! all or nothing: the caller runs it in a mesh checkpoint and rolls back on any refusal, and the
 //! front store is only changed from the returned [`SeamDone`]. Recovery here adds no Steiner point
 //! (one would sit in the region that collapses).
@@ -41,7 +41,7 @@ use serde::{Deserialize, Serialize};
 pub enum SeamRefusal {
     /// The fronts do not share the edges either case needs.
     Shape,
-    /// Both nodes to merge are input nodes, which never move.
+    /// Both nodes to merge are fixed (input or pinned nodes), which never move.
     FixedNodes,
     /// The quads split on diagonals that would differ once merged, so the hexes on the two sides
     /// of the merged face would measure it differently.
@@ -166,7 +166,8 @@ pub fn seam(
     Ok(SeamDone { keep, moved, consumed, renamed, case1 })
 }
 
-/// Which of `x`, `y` stays: an input node if there is one (it cannot move), else `x`.
+/// Which of `x`, `y` stays: a fixed (input or pinned) node if there is one (it cannot move),
+/// else `x`.
 fn pick(mesh: &Mesh, x: NodeId, y: NodeId) -> Result<(NodeId, NodeId), SeamRefusal> {
     match (fixed(mesh, x), fixed(mesh, y)) {
         (true, true) => Err(SeamRefusal::FixedNodes),
@@ -416,7 +417,7 @@ fn merge(mesh: &mut Mesh, view: &mut View, gone: NodeId, keep: NodeId, region: &
     }
     let stay: Vec<Elem> = at_keep.iter().map(|&e| Elem::of(mesh, e)).collect();
     volume_before += stay.iter().map(|el| el.measure(&pos0).0).sum::<f64>();
-    // The position: the best of the midpoint, keep and gone (keep alone if it is an input node).
+    // The position: the best of the midpoint, keep and gone (keep alone if it is fixed).
     let candidates: Vec<DVec3> = if fixed(mesh, keep) {
         vec![mesh.pos(keep)]
     } else {

@@ -8,8 +8,9 @@
 //! triangle for triangle, and their volumes are exactly the hex's: the mesh stays valid and
 //! conforming wherever it was, and the volume is conserved to the last bit. The exception is a
 //! planar face (pinned nodes) that the element beyond splits on the other diagonal; a hex with
-//! one goes to a fan of tets from its centroid, which follows every face's own diagonal. Pyramids on the hex's
-//! faces go back to their two tets (on their base's `0-2` split, which is the hex face's diagonal);
+//! one goes to a fan of tets from its centroid, which follows every face's own diagonal, and
+//! encloses the hex's volume to the face's planarity (`geom::PLANAR_TOLERANCE`). Pyramids on the
+//! hex's faces go back to their two tets (on their base's `0-2` split, the diagonal the face keeps);
 //! faces shared with other hexes become quads facing tets, constrained like fronts, which then
 //! need pyramids of their own.
 
@@ -23,7 +24,8 @@ use hmorph_topo::Mesh;
 /// What [`dissolve_hex`] did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Dissolved {
-    /// The tets that took the hex's place (five) and the pyramids' (two each).
+    /// The tets that took the hex's place (five, or twelve for the fan) and the pyramids' (two
+    /// each).
     pub tets: Vec<TetId>,
     /// Pyramids on the hex's faces that went back to tets.
     pub pyramids: usize,
@@ -93,8 +95,11 @@ pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError
                     d
                 }
             }
+            // The other hex's split: kept on a planar face (so it can go back to tets later too);
+            // a warped face the two hexes split differently cannot be (the front never makes one).
             Beyond::Hex(g) => match hex_diagonal_on(mesh, g, q) {
                 Some(d) if planar => d,
+                Some(d) if !same_edge(d, split) => return Err(refuse()),
                 _ => split,
             },
         };
@@ -195,7 +200,7 @@ fn rebuild(
                 }
             }
             Beyond::Hex(_) => {
-                // The quad as seen from the new tets (into them), on the split's diagonal.
+                // The quad as seen from the new tets (into them), on the diagonal it keeps.
                 let r = [q[0], q[3], q[2], q[1]];
                 let diagonal = if diag.contains(&r[0]) && diag.contains(&r[2]) { Diagonal::D02 } else { Diagonal::D13 };
                 out.opened.push(mesh.add_constraint(ConstrainedFace {

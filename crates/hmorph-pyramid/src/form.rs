@@ -52,7 +52,8 @@ pub struct PyramidReport {
     /// hex behind such a quad is kept).
     pub room_retries: usize,
     /// Quads that got their pyramid once their corners were pushed into the hex behind them
-    /// (`crate::push`; that hex is kept).
+    /// (`crate::push`; that hex is kept). Their pyramids count by way too (`merged`,
+    /// `transformed` or `apex`).
     pub pushed: usize,
     /// Quads that got their pyramid only in the last resort, held to [`LAST_RESORT_SJ_FLOOR`]
     /// instead of [`PYRAMID_SJ_FLOOR`].
@@ -548,11 +549,13 @@ pub const LAST_RESORT_SJ_FLOOR: f64 = TET_SJ_FLOOR;
 /// Forms a pyramid on every quad constraint that faces tets, so that the mesh conforms. In order:
 /// nodes next to nearly flat tets; rounds over the quads (sliver sites first, then constraint
 /// order) in which a quad where no way works first gets room (the pyramids at its nodes redone
-/// around it, all or nothing) and else has the hex behind it split back into tets
+/// around it, all or nothing), then a push into its hex, and else has the hex behind it split
+/// back into tets
 /// ([`crate::dissolve_hex`]), whose faces shared with other hexes get pyramids in the next round;
 /// the flat-tet pass and the rounds once more; and at most [`MAX_RESCUES`] rescues of what is
 /// still wrong (tets under [`TET_SJ_FLOOR`], quads facing tets), which dissolve the hexes, or else
-/// undo the pyramids, around them. Every step keeps the mesh valid and the volume exact; each
+/// undo the pyramids, around them. Every step keeps the mesh valid and the volume exact (to the
+/// planarity of faces split on two diagonals, `geom::PLANAR_TOLERANCE`); each
 /// round or rescue that goes on removed a hex or a pyramid, so this ends. Quads left are counted
 /// (`quads_left`).
 pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
@@ -662,8 +665,8 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
 }
 
 /// Pyramid rounds of [`form_pyramids`]: every quad facing tets; then each quad that failed gets
-/// room ([`retry_with_room`]) or else has the hex behind it split back into tets; until a round
-/// dissolves nothing.
+/// room ([`retry_with_room`]), or a push into its hex ([`crate::push::push_and_form`]), or else
+/// has the hex behind it split back into tets; until a round dissolves nothing.
 fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
     let mut ids = crate::site::quads_facing_tets(mesh);
     loop {

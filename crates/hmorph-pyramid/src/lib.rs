@@ -9,9 +9,9 @@
 //! quad's centroid, and the region of the tets at the quad is fanned from it. Among the ways that
 //! work, the one whose pyramid and neighbouring tets have the best worst scaled Jacobian is kept.
 //! Each quad is worked on inside a mesh checkpoint: it becomes a pyramid whole, or the mesh is as
-//! it was. Where no way works, the pyramids around the quad are redone to give it room, and else
-//! the hex behind it goes back to the tets its volume is measured on ([`dissolve_hex`]), so that
-//! the final mesh conforms. See `docs/pyramid.md`.
+//! it was. Where no way works, the pyramids around the quad are redone to give it room, then its
+//! corners are pushed into the hex behind it ([`push::push_and_form`]), and else that hex goes
+//! back to the tets its volume is measured on ([`dissolve_hex`]), so that the final mesh conforms. See `docs/pyramid.md`.
 //!
 //! ```
 //! use hmorph_pyramid::form_pyramids;

@@ -5,7 +5,9 @@
 //! fits in. Before the hex behind the quad is given back to tets, its quad's movable nodes are
 //! moved into the hex, along the hex edges that leave the quad, which thins the hex (a box stays
 //! a box) and opens the wedge; the quad is then tried again. All in one checkpoint, kept only if
-//! the quad gets its pyramid and every element the moves touch stays as good as the stage asks.
+//! the quad gets its pyramid; the moves keep every element positive, the hexes at the moved nodes
+//! at the bar below and their pyramids above the stage's floor (the tets only positive: a flat
+//! one left is the rescues' business, as anywhere in the stage).
 
 use crate::dissolve::hex_with_face;
 use crate::form::{form_pyramid, PyramidOutcome, HEX_SJ_KEPT, PYRAMID_SJ_FLOOR};
@@ -23,8 +25,9 @@ pub const PUSHES: [(u8, f64); 6] =
     [(0b1111, 0.2), (0b1111, 0.35), (0b0011, 0.35), (0b0110, 0.35), (0b1100, 0.35), (0b1001, 0.35)];
 
 /// Tries the [`PUSHES`] on quad constraint `id` (a quad facing tets with a hex behind it), each in
-/// a checkpoint: its movable corners relocated in full (no backing off, every element positive
-/// by the exact predicate), every hex at them left at scaled Jacobian [`HEX_SJ_KEPT`] or its own,
+/// a checkpoint: its movable corners relocated towards their targets (backing off where an
+/// element would invert, so every element stays positive by the exact predicate), every hex at
+/// them left at scaled Jacobian [`HEX_SJ_KEPT`] or its own,
 /// if lower, every pyramid at them above [`PYRAMID_SJ_FLOOR`]; then [`form_pyramid`]. The first
 /// that forms the pyramid is kept; otherwise the mesh is exactly as it was.
 pub fn push_and_form(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Option<PyramidOutcome> {
@@ -71,7 +74,8 @@ pub fn push_and_form(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Opt
     None
 }
 
-/// Relocates `n` in full to `target`; `true` if every hex at `n` then keeps scaled Jacobian
+/// Relocates `n` towards `target` (as far as every element stays positive); `true` if every hex
+/// at `n` then keeps scaled Jacobian
 /// [`HEX_SJ_KEPT`] (or its own, if that was lower) and every pyramid at `n` stays above
 /// [`PYRAMID_SJ_FLOOR`]. On `false` the node may have moved: the caller rolls back.
 fn relocate_keeping(mesh: &mut Mesh, ops: &mut TetOps, n: NodeId, target: hmorph_topo::DVec3) -> bool {

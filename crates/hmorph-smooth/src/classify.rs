@@ -8,7 +8,7 @@ use hmorph_topo::Mesh;
 /// How a node is smoothed (paper 3.11).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum NodeKind {
-    /// A node of the input surface: never moves.
+    /// A node that never moves: of the input surface, or pinned (`NodeTag::Pinned`).
     Fixed,
     /// Surrounded by tets only: Laplacian smoothing.
     TetLaplacian,

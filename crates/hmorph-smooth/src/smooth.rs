@@ -55,7 +55,7 @@ pub enum Outcome {
 /// Why no move was made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Refused {
-    /// The node is a fixed boundary node.
+    /// The node may not move (an input or pinned node).
     FixedNode,
     /// The equations give no position (every term degenerate, e.g. a corner hex whose three
     /// directions all consist of new edges).

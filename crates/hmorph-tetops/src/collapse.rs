@@ -1,7 +1,7 @@
 //! edge_collapse (Table 1): the N tets of the shell of `a-b` are removed and `a`, `b` merge into
 //! one node `c`, placed so that no tet inverts.
 //!
-//! Which node stays: a fixed (boundary) node never moves, so if one end is fixed the other merges
+//! Which node stays: a fixed node (input or pinned) never moves, so if one end is fixed the other merges
 //! into it where it is; if both are fixed the collapse is refused. Between two interior nodes the
 //! position is the best (worst-tet quality) of the midpoint, `a` and `b` that keeps every element
 //! positive.

@@ -18,7 +18,7 @@ pub enum Refusal {
     /// A constrained edge would be destroyed.
     #[error("constrained edge {0:?} would be destroyed")]
     ConstrainedEdge([NodeId; 2]),
-    /// A fixed (boundary) node would move or disappear.
+    /// A node that may not move (an input or pinned node) would move or disappear.
     #[error("node {0} is fixed")]
     FixedNode(NodeId),
     /// The configuration is not the one the transformation applies to.

@@ -212,9 +212,11 @@ fn relocation_moves_or_backs_off() {
     assert!(m.pos(centre).z > 0.0);
     assert_valid(&m);
     assert!(matches!(plan_relocate(&m, 0, DVec3::ZERO), Err(Refusal::FixedNode(0))));
-    // A pinned node holds too, for relocation and for any plan that would move it.
+    // A pinned node holds too, for relocation and for an edge collapse, which would move it.
     m.pin_node(centre);
     assert!(matches!(plan_relocate(&m, centre, DVec3::splat(0.5)), Err(Refusal::FixedNode(n)) if n == centre));
+    let corner = m.tet_ids().flat_map(|t| m.tet(t).v).find(|&n| n != centre && !m.node(n).tag.is_movable()).unwrap();
+    assert!(matches!(plan_edge_collapse(&m, centre, corner), Err(Refusal::FixedNode(_))));
 }
 
 #[test]
