@@ -553,8 +553,9 @@ pub const LAST_RESORT_SJ_FLOOR: f64 = TET_SJ_FLOOR;
 /// back into tets
 /// ([`crate::dissolve_hex`]), whose faces shared with other hexes get pyramids in the next round;
 /// the flat-tet pass and the rounds once more; and at most [`MAX_RESCUES`] rescues of what is
-/// still wrong (tets under [`TET_SJ_FLOOR`], quads facing tets), which dissolve the hexes, or else
-/// undo the pyramids, around them. Every step keeps the mesh valid and the volume exact (to the
+/// still wrong (tets under [`TET_SJ_FLOOR`], quads facing tets), which dissolve the hexes that
+/// lean on them, or else undo the pyramids around them once and only then dissolve every hex
+/// there. Every step keeps the mesh valid and the volume exact (to the
 /// planarity of faces split on two diagonals, `geom::PLANAR_TOLERANCE`); each
 /// round or rescue that goes on removed a hex or a pyramid, so this ends. Quads left are counted
 /// (`quads_left`).
@@ -571,6 +572,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
     // A flat tet wedged between hexes and pyramids has no node that may move and no room for a
     // new one, and an input quad left among pyramids no room for an apex: the hexes at their
     // nodes go back to tets, which gives room, and the quads that opens get their pyramids.
+    let mut pyramids_first = false;
     for _ in 0..MAX_RESCUES {
         // The nodes of flat tets, and of input quads still facing tets (hemmed in by the
         // pyramids on the hex faces around them).
@@ -606,6 +608,27 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         }
         close.sort_unstable();
         close.dedup();
+        // Before the wide net of hexes, once: the pyramids at those nodes go back to tets (their
+        // quads are redone in the next round), which may give the room at no hex's cost.
+        if close.is_empty() && !pyramids_first {
+            pyramids_first = true;
+            let mut undone = 0;
+            let mut opened: Vec<hmorph_topo::mesh::NodeId> = Vec::new();
+            for p in elements_at(mesh, &nodes, ElemKind::Pyramid) {
+                let v = mesh.pyramid(p).v;
+                if crate::dissolve::pyramid_to_tets(mesh, p).is_ok() {
+                    undone += 1;
+                    opened.extend(v);
+                }
+            }
+            if undone > 0 {
+                r.pyramids_undone += undone;
+                r.flat_tet_nodes += flat_tets_near(mesh, ops, &opened);
+                rounds(mesh, ops, &mut r);
+                continue;
+            }
+        }
+        pyramids_first = false;
         let targets = if close.is_empty() { elements_at(mesh, &nodes, ElemKind::Hex) } else { close };
         // Ascending and distinct, and nothing else removes hexes here: each is still live.
         let mut dissolved = 0;
