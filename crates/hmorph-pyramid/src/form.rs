@@ -553,9 +553,8 @@ pub const LAST_RESORT_SJ_FLOOR: f64 = TET_SJ_FLOOR;
 /// back into tets
 /// ([`crate::dissolve_hex`]), whose faces shared with other hexes get pyramids in the next round;
 /// the flat-tet pass and the rounds once more; and at most [`MAX_RESCUES`] rescues of what is
-/// still wrong (tets under [`TET_SJ_FLOOR`], quads facing tets), which dissolve the hexes that
-/// lean on them, or else undo the pyramids around them once and only then dissolve every hex
-/// there. Every step keeps the mesh valid and the volume exact (to the
+/// still wrong (tets under [`TET_SJ_FLOOR`], quads facing tets), which first undo the pyramids
+/// around them (once), then dissolve the hexes that lean on them, or else every hex there. Every step keeps the mesh valid and the volume exact (to the
 /// planarity of faces split on two diagonals, `geom::PLANAR_TOLERANCE`); each
 /// round or rescue that goes on removed a hex or a pyramid, so this ends. Quads left are counted
 /// (`quads_left`).
@@ -608,9 +607,9 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         }
         close.sort_unstable();
         close.dedup();
-        // Before the wide net of hexes, once: the pyramids at those nodes go back to tets (their
-        // quads are redone in the next round), which may give the room at no hex's cost.
-        if close.is_empty() && !pyramids_first {
+        // Before any hex, once: the pyramids at those nodes go back to tets (their quads are
+        // redone in the next round), which may give the room at no hex's cost.
+        if !pyramids_first {
             pyramids_first = true;
             let mut undone = 0;
             let mut opened: Vec<hmorph_topo::mesh::NodeId> = Vec::new();
