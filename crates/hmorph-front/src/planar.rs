@@ -33,7 +33,10 @@ fn mean_edge(p: &[DVec3; 4]) -> f64 {
 /// each movable node is relocated onto it, keeping every element positive by the exact predicate
 /// and every hex at its nodes at scaled Jacobian `hex_floor` or at its own, if lower. Returns
 /// `false` (the mesh then part-way, to be rolled back) where four fixed nodes are not coplanar, a
-/// node would move more than [`MAX_FLATTEN_MOVE`] or a move is refused.
+/// node would move more than [`MAX_FLATTEN_MOVE`] or a move is refused. A quad already planar to
+/// the tolerance is only pinned; one of four input nodes that is planar to the tolerance but not
+/// exactly (where `faces::diagonal_matters` still says its diagonal matters) is accepted as it
+/// is: the sliver between its splits is below the tolerance, far under the validator's.
 pub fn flatten_and_pin(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64) -> bool {
     if !is_planar(mesh, q) {
         let p = q.map(|n| mesh.pos(n));
