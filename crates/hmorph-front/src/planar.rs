@@ -10,9 +10,8 @@
 //! plane), and its nodes are pinned ([`hmorph_topo::NodeTag::Pinned`]) so that nothing moves
 //! them afterwards and the face stays planar for good.
 
-use hmorph_tetops::TetOps;
-use hmorph_topo::mesh::{ElemKind, NodeId};
-use hmorph_topo::quality::hex_scaled_jacobian;
+use hmorph_tetops::{Hold, TetOps};
+use hmorph_topo::mesh::NodeId;
 use hmorph_topo::{DVec3, Mesh};
 
 /// Largest move of a node onto the plane, as a share of the face's mean edge: a face warped more
@@ -47,7 +46,9 @@ pub fn flatten_and_pin(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_fl
                 continue;
             }
             let target = p[i] - normal * (p[i] - origin).dot(normal);
-            if target.distance(p[i]) > limit || !relocate_keeping_hexes(mesh, ops, n, target, hex_floor) {
+            // The face's own hexes hold their floor; the front has no pyramids yet.
+            let hold = Hold { whole: true, hex_floor, pyramid_floor: 0.0 };
+            if target.distance(p[i]) > limit || !ops.relocate_holding(mesh, n, target, hold) {
                 return false;
             }
         }
@@ -83,25 +84,6 @@ fn plane(mesh: &Mesh, q: [NodeId; 4], p: &[DVec3; 4]) -> Option<(DVec3, DVec3)> 
         }
         _ => None,
     }
-}
-
-/// Relocates `n` all the way to `target` (no backing off); `true` if every hex at `n` then stays
-/// at scaled Jacobian `floor` or at its own, if that was lower. On `false` the node may have moved:
-/// the caller rolls back.
-fn relocate_keeping_hexes(mesh: &mut Mesh, ops: &mut TetOps, n: NodeId, target: DVec3, floor: f64) -> bool {
-    let hex_sj = |mesh: &Mesh| -> Vec<f64> {
-        mesh.star(n)
-            .iter()
-            .filter(|e| e.kind() == ElemKind::Hex)
-            .map(|e| hex_scaled_jacobian(&mesh.hex(e.slot()).v.map(|m| mesh.pos(m))))
-            .collect()
-    };
-    let before = hex_sj(mesh);
-    let Ok((plan, fraction)) = hmorph_tetops::plan_relocate(mesh, n, target) else { return false };
-    if fraction < 1.0 || ops.apply(mesh, &plan).is_err() {
-        return false;
-    }
-    hex_sj(mesh).iter().zip(&before).all(|(&a, &b)| a >= floor.min(b))
 }
 
 #[cfg(test)]

@@ -112,8 +112,7 @@ pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError
         beyond.push((q, want, b));
     }
     let centre = p.iter().copied().sum::<hmorph_topo::DVec3>() / 8.0;
-    let tets: Vec<[usize; 4]> = if fan { Vec::new() } else { HEX_VOLUME_TETS.to_vec() };
-    if tets.iter().any(|t| !is_positive(p[t[0]], p[t[1]], p[t[2]], p[t[3]])) {
+    if !fan && HEX_VOLUME_TETS.iter().any(|t| !is_positive(p[t[0]], p[t[1]], p[t[2]], p[t[3]])) {
         return Err(refuse());
     }
     if fan {
@@ -153,16 +152,13 @@ fn hex_diagonal_on(mesh: &Mesh, g: HexId, q: [NodeId; 4]) -> Option<[NodeId; 2]>
 }
 
 fn same_edge(a: [NodeId; 2], b: [NodeId; 2]) -> bool {
-    (a[0] == b[0] && a[1] == b[1]) || (a[0] == b[1] && a[1] == b[0])
+    edge_key(a[0], a[1]) == edge_key(b[0], b[1])
 }
 
-/// The two triangles of quad `q` on diagonal `d` (one of its two diagonals), in `q`'s orientation.
+/// The two triangles of quad `q` on `d`, one of its two diagonals, in `q`'s orientation.
 fn quad_triangles(q: [NodeId; 4], d: [NodeId; 2]) -> [[NodeId; 3]; 2] {
-    if same_edge(d, [q[0], q[2]]) {
-        [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]
-    } else {
-        [[q[1], q[2], q[3]], [q[1], q[3], q[0]]]
-    }
+    let diagonal = if same_edge(d, [q[0], q[2]]) { Diagonal::D02 } else { Diagonal::D13 };
+    diagonal.triangles(q)
 }
 
 fn rebuild(

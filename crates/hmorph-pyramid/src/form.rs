@@ -554,8 +554,9 @@ pub const LAST_RESORT_SJ_FLOOR: f64 = TET_SJ_FLOOR;
 /// ([`crate::dissolve_hex`]), whose faces shared with other hexes get pyramids in the next round;
 /// the flat-tet pass and the rounds once more; and at most [`MAX_RESCUES`] rescues of what is
 /// still wrong (tets under [`TET_SJ_FLOOR`], quads facing tets), which first undo the pyramids
-/// around them (once), then dissolve the hexes that lean on them, or else every hex there. Every step keeps the mesh valid and the volume exact (to the
-/// planarity of faces split on two diagonals, `geom::PLANAR_TOLERANCE`); each
+/// around them (once), then dissolve the hexes that lean on them, or else every hex there.
+/// Every step keeps the mesh valid and the volume exact (to the planarity of faces split on two
+/// diagonals, `geom::PLANAR_TOLERANCE`); each
 /// round or rescue that goes on removed a hex or a pyramid, so this ends. Quads left are counted
 /// (`quads_left`).
 pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
@@ -611,15 +612,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         // redone in the next round), which may give the room at no hex's cost.
         if !pyramids_first {
             pyramids_first = true;
-            let mut undone = 0;
-            let mut opened: Vec<hmorph_topo::mesh::NodeId> = Vec::new();
-            for p in elements_at(mesh, &nodes, ElemKind::Pyramid) {
-                let v = mesh.pyramid(p).v;
-                if crate::dissolve::pyramid_to_tets(mesh, p).is_ok() {
-                    undone += 1;
-                    opened.extend(v);
-                }
-            }
+            let (undone, opened) = pyramids_to_tets_at(mesh, &nodes);
             if undone > 0 {
                 r.pyramids_undone += undone;
                 r.flat_tet_nodes += flat_tets_near(mesh, ops, &opened);
@@ -643,13 +636,9 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         // Where no hex is near, the pyramids there make room instead (their bases are redone).
         let mut undone = 0;
         if dissolved == 0 {
-            for p in elements_at(mesh, &nodes, ElemKind::Pyramid) {
-                let v = mesh.pyramid(p).v;
-                if crate::dissolve::pyramid_to_tets(mesh, p).is_ok() {
-                    undone += 1;
-                    opened.extend(v);
-                }
-            }
+            let (n, nodes_opened) = pyramids_to_tets_at(mesh, &nodes);
+            undone = n;
+            opened.extend(nodes_opened);
             r.pyramids_undone += undone;
         }
         if dissolved == 0 && undone == 0 {
@@ -815,6 +804,21 @@ fn flat_tets(mesh: &mut Mesh, ops: &mut TetOps) -> usize {
 fn flat_tets_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[hmorph_topo::mesh::NodeId]) -> usize {
     let tets = mesh.tets_near(nodes);
     hmorph_recover::improve::insert_at_flat_tets_among(mesh, ops, FLAT_TET_DEGREES, FLAT_TET_SJ_GOAL, &tets)
+}
+
+/// Every pyramid at any of `nodes` back to its two tets (its base constrained again, to be redone
+/// by a round): how many went, and their nodes.
+fn pyramids_to_tets_at(mesh: &mut Mesh, nodes: &[NodeId]) -> (usize, Vec<NodeId>) {
+    let mut undone = 0;
+    let mut opened = Vec::new();
+    for p in elements_at(mesh, nodes, ElemKind::Pyramid) {
+        let v = mesh.pyramid(p).v;
+        if crate::dissolve::pyramid_to_tets(mesh, p).is_ok() {
+            undone += 1;
+            opened.extend(v);
+        }
+    }
+    (undone, opened)
 }
 
 /// The slots of the elements of `kind` at any of `nodes`, ascending and distinct.

@@ -3,15 +3,16 @@
 //! so the final mesh of hexes, pyramids and tets conforms with standard elements (no quad face
 //! touches triangles).
 //!
-//! For each such quad ([`site`](fn@site)): if its two tets share their fourth node, they merge into the
-//! pyramid; else transformations of the tets at the quad (swap23, edge suppress, which covers
-//! swap32 and swap44) are tried until they do; else an apex node is placed inside, above the
+//! For each such quad ([`site`](fn@site)): if its two tets share their fourth node, they merge
+//! into the pyramid; else transformations of the tets at the quad (swap23, edge suppress, which
+//! covers swap32 and swap44) are tried until they do; else an apex node is placed inside, above the
 //! quad's centroid, and the region of the tets at the quad is fanned from it. Among the ways that
 //! work, the one whose pyramid and neighbouring tets have the best worst scaled Jacobian is kept.
 //! Each quad is worked on inside a mesh checkpoint: it becomes a pyramid whole, or the mesh is as
 //! it was. Where no way works, the pyramids around the quad are redone to give it room, then its
 //! corners are pushed into the hex behind it ([`push::push_and_form`]), and else that hex goes
-//! back to the tets its volume is measured on ([`dissolve_hex`]), so that the final mesh conforms. See `docs/pyramid.md`.
+//! back to the tets its volume is measured on ([`dissolve_hex`]), so that the final mesh
+//! conforms. See `docs/pyramid.md`.
 //!
 //! ```
 //! use hmorph_pyramid::form_pyramids;

@@ -11,9 +11,8 @@
 
 use crate::dissolve::hex_with_face;
 use crate::form::{form_pyramid, PyramidOutcome, HEX_SJ_KEPT, PYRAMID_SJ_FLOOR};
-use hmorph_tetops::TetOps;
-use hmorph_topo::mesh::{ConstraintId, ElemKind, NodeId, HEX_EDGES};
-use hmorph_topo::quality::{hex_scaled_jacobian, pyramid_scaled_jacobian};
+use hmorph_tetops::{Hold, TetOps};
+use hmorph_topo::mesh::{ConstraintId, NodeId, HEX_EDGES};
 use hmorph_topo::surface::Face;
 use hmorph_topo::Mesh;
 
@@ -24,12 +23,16 @@ use hmorph_topo::Mesh;
 pub const PUSHES: [(u8, f64); 6] =
     [(0b1111, 0.2), (0b1111, 0.35), (0b0011, 0.35), (0b0110, 0.35), (0b1100, 0.35), (0b1001, 0.35)];
 
+/// What a pushed corner's move keeps: it may back off, its hexes keep [`HEX_SJ_KEPT`] (or their
+/// own), its pyramids stay above [`PYRAMID_SJ_FLOOR`].
+const HOLD: Hold = Hold { whole: false, hex_floor: HEX_SJ_KEPT, pyramid_floor: PYRAMID_SJ_FLOOR };
+
 /// Tries the [`PUSHES`] on quad constraint `id` (a quad facing tets with a hex behind it), each in
 /// a checkpoint: its movable corners relocated towards their targets (backing off where an
 /// element would invert, so every element stays positive by the exact predicate), every hex at
-/// them left at scaled Jacobian [`HEX_SJ_KEPT`] or its own,
-/// if lower, every pyramid at them above [`PYRAMID_SJ_FLOOR`]; then [`form_pyramid`]. The first
-/// that forms the pyramid is kept; otherwise the mesh is exactly as it was.
+/// them left at scaled Jacobian [`HEX_SJ_KEPT`] or its own, if lower, every pyramid at them above
+/// [`PYRAMID_SJ_FLOOR`]; then [`form_pyramid`]. The first that forms the pyramid is kept;
+/// otherwise the mesh is exactly as it was.
 pub fn push_and_form(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Option<PyramidOutcome> {
     if !mesh.constraint_exists(id) {
         return None;
@@ -60,7 +63,7 @@ pub fn push_and_form(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Opt
         let counters = ops.counters;
         let moved = movers.iter().all(|&i| {
             let target = mesh.pos(q[i]).lerp(mesh.pos(away[i]), share);
-            relocate_keeping(mesh, ops, q[i], target)
+            ops.relocate_holding(mesh, q[i], target, HOLD)
         });
         if moved {
             if let Ok(o) = form_pyramid(mesh, ops, id) {
@@ -72,32 +75,4 @@ pub fn push_and_form(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Opt
         ops.counters = counters;
     }
     None
-}
-
-/// Relocates `n` towards `target` (as far as every element stays positive); `true` if every hex
-/// at `n` then keeps scaled Jacobian
-/// [`HEX_SJ_KEPT`] (or its own, if that was lower) and every pyramid at `n` stays above
-/// [`PYRAMID_SJ_FLOOR`]. On `false` the node may have moved: the caller rolls back.
-fn relocate_keeping(mesh: &mut Mesh, ops: &mut TetOps, n: NodeId, target: hmorph_topo::DVec3) -> bool {
-    let quality = |mesh: &Mesh| -> Vec<f64> {
-        mesh.star(n)
-            .iter()
-            .filter_map(|e| match e.kind() {
-                ElemKind::Hex => Some(hex_scaled_jacobian(&mesh.hex(e.slot()).v.map(|m| mesh.pos(m)))),
-                ElemKind::Pyramid => Some(pyramid_scaled_jacobian(&mesh.pyramid(e.slot()).v.map(|m| mesh.pos(m)))),
-                ElemKind::Tet => None,
-            })
-            .collect()
-    };
-    let kinds: Vec<ElemKind> = mesh.star(n).iter().map(|e| e.kind()).filter(|&k| k != ElemKind::Tet).collect();
-    let before = quality(mesh);
-    let Ok((plan, _)) = hmorph_tetops::plan_relocate(mesh, n, target) else { return false };
-    if ops.apply(mesh, &plan).is_err() {
-        return false;
-    }
-    let after = quality(mesh);
-    kinds.iter().zip(before.iter().zip(&after)).all(|(&k, (&b, &a))| match k {
-        ElemKind::Hex => a >= HEX_SJ_KEPT.min(b),
-        _ => a > PYRAMID_SJ_FLOOR,
-    })
 }

@@ -42,7 +42,7 @@ pub use delaunay::{
 pub use flips::{plan_swap22, plan_swap23, plan_swap32, plan_swap44, ring_triangle_tets};
 pub use outcome::{Change, Counters, OpKind, Refusal};
 pub use plan::{Plan, NEW_NODE};
-pub use relocate::{plan_relocate, star_positive_at, BISECTION_STEPS};
+pub use relocate::{plan_relocate, star_positive_at, Hold, BISECTION_STEPS};
 pub use split::{plan_edge_split, plan_face_split, plan_tet_split};
 pub use suppress::{
     best_ring_triangulation, best_ring_triangulation_with, plan_edge_suppress, plan_edge_suppress_improving,

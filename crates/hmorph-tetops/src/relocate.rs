@@ -71,3 +71,42 @@ pub fn plan_relocate(mesh: &Mesh, n: NodeId, target: DVec3) -> Result<(Plan, f64
     plan.moves.push((n, at(fraction)));
     Ok((plan.check(mesh)?, fraction))
 }
+
+/// What [`TetOps::relocate_holding`](crate::TetOps::relocate_holding) keeps besides positivity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hold {
+    /// Only the whole move counts: a relocation that would have to back off is refused.
+    pub whole: bool,
+    /// Every hex at the node keeps this scaled Jacobian, or its own from before if that is lower.
+    pub hex_floor: f64,
+    /// Every pyramid at the node stays above this scaled Jacobian.
+    pub pyramid_floor: f64,
+}
+
+impl crate::TetOps {
+    /// Relocates node `n` towards `target` (backing off where an element would invert, or not at
+    /// all with `hold.whole`), every element at it positive by the exact predicate; `true` if the
+    /// move was made and its hexes and pyramids then meet `hold`. On `false` the node may have
+    /// moved: the caller, inside a checkpoint, rolls back.
+    pub fn relocate_holding(&mut self, mesh: &mut Mesh, n: NodeId, target: DVec3, hold: Hold) -> bool {
+        use hmorph_topo::quality::{hex_scaled_jacobian, pyramid_scaled_jacobian};
+        let quality = |mesh: &Mesh, e: ElemRef| match e.kind() {
+            ElemKind::Hex => hex_scaled_jacobian(&mesh.hex(e.slot()).v.map(|m| mesh.pos(m))),
+            ElemKind::Pyramid => pyramid_scaled_jacobian(&mesh.pyramid(e.slot()).v.map(|m| mesh.pos(m))),
+            ElemKind::Tet => 0.0,
+        };
+        let before: Vec<(ElemRef, f64)> =
+            mesh.star(n).iter().filter(|e| e.kind() != ElemKind::Tet).map(|&e| (e, quality(mesh, e))).collect();
+        let Ok((plan, fraction)) = plan_relocate(mesh, n, target) else { return false };
+        if (hold.whole && fraction < 1.0) || self.apply(mesh, &plan).is_err() {
+            return false;
+        }
+        before.iter().all(|&(e, b)| {
+            let a = quality(mesh, e);
+            match e.kind() {
+                ElemKind::Hex => a >= hold.hex_floor.min(b),
+                _ => a > hold.pyramid_floor,
+            }
+        })
+    }
+}

@@ -220,6 +220,20 @@ fn relocation_moves_or_backs_off() {
 }
 
 #[test]
+fn relocation_holding_refuses_a_backed_off_move_when_the_whole_is_asked() {
+    let (mut m, centre) = centred_cube();
+    let mut ops = TetOps::default();
+    let through = DVec3::new(0.5, 0.5, -0.6);
+    let whole = Hold { whole: true, hex_floor: 0.2, pyramid_floor: 0.01 };
+    let before = m.clone();
+    assert!(!ops.relocate_holding(&mut m, centre, through, whole));
+    assert!(m == before, "a refused whole move changes nothing");
+    assert!(ops.relocate_holding(&mut m, centre, through, Hold { whole: false, ..whole }));
+    assert!(m.pos(centre).z > 0.0 && m.pos(centre).z < 0.5, "it backed off short of the bottom face");
+    assert_valid(&m);
+}
+
+#[test]
 fn edge_suppress_on_rings() {
     for n in 3..=10 {
         let (mut m, a, b) = ring_shell(&ngon(n), 0.8);
