@@ -303,23 +303,36 @@ impl Advancer {
         let d = front.diagonal(mesh).ok_or(FailReason::Topology)?;
         let r = if d == Diagonal::D02 { 1 } else { 0 };
         let mut proto = ProtoHex::new(base, front.level, rotate(front.quad, r));
+        // The side fronts (alpha below 3 pi / 4), flattest corner first: where two of them give
+        // one corner different top nodes, the one at the smaller angle is kept as a side and the
+        // other is left out of the proto-hex (`FrontOptions::drop_conflicting_sides`).
+        let mut sides: Vec<(f64, usize, FrontId)> = Vec::with_capacity(4);
         for k in 0..4 {
             let i = (k + r) % 4;
             let Some((g, alpha)) = adjacent(mesh, &self.fronts, base, i) else { continue };
-            if alpha >= STATE_ANGLE {
-                continue;
+            if alpha < STATE_ANGLE {
+                sides.push((alpha, k, g));
             }
+        }
+        let drop = self.opts.drop_conflicting_sides;
+        if drop {
+            sides.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        }
+        for (_, k, g) in sides {
             let side = self.fronts.get(g).ok_or(FailReason::Topology)?;
             let (bk, bk1) = (proto.b(k), proto.b(k + 1));
             let j =
                 (0..4).find(|&j| side.quad[j] == bk1 && side.quad[(j + 1) % 4] == bk).ok_or(FailReason::Topology)?;
-            let tk = side.quad[(j + 2) % 4];
-            let tk1 = side.quad[(j + 3) % 4];
-            for (slot, n) in [(k, tk), ((k + 1) % 4, tk1)] {
-                match proto.t(slot) {
-                    Some(x) if x != n => return Err(FailReason::Topology),
-                    _ => proto.nodes[4 + slot] = n,
+            let tops = [(k, side.quad[(j + 2) % 4]), ((k + 1) % 4, side.quad[(j + 3) % 4])];
+            if tops.iter().any(|&(slot, n)| proto.t(slot).is_some_and(|x| x != n)) {
+                if drop {
+                    proto.dropped_sides += 1;
+                    continue;
                 }
+                return Err(FailReason::Topology);
+            }
+            for (slot, n) in tops {
+                proto.nodes[4 + slot] = n;
             }
             proto.side_fronts[k] = Some(g);
             proto.base_state |= 1 << k;
@@ -517,6 +530,7 @@ impl Advancer {
         let Formed { proto, layer, new_faces, consumed, work, recovery, removed_nodes, flattened, .. } = formed;
         self.report.hexes += 1;
         self.report.flattened_faces += flattened;
+        self.report.dropped_sides += u64::from(proto.dropped_sides);
         self.report.closures += u64::from(work.closures);
         self.report.relocations += u64::from(work.relocations);
         self.report.nodes_added += u64::from(work.nodes_added);

@@ -50,6 +50,12 @@ pub struct FrontOptions {
     /// other diagonal planar and pin their nodes ([`crate::planar`]) instead of failing with
     /// `DiagonalMismatch`. Not in the paper, whose volume is not measured on a fixed split.
     pub flatten_mismatched: bool,
+    /// Whether, where two side fronts give the corner between them different top nodes, the one
+    /// meeting the base at the smaller angle stays a side and the other is left out (its side
+    /// of the hex is then determined and recovered as if it were open) instead of failing the
+    /// proto-hex with `Topology`. Not in the paper, whose step 6b only says such a front is not
+    /// processed.
+    pub drop_conflicting_sides: bool,
 }
 
 impl Default for FrontOptions {
@@ -73,6 +79,7 @@ impl Default for FrontOptions {
             seams: true,
             seam_angle: PI / 6.0,
             flatten_mismatched: true,
+            drop_conflicting_sides: true,
         }
     }
 }

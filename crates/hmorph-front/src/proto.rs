@@ -30,6 +30,9 @@ pub struct ProtoHex {
     pub top_face: Option<ConstraintId>,
     /// The edges this proto-hex made (eq. 7's `c_k = 0`): side edges it determined.
     pub new_edges: Vec<[NodeId; 2]>,
+    /// Side fronts left out because another side front gave their shared corner another top
+    /// node (`FrontOptions::drop_conflicting_sides`).
+    pub dropped_sides: u8,
 }
 
 impl ProtoHex {
@@ -45,6 +48,7 @@ impl ProtoHex {
             side_faces: [None; 4],
             top_face: None,
             new_edges: Vec::new(),
+            dropped_sides: 0,
         }
     }
 

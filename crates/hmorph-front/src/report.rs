@@ -32,6 +32,9 @@ pub struct FrontReport {
     /// hex splits them on the other diagonal than the element beyond
     /// (`FrontOptions::flatten_mismatched`).
     pub flattened_faces: u64,
+    /// Side fronts of kept hexes left out of their proto-hex because a neighbouring side front
+    /// gave their shared corner another top node (`FrontOptions::drop_conflicting_sides`).
+    pub dropped_sides: u64,
     /// Nodes relocated by edge determination to shorten an edge (3.8.1).
     pub relocations: u64,
     /// Nodes added by edge determination (edge split, face split).

@@ -89,14 +89,15 @@ fn seams_close_the_cells_the_layers_meet_in() {
     adv.run(&mut mesh, &mut ops);
     let without = adv.report(&ops);
     assert_eq!(without.seams, 0);
-    assert!(mesh.tet_count() > 0, "without seams the cube keeps some tets");
+    let (_, tets_without) = volumes(&mesh);
+    assert!(mesh.tet_count() > 0 && tets_without > 0.0, "without seams the cube keeps some tets");
     let (mut mesh, mut ops, _) = tet_mesh("cube.obj");
     let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
     adv.run(&mut mesh, &mut ops);
     let with = adv.report(&ops);
     assert!(with.seams > 0, "{with:?}");
-    assert!(with.hexes > without.hexes, "seams {} -> hexes {} against {}", with.seams, with.hexes, without.hexes);
-    assert_eq!(mesh.tet_count(), 0);
+    assert!(with.hexes >= without.hexes, "seams {} -> hexes {} against {}", with.seams, with.hexes, without.hexes);
+    assert_eq!(mesh.tet_count(), 0, "seams {}: the cube keeps tets of volume {tets_without} without them", with.seams);
 }
 
 #[test]

@@ -104,3 +104,29 @@ fn runs_are_deterministic() {
     assert!(!a.1.is_empty());
     assert_eq!(a, b, "two runs on the same input differ");
 }
+
+/// A hex that leaves a conflicting side front out of its proto-hex
+/// (`FrontOptions::drop_conflicting_sides`) recovers that side as a new face next to the front it
+/// left out: after each such hex the mesh validates and the live fronts (the left-out one among
+/// them) are exactly the tet region's boundary.
+#[test]
+fn a_left_out_side_front_stays_a_live_front() {
+    let (mut mesh, mut ops) = tet_mesh("blocky.obj");
+    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
+    let mut checked = 0;
+    let mut dropped = 0;
+    while let Some(step) = adv.step(&mut mesh, &mut ops) {
+        let now = adv.report(&ops).dropped_sides;
+        if now == dropped {
+            continue;
+        }
+        dropped = now;
+        assert!(matches!(step, Step::Hex { .. }), "only a kept hex counts its left-out sides");
+        let v = validate(&mesh);
+        assert!(v.is_empty(), "blocky after a hex with a side left out: {:?}", &v[..v.len().min(5)]);
+        check(&mesh, &adv, "blocky");
+        checked += 1;
+    }
+    eprintln!("blocky: {checked} hexes with a side front left out, checked");
+    assert!(checked > 0, "blocky has hexes that left a side out (else this test checks nothing)");
+}

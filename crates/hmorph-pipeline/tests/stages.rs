@@ -165,11 +165,12 @@ fn a_front_whose_mesh_the_pyramids_cannot_finish_runs_again_with_fewer_hexes() {
     // small hexes, and one input quad then takes no pyramid. The front runs again, allowed half
     // the hexes, and the mesh it leaves is finished. (The front as it was then: since it
     // flattens faces whose two hexes split them differently, it makes 259 larger hexes in 7
-    // levels there, and the pyramids close every quad at once.)
+    // levels there, and the pyramids close every quad at once. Leaving conflicting side fronts
+    // out changes the run as well; both are off so that this still exercises the rerun.)
     let surface = generate::star_shaped(9_202_506_596_506_034_289, 6).unwrap();
     let surface = check_surface(surface, "star").unwrap();
     let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
-    let front = FrontOptions { flatten_mismatched: false, ..FrontOptions::default() };
+    let front = FrontOptions { flatten_mismatched: false, drop_conflicting_sides: false, ..FrontOptions::default() };
     let opts = RunOptions { global: None, front, ..RunOptions::default() };
     let both = front_then_pyramids(tets, &opts, &mut |_| {}).unwrap();
     assert_eq!(both.front.front_retries, 1);

@@ -410,13 +410,14 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             _ => "",
         };
         out!(
-            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} faces made planar, {} fronts left, \
-             {} levels{end}",
+            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} faces made planar, \
+             {} conflicting side fronts left out, {} fronts left, {} levels{end}",
             f.hexes,
             f.attempts,
             f.total_failures(),
             f.seams,
             f.flattened_faces,
+            f.dropped_sides,
             f.fronts_left,
             f.max_level
         );
