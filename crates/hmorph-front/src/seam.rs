@@ -10,7 +10,8 @@
 //!   around it positive with the best worst quality. The two quads are then one face of two hexes.
 //! - **Case 1** (Figure 8a): the fronts share only `A-B`. At the end where the fronts' next nodes
 //!   `C` and `D` are closer, edge `C-D` and triangle `B-C-D` are recovered and `C-D` is collapsed
-//!   the same way; the fronts then share two edges and case 2 finishes the seam.
+//!   the same way; the fronts then share two edges and case 2 finishes the seam. Where that
+//!   fails, the whole seam is tried again from the other end.
 //!
 //! Input and pinned nodes never move, so a merge whose two nodes are both such is refused. A seam is
 //! all or nothing: the caller runs it in a mesh checkpoint and rolls back on any refusal, and the
@@ -134,13 +135,12 @@ pub fn seam(
     g: FrontId,
     i: usize,
 ) -> Result<SeamDone, SeamRefusal> {
-    let mut view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
+    let view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
     let (fq, _) = view.quad(f).ok_or(SeamRefusal::Shape)?;
     let (gq, _) = view.quad(g).ok_or(SeamRefusal::Shape)?;
     let shared = fq.iter().filter(|n| gq.contains(n)).count();
-    let mut moved = Vec::new();
-    let case1 = match shared {
-        3 => false,
+    match shared {
+        3 => finish(mesh, ops, view, f, g, Vec::new(), false),
         2 => {
             let (a, b) = (fq[i % 4], fq[(i + 1) % 4]);
             let j = (0..4).find(|&j| gq[j] == b && gq[(j + 1) % 4] == a).ok_or(SeamRefusal::Shape)?;
@@ -148,15 +148,48 @@ pub fn seam(
             let at_b = (fq[(i + 2) % 4], gq[(j + 3) % 4], b);
             let at_a = (fq[(i + 3) % 4], gq[(j + 2) % 4], a);
             let d = |(c, d, _): (NodeId, NodeId, NodeId)| mesh.pos(c).distance_squared(mesh.pos(d));
-            let (c, d, pivot) = if d(at_a) < d(at_b) { at_a } else { at_b };
-            let (keep, gone) = pick(mesh, c, d)?;
-            recover(mesh, ops, keep, gone, &[[pivot, c, d]])?;
-            merge(mesh, &mut view, gone, keep, &[])?;
-            moved.push(keep);
-            true
+            let ends = if d(at_a) < d(at_b) { [at_a, at_b] } else { [at_b, at_a] };
+            // The end where the fronts are closer first; where the seam cannot be made from there
+            // (most often a hex beyond that end has both nodes to merge), from the other end, each
+            // in its own checkpoint.
+            let mut first = None;
+            for (c, d, pivot) in ends {
+                let cp = mesh.checkpoint();
+                let counters = ops.counters;
+                let mut view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
+                let tried = pick(mesh, c, d).and_then(|(keep, gone)| {
+                    recover(mesh, ops, keep, gone, &[[pivot, c, d]])?;
+                    merge(mesh, &mut view, gone, keep, &[])?;
+                    finish(mesh, ops, view, f, g, vec![keep], true)
+                });
+                match tried {
+                    Ok(done) => {
+                        mesh.commit(cp);
+                        return Ok(done);
+                    }
+                    Err(why) => {
+                        mesh.rollback(cp);
+                        ops.counters = counters;
+                        first.get_or_insert(why);
+                    }
+                }
+            }
+            Err(first.unwrap_or(SeamRefusal::Shape))
         }
-        _ => return Err(SeamRefusal::Shape),
-    };
+        _ => Err(SeamRefusal::Shape),
+    }
+}
+
+/// Case 2 on the fronts as `view` has them now, and the seam's record.
+fn finish(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    mut view: View,
+    f: FrontId,
+    g: FrontId,
+    mut moved: Vec<NodeId>,
+    case1: bool,
+) -> Result<SeamDone, SeamRefusal> {
     let keep = case2(mesh, ops, &mut view, f, g)?;
     moved.push(keep);
     moved.sort_unstable();

@@ -348,6 +348,17 @@ pub fn front_then_pyramids(
     opts: &RunOptions,
     progress: &mut dyn FnMut(FrontProgress),
 ) -> Result<FrontThenPyramids, PipelineError> {
+    rerun_until_finished(tets, opts, progress, &mut |front| pyramid_stage(front, opts.global.as_ref()))
+}
+
+/// [`front_then_pyramids`] with the pyramid stage given (so that the reruns can be tested
+/// without a surface whose front happens to need one).
+fn rerun_until_finished(
+    tets: Snapshot,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(FrontProgress),
+    pyramids: &mut dyn FnMut(Snapshot) -> Result<Snapshot, PipelineError>,
+) -> Result<FrontThenPyramids, PipelineError> {
     let mut limits = opts.limits;
     let (mut seconds_front, mut seconds_pyramids) = (0.0, 0.0);
     let mut retries = 0;
@@ -357,7 +368,7 @@ pub fn front_then_pyramids(
         front.front_retries = retries;
         seconds_front += t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let done = pyramid_stage(front.clone(), opts.global.as_ref());
+        let done = pyramids(front.clone());
         seconds_pyramids += t.elapsed().as_secs_f64();
         match done {
             Ok(pyramids) => return Ok(FrontThenPyramids { front, pyramids, seconds_front, seconds_pyramids }),
@@ -410,5 +421,50 @@ impl Snapshot {
     /// meshes from the pyramid stage on are finished ones.
     pub fn to_volume(&self) -> VolumeMesh {
         self.mesh.to_volume()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmorph_topo::surface::generate::cube;
+
+    /// A pyramid stage that refuses the front's mesh `refusals` times, as one that leaves a quad
+    /// open does, and then runs for real.
+    fn refusing(refusals: usize, opts: &RunOptions) -> impl FnMut(Snapshot) -> Result<Snapshot, PipelineError> + '_ {
+        let mut left = refusals;
+        move |front: Snapshot| {
+            if left > 0 {
+                left -= 1;
+                let first = hmorph_topo::Violation::SplitQuad { quad: [0, 1, 2, 3] };
+                return Err(PipelineError::Invalid {
+                    file: front.surface.clone(),
+                    stage: Stage::Pyramids,
+                    count: 1,
+                    first,
+                });
+            }
+            pyramid_stage(front, opts.global.as_ref())
+        }
+    }
+
+    #[test]
+    fn a_front_whose_mesh_the_pyramids_refuse_runs_again_with_half_the_hexes() {
+        let surface = check_surface(cube(3, 1.0), "cube").unwrap();
+        let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+        let opts = RunOptions::default();
+        let full = front_stage(tets.clone(), &opts.front, &opts.limits, &mut |_| {}).unwrap();
+        let made = full.front.as_ref().unwrap().hexes as usize;
+        assert!(made >= 4, "the cube's front makes hexes to halve ({made})");
+        let both = rerun_until_finished(tets.clone(), &opts, &mut |_| {}, &mut refusing(2, &opts)).unwrap();
+        assert_eq!(both.front.front_retries, 2);
+        assert_eq!(both.front.front_end, Some(FrontEnd::MaxHexes));
+        assert_eq!(both.front.front.as_ref().unwrap().hexes as usize, made / 2 / 2);
+        assert_eq!(both.pyramids.stage, Stage::Pyramids);
+        assert_eq!(both.pyramids.pyramids.as_ref().unwrap().quads_left, 0);
+        assert!(stage_violations(&both.pyramids).is_empty());
+        // A mesh the pyramids refuse even without a hex is an error, not an endless rerun.
+        let err = rerun_until_finished(tets, &opts, &mut |_| {}, &mut refusing(usize::MAX, &opts)).unwrap_err();
+        assert!(matches!(err, PipelineError::Invalid { .. }), "{err}");
     }
 }

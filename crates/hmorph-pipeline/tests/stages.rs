@@ -2,7 +2,6 @@
 //! gives, byte for byte; equal runs give equal bytes; the front stops at its limits and the
 //! pyramids still finish the mesh; damaged snapshots are refused with an error.
 
-use hmorph_front::FrontOptions;
 use hmorph_pipeline::{
     check_surface, front_stage, front_then_pyramids, pyramid_stage, read_surface, run_to, smooth_stage, tetmesh_stage,
     FrontEnd, FrontLimits, PipelineError, RunOptions, Snapshot, Stage, Surface,
@@ -160,23 +159,21 @@ fn where_the_smoothed_mesh_leaves_a_quad_open_the_nodes_near_it_stay() {
 }
 
 #[test]
-fn a_front_whose_mesh_the_pyramids_cannot_finish_runs_again_with_fewer_hexes() {
-    // Found by the property test: on this star-shaped surface the front runs into 42 levels of
-    // small hexes, and one input quad then takes no pyramid. The front runs again, allowed half
-    // the hexes, and the mesh it leaves is finished. (The front as it was then: since it
-    // flattens faces whose two hexes split them differently, it makes 259 larger hexes in 7
-    // levels there, and the pyramids close every quad at once. Leaving conflicting side fronts
-    // out changes the run as well; both are off so that this still exercises the rerun.)
+fn the_star_whose_front_once_needed_a_rerun_is_finished() {
+    // Found by the property test: on this star-shaped surface the front once ran into 42 levels
+    // of small hexes, one input quad then took no pyramid, and the front had to run again with
+    // half the hexes (`front_then_pyramids`; the rerun itself is tested in `stages.rs` with a
+    // pyramid stage that refuses). Since faces are made planar where a hex's reused faces
+    // disagree, the front makes larger hexes there in a few levels and the pyramids close every
+    // quad at once.
     let surface = generate::star_shaped(9_202_506_596_506_034_289, 6).unwrap();
     let surface = check_surface(surface, "star").unwrap();
     let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
-    let front = FrontOptions { flatten_mismatched: false, drop_conflicting_sides: false, ..FrontOptions::default() };
-    let opts = RunOptions { global: None, front, ..RunOptions::default() };
+    let opts = RunOptions { global: None, ..RunOptions::default() };
     let both = front_then_pyramids(tets, &opts, &mut |_| {}).unwrap();
-    assert_eq!(both.front.front_retries, 1);
-    assert_eq!(both.front.front_end, Some(FrontEnd::MaxHexes));
-    let made = both.front.front.as_ref().unwrap().hexes;
-    assert!(made > 0 && made <= 723 / 2, "{made}");
+    assert_eq!(both.front.front_retries, 0);
+    assert_eq!(both.front.front_end, Some(FrontEnd::Finished));
+    assert!(both.front.front.as_ref().unwrap().max_level < 42);
     assert_eq!(both.pyramids.stage, Stage::Pyramids);
     assert_eq!(both.pyramids.pyramids.as_ref().unwrap().quads_left, 0);
     assert!(both.pyramids.mesh.hex_count() > 0);
