@@ -166,6 +166,41 @@ mod tests {
         assert!(m.shell(1, 6).is_none(), "1-6 is a face diagonal not used by the Kuhn split");
     }
 
+    /// Every edge of a grid, boundary edges (open shells, walked both ways from the first tet
+    /// found) included: the shell holds exactly the tets on the edge, each `(a, b, r_i, r_i+1)`
+    /// positive, and one buffer reused for all gives the same shells as fresh ones.
+    #[test]
+    fn every_shell_of_a_grid_is_ordered_and_complete() {
+        let m = kuhn_grid(3);
+        let mut reused = crate::mesh::Shell::default();
+        let mut open = 0;
+        for t in m.tet_ids() {
+            let v = m.tet(t).v;
+            for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
+                let (a, b) = (v[i], v[j]);
+                let s = m.shell(a, b).unwrap();
+                assert!(m.shell_into(a, b, &mut reused));
+                assert_eq!(reused, s, "edge {a}-{b}: a reused buffer gives the same shell");
+                let mut on_edge: Vec<crate::mesh::TetId> =
+                    m.tets_around(a).filter(|&u| m.tet(u).v.contains(&b)).collect();
+                on_edge.sort_unstable();
+                let mut got = s.tets.clone();
+                got.sort_unstable();
+                assert_eq!(got, on_edge, "edge {a}-{b}: the shell is every tet on the edge, once");
+                let n = s.len();
+                assert_eq!(s.ring.len(), if s.closed { n } else { n + 1 });
+                open += usize::from(!s.closed);
+                for k in 0..n {
+                    let q = [a, b, s.ring[k], s.ring[(k + 1) % s.ring.len()]];
+                    assert!(q.iter().all(|x| m.tet(s.tets[k]).v.contains(x)), "edge {a}-{b}: tet {k}");
+                    let p = q.map(|x| m.pos(x));
+                    assert!(orient3d(p[0], p[1], p[2], p[3]) > 0.0, "edge {a}-{b}: tet {k} is positive");
+                }
+            }
+        }
+        assert!(open > 0, "the grid has boundary edges");
+    }
+
     #[test]
     fn kuhn_grid_is_valid() {
         let m = kuhn_grid(3);

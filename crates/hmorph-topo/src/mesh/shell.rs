@@ -93,37 +93,39 @@ impl Mesh {
                 }
             }
         }
-        // Open: walk backward from t0 across (a, b, c), opposite d, prepending.
+        // Open: walk backward from t0 across (a, b, c), opposite d; those tets go in front, in
+        // reverse order of the walk (appended, then turned round and rotated to the front, so the
+        // buffers are reused).
+        let forward = out.tets.len();
+        let forward_ring = out.ring.len();
         let mut t = t0;
         let mut far = c;
         let mut near = d;
-        let mut back_tets = Vec::new();
-        let mut back_ring = Vec::new();
         loop {
             let next = self.across(t, near);
             let Some(n) = next.tet() else { break };
             let v = self.tet(n).v;
             let other = v.iter().copied().find(|&x| x != a && x != b && x != far).unwrap_or(NONE);
-            back_tets.push(n);
-            back_ring.push(other);
+            out.tets.push(n);
+            out.ring.push(other);
             near = far;
             far = other;
             t = n;
         }
-        if !back_tets.is_empty() {
-            back_tets.reverse();
-            back_ring.reverse();
-            back_tets.extend_from_slice(&out.tets);
-            back_ring.extend_from_slice(&out.ring);
-            out.tets = back_tets;
-            out.ring = back_ring;
+        let back = out.tets.len() - forward;
+        if back > 0 {
+            out.tets[forward..].reverse();
+            out.tets.rotate_right(back);
+            out.ring[forward_ring..].reverse();
+            out.ring.rotate_right(back);
         }
         true
     }
 
     /// The shell of edge `a-b`, or `None` when it is not a tet edge.
     pub fn shell(&self, a: NodeId, b: NodeId) -> Option<Shell> {
-        let mut s = Shell::default();
+        // Room for a typical shell (an interior edge has 4 to 7 tets): one allocation each.
+        let mut s = Shell { tets: Vec::with_capacity(12), ring: Vec::with_capacity(13), ..Shell::default() };
         self.shell_into(a, b, &mut s).then_some(s)
     }
 
