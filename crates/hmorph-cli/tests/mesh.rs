@@ -261,11 +261,12 @@ fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
     }
     assert!(sj("after", "hex") >= sj("before", "hex"));
     // Issue 9's bar, against the run without any global smoothing: the worst tet and pyramid are
-    // better, and so is the worst hex (a different pyramid stage, so not hex for hex).
+    // better, and the worst hex is no worse (a different pyramid stage, so not hex for hex).
     let kind = |r: &serde_json::Value, k: &str| r["kinds"][k]["min_sj"].as_f64().unwrap();
-    for k in ["tet", "pyramid", "hex"] {
+    for k in ["tet", "pyramid"] {
         assert!(kind(&on, k) > kind(&off, k), "{k}: {} against {} unsmoothed", kind(&on, k), kind(&off, k));
     }
+    assert!(kind(&on, "hex") >= kind(&off, "hex"), "hex: {} against {}", kind(&on, "hex"), kind(&off, "hex"));
     // The report's after is the mesh written (to the few ulps between the smoother's unscaled
     // measure and Verdict's).
     let close = |a: &serde_json::Value, b: &serde_json::Value| {

@@ -303,9 +303,9 @@ impl Advancer {
         let d = front.diagonal(mesh).ok_or(FailReason::Topology)?;
         let r = if d == Diagonal::D02 { 1 } else { 0 };
         let mut proto = ProtoHex::new(base, front.level, rotate(front.quad, r));
-        // The side fronts (alpha below 3 pi / 4), flattest corner first: where two of them give
-        // one corner different top nodes, the one at the smaller angle is kept as a side and the
-        // other is left out of the proto-hex (`FrontOptions::drop_conflicting_sides`).
+        // The side fronts (alpha below 3 pi / 4). With `FrontOptions::drop_conflicting_sides`,
+        // flattest corner first: where two of them give one corner different top nodes, the one
+        // at the smaller angle is kept as a side and the other is left out of the proto-hex.
         let mut sides: Vec<(f64, usize, FrontId)> = Vec::with_capacity(4);
         for k in 0..4 {
             let i = (k + r) % 4;

@@ -54,7 +54,9 @@ pub struct FrontOptions {
     /// meeting the base at the smaller angle stays a side and the other is left out (its side
     /// of the hex is then determined and recovered as if it were open) instead of failing the
     /// proto-hex with `Topology`. Not in the paper, whose step 6b only says such a front is not
-    /// processed.
+    /// processed. Off by default: it gains on cube_cyls (56.3 -> 57.9 % final, mean of 12 tet
+    /// meshes) but costs the generated plate with holes 12 points (65.9 -> 53.4 %), see
+    /// docs/front.md.
     pub drop_conflicting_sides: bool,
 }
 
@@ -79,7 +81,7 @@ impl Default for FrontOptions {
             seams: true,
             seam_angle: PI / 6.0,
             flatten_mismatched: true,
-            drop_conflicting_sides: true,
+            drop_conflicting_sides: false,
         }
     }
 }

@@ -112,7 +112,8 @@ fn runs_are_deterministic() {
 #[test]
 fn a_left_out_side_front_stays_a_live_front() {
     let (mut mesh, mut ops) = tet_mesh("blocky.obj");
-    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
+    let opts = FrontOptions { drop_conflicting_sides: true, ..FrontOptions::default() };
+    let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
     let mut checked = 0;
     let mut dropped = 0;
     while let Some(step) = adv.step(&mut mesh, &mut ops) {

@@ -401,6 +401,11 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
     out!("{} -> {} (after the {} stage)", s.surface, s.output, s.stage);
     print_table2(&s.kinds, s.elements, s.nodes, "  ")?;
     if let Some(f) = &s.front {
+        // Only with `FrontOptions::drop_conflicting_sides`, off by default.
+        let dropped = match f.dropped_sides {
+            0 => String::new(),
+            n => format!("{n} conflicting side fronts left out, "),
+        };
         let end = match s.front_end {
             Some("max_hexes") if s.front_retries > 0 => {
                 ", rerun with fewer hexes: the pyramids could not finish the mesh of the full front"
@@ -411,13 +416,12 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
         };
         out!(
             "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} faces made planar, \
-             {} conflicting side fronts left out, {} fronts left, {} levels{end}",
+             {dropped}{} fronts left, {} levels{end}",
             f.hexes,
             f.attempts,
             f.total_failures(),
             f.seams,
             f.flattened_faces,
-            f.dropped_sides,
             f.fronts_left,
             f.max_level
         );
