@@ -202,9 +202,19 @@ pub fn front_stage(
 /// the interior nodes near the open quads frozen, and if a quad is still left open, the pyramids
 /// are formed on the mesh as the front left it; `smoothing_before_pyramids` says which.
 pub fn pyramid_stage(snap: Snapshot, global: Option<&GlobalOptions>) -> Result<Snapshot, PipelineError> {
+    pyramid_stage_with(snap, global, &mut |mesh| hmorph_pyramid::form_pyramids(mesh, &mut TetOps::default()))
+}
+
+/// [`pyramid_stage`] with the pyramids formed by `form` (so that the retries after the smoothing
+/// can be tested without a surface whose pyramids happen to need them).
+fn pyramid_stage_with(
+    snap: Snapshot,
+    global: Option<&GlobalOptions>,
+    form: &mut dyn FnMut(&mut hmorph_topo::Mesh) -> hmorph_pyramid::PyramidReport,
+) -> Result<Snapshot, PipelineError> {
     let snap = expect_stage(snap, Stage::Front, Stage::Pyramids)?;
-    let finish = |mut s: Snapshot| {
-        s.pyramids = Some(hmorph_pyramid::form_pyramids(&mut s.mesh, &mut TetOps::default()));
+    let mut finish = |mut s: Snapshot| {
+        s.pyramids = Some(form(&mut s.mesh));
         s.stage = Stage::Pyramids;
         s
     };
@@ -446,6 +456,45 @@ mod tests {
             }
             pyramid_stage(front, opts.global.as_ref())
         }
+    }
+
+    /// A pyramid stage that forms nothing its first `refusals` calls (every quad is left facing
+    /// tets, as where no pyramid fits), and then forms them for real.
+    fn forming_after(refusals: usize) -> impl FnMut(&mut hmorph_topo::Mesh) -> hmorph_pyramid::PyramidReport {
+        let mut left = refusals;
+        move |mesh: &mut hmorph_topo::Mesh| {
+            if left > 0 {
+                left -= 1;
+                let quads = hmorph_pyramid::quads_facing_tets(mesh).len();
+                return hmorph_pyramid::PyramidReport { quads, quads_left: quads, ..Default::default() };
+            }
+            hmorph_pyramid::form_pyramids(mesh, &mut TetOps::default())
+        }
+    }
+
+    #[test]
+    fn where_the_smoothed_mesh_leaves_quads_open_the_nodes_near_them_stay_and_then_all() {
+        let surface = check_surface(cube(3, 1.0), "cube").unwrap();
+        let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+        let opts = RunOptions::default();
+        let limits = FrontLimits { max_hexes: Some(4), ..FrontLimits::default() };
+        let front = front_stage(tets, &opts.front, &limits, &mut |_| {}).unwrap();
+        let g = opts.global.as_ref();
+        // Open after the first try: the second smooths with the nodes near the open quads
+        // frozen, and is kept.
+        let once = pyramid_stage_with(front.clone(), g, &mut forming_after(1)).unwrap();
+        let pre = once.smoothing_before_pyramids.as_ref().unwrap();
+        assert!(pre.kept);
+        assert!(pre.frozen > 0, "the nodes near the open quads stay");
+        assert!(stage_violations(&once).is_empty());
+        // Open after both: the pyramids go on the mesh as the front left it.
+        let twice = pyramid_stage_with(front.clone(), g, &mut forming_after(2)).unwrap();
+        assert!(!twice.smoothing_before_pyramids.as_ref().unwrap().kept);
+        let plain = pyramid_stage(front.clone(), None).unwrap();
+        assert!(twice.mesh == plain.mesh, "the same mesh as without the smoothing");
+        // Open every time: an error, not a mesh with open quads.
+        let err = pyramid_stage_with(front, g, &mut forming_after(3)).unwrap_err();
+        assert!(matches!(err, PipelineError::Invalid { .. }), "{err}");
     }
 
     #[test]
