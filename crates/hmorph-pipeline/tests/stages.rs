@@ -129,23 +129,21 @@ fn a_snapshot_file_round_trips_and_a_failed_write_leaves_nothing() {
 }
 
 #[test]
-fn where_the_smoothed_mesh_leaves_a_quad_open_the_nodes_near_it_stay() {
-    // The twisted prism (a Schonhardt-like surface, no hex forms): after the smoothing before the
-    // pyramids one of its quads takes no pyramid, so the stage tries again with the nodes within
-    // two edges of the open quads frozen: here that is every interior node, so the second try is
-    // the mesh as the front left it, and its pyramids close every quad.
+fn the_twisted_prism_gets_its_pyramids_with_the_smoothing_before_them() {
+    // The twisted prism (a Schonhardt-like surface, no hex forms) once left a quad open after the
+    // smoothing before the pyramids, which the frozen-node retry closed (that retry is tested in
+    // `stages.rs` with a pyramid stage that refuses); since the rounds take the quads with the
+    // least room first, falling back to constraint order, its pyramids close with or without it.
     let surface = check_surface(hmorph_topo::surface::generate::twisted_prism(30.0).unwrap(), "twisted").unwrap();
     let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
-    let interior = tets.mesh.node_ids().filter(|&n| tets.mesh.node(n).tag == hmorph_topo::NodeTag::Interior).count();
     let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
     let plain = pyramid_stage(front.clone(), None).unwrap();
     let done = pyramid_stage(front, Some(&Default::default())).unwrap();
-    let pre = done.smoothing_before_pyramids.as_ref().expect("the smoothing ran");
-    assert!(pre.kept);
-    assert_eq!(pre.frozen, interior);
-    assert_eq!(pre.report.laplacian_moves + pre.report.optimisation_moves, 0);
-    assert_eq!(done.pyramids.as_ref().unwrap().quads_left, 0);
-    assert!(done.mesh == plain.mesh, "the same mesh as without the smoothing");
+    assert!(done.smoothing_before_pyramids.is_some(), "the smoothing ran");
+    for s in [&plain, &done] {
+        assert_eq!(s.pyramids.as_ref().unwrap().quads_left, 0);
+        assert!(s.mesh.pyramid_count() > 0);
+    }
 
     // Where it works (cutblock), the smoothed mesh is kept and fewer hexes go back to tets.
     let cutblock = fixture("cutblock.obj");

@@ -546,9 +546,18 @@ pub const PYRAMID_SJ_FLOOR: f64 = 1e-2;
 /// tets: the floor of the tets ([`TET_SJ_FLOOR`]); the checker asks only for positive.
 pub const LAST_RESORT_SJ_FLOOR: f64 = TET_SJ_FLOOR;
 
+/// The order in which a round tries its quads (after the sliver sites, which always go first).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Order {
+    /// The least room over the quad first ([`room`]).
+    Room,
+    /// Constraint id order.
+    Id,
+}
+
 /// Forms a pyramid on every quad constraint that faces tets, so that the mesh conforms. In order:
-/// nodes next to nearly flat tets; rounds over the quads (sliver sites first, then constraint
-/// order) in which a quad where no way works first gets room (the pyramids at its nodes redone
+/// nodes next to nearly flat tets; rounds over the quads (sliver sites first, then the least
+/// room first) in which a quad where no way works first gets room (the pyramids at its nodes redone
 /// around it, all or nothing), then a push into its hex, and else has the hex behind it split
 /// back into tets
 /// ([`crate::dissolve_hex`]), whose faces shared with other hexes get pyramids in the next round;
@@ -558,8 +567,27 @@ pub const LAST_RESORT_SJ_FLOOR: f64 = TET_SJ_FLOOR;
 /// Every step keeps the mesh valid and the volume exact (to the planarity of faces split on two
 /// diagonals, `geom::PLANAR_TOLERANCE`); each
 /// round or rescue that goes on removed a hex or a pyramid, so this ends. Quads left are counted
-/// (`quads_left`).
+/// (`quads_left`). Where quads are left, the whole stage runs again from the mesh it was given
+/// with the rounds in constraint order (the order before the room order; on the twisted prism
+/// only that one closes every quad), and the run with fewer quads left is kept.
 pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
+    let (before, counters) = (mesh.clone(), ops.counters);
+    let r = form_pyramids_in(mesh, ops, Order::Room);
+    if r.quads_left == 0 {
+        return r;
+    }
+    let (by_room, by_room_counters) = (std::mem::replace(mesh, before), ops.counters);
+    ops.counters = counters;
+    let again = form_pyramids_in(mesh, ops, Order::Id);
+    if again.quads_left < r.quads_left {
+        return again;
+    }
+    *mesh = by_room;
+    ops.counters = by_room_counters;
+    r
+}
+
+fn form_pyramids_in(mesh: &mut Mesh, ops: &mut TetOps, order: Order) -> PyramidReport {
     let start = ops.counters;
     let ids = crate::site::quads_facing_tets(mesh);
     let mut r = PyramidReport { quads: ids.len(), ..PyramidReport::default() };
@@ -567,7 +595,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
     // after the rounds, with a last round on what is left (the new nodes may have made room).
     for _ in 0..2 {
         r.flat_tet_nodes += flat_tets(mesh, ops);
-        rounds(mesh, ops, &mut r);
+        rounds(mesh, ops, &mut r, order);
     }
     // A flat tet wedged between hexes and pyramids has no node that may move and no room for a
     // new one, and an input quad left among pyramids no room for an apex: the hexes at their
@@ -616,7 +644,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
             if undone > 0 {
                 r.pyramids_undone += undone;
                 r.flat_tet_nodes += flat_tets_near(mesh, ops, &opened);
-                rounds(mesh, ops, &mut r);
+                rounds(mesh, ops, &mut r, order);
                 continue;
             }
         }
@@ -646,7 +674,7 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
         }
         r.hexes_dissolved += dissolved;
         r.flat_tet_nodes += flat_tets_near(mesh, ops, &opened);
-        rounds(mesh, ops, &mut r);
+        rounds(mesh, ops, &mut r, order);
     }
     // The last resort: a quad no rescue could close (an input quad in a thin corner of the part,
     // its tets flatter than any pyramid the floor allows) leaves the mesh unfinished, which is
@@ -678,12 +706,24 @@ pub fn form_pyramids(mesh: &mut Mesh, ops: &mut TetOps) -> PyramidReport {
 /// Pyramid rounds of [`form_pyramids`]: every quad facing tets; then each quad that failed gets
 /// room ([`retry_with_room`]), or a push into its hex ([`crate::push::push_and_form`]), or else
 /// has the hex behind it split back into tets; until a round dissolves nothing.
-fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport) {
+fn rounds(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport, order: Order) {
     let mut ids = crate::site::quads_facing_tets(mesh);
     loop {
         // Quads with a sliver of their own four nodes behind them first: their ways need the
         // shell of the other diagonal whole, and the pyramids next to them would open it.
-        ids.sort_by_key(|&id| (crate::site::site(mesh, id).map_or(true, |s| s.tets[0] != s.tets[1]), id));
+        // Then (`Order::Room`) the quads with the least room over them: a pyramid formed first
+        // next to one of them takes room it has none to spare (12 tet meshes each: every
+        // fixture's mean final share 0.26-0.38 points higher, 36 of 48 runs better,
+        // docs/pyramid.md).
+        let mut keyed: Vec<(bool, f64, ConstraintId)> = ids
+            .iter()
+            .map(|&id| match crate::site::site(mesh, id) {
+                Ok(s) => (s.tets[0] != s.tets[1], if order == Order::Room { room(mesh, &s) } else { 0.0 }, id),
+                Err(_) => (true, f64::INFINITY, id),
+            })
+            .collect();
+        keyed.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+        ids = keyed.into_iter().map(|k| k.2).collect();
         let mut failed = Vec::new();
         for id in ids {
             match form_pyramid(mesh, ops, id) {
@@ -837,4 +877,48 @@ fn hex_behind(mesh: &Mesh, id: ConstraintId) -> Option<hmorph_topo::mesh::HexId>
     }
     let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face else { return None };
     crate::dissolve::hex_with_face(mesh, q, None)
+}
+
+/// The room over a quad: the height of the lower of its two tets' fourth nodes above the plane
+/// through its centroid (normal along its diagonals' cross product, into the tets), in mean
+/// edges of the quad; negative where a fourth node is behind that plane (a warped or folded
+/// site).
+pub(crate) fn room(mesh: &Mesh, s: &QuadSite) -> f64 {
+    let p = s.base.map(|n| mesh.pos(n));
+    let c = (p[0] + p[1] + p[2] + p[3]) / 4.0;
+    let n = (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero();
+    let edge = (0..4).map(|i| p[i].distance(p[(i + 1) % 4])).sum::<f64>() / 4.0;
+    s.apex.iter().map(|&a| (mesh.pos(a) - c).dot(n)).fold(f64::INFINITY, f64::min) / edge
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmorph_topo::mesh::build::kuhn_grid;
+
+    fn node_at(mesh: &Mesh, p: [f64; 3]) -> NodeId {
+        mesh.node_ids().find(|&n| mesh.pos(n) == DVec3::from(p)).unwrap()
+    }
+
+    /// The room is the lower fourth node's height over the quad, in mean edges, positive on the
+    /// side the base's normal points to.
+    #[test]
+    fn room_is_the_lower_apex_height_in_mean_edges() {
+        // Unit cells: the square z = 1 of the grid, counterclockwise seen from above.
+        let mesh = kuhn_grid(3);
+        let base = [[1., 1., 1.], [2., 1., 1.], [2., 2., 1.], [1., 2., 1.]].map(|p| node_at(&mesh, p));
+        let site = |a: [f64; 3], b: [f64; 3]| QuadSite {
+            constraint: 0,
+            base,
+            tets: [0, 1],
+            apex: [node_at(&mesh, a), node_at(&mesh, b)],
+        };
+        assert!((room(&mesh, &site([1., 1., 2.], [2., 2., 3.])) - 1.0).abs() < 1e-12);
+        assert!((room(&mesh, &site([2., 2., 3.], [1., 2., 3.])) - 2.0).abs() < 1e-12);
+        // A fourth node below the quad's plane (against its normal): negative room.
+        assert!((room(&mesh, &site([1., 1., 0.], [2., 2., 3.])) + 1.0).abs() < 1e-12);
+        // The same quad walked the other way round points down.
+        let down = QuadSite { base: [base[0], base[3], base[2], base[1]], ..site([1., 1., 2.], [2., 2., 2.]) };
+        assert!((room(&mesh, &down) + 1.0).abs() < 1e-12);
+    }
 }
