@@ -532,6 +532,12 @@ pub const TET_SJ_FLOOR: f64 = 1e-4;
 /// was left facing tets, which the finished mesh's validation refuses).
 pub const MAX_RESCUES: usize = 8;
 
+/// Rescue rounds in a row that may start with as many quads facing tets as the best round
+/// before them before the rescues stop. A star surface of the property test went on for all
+/// eight with 6, 6, 6, 6, 5, 4, 3, 3 open, its flat-tet nodes taking the tets from 2,104 to
+/// 10,744, and still left quads open; no fixture or generated surface stalls this long.
+pub const RESCUE_STALL: usize = 3;
+
 /// Smallest scaled Jacobian a hex may be left with when an apex it shares is lifted (the front's
 /// default bar for a new hex).
 pub const HEX_SJ_KEPT: f64 = 0.2;
@@ -601,12 +607,26 @@ fn form_pyramids_in(mesh: &mut Mesh, ops: &mut TetOps, order: Order) -> PyramidR
     // new one, and an input quad left among pyramids no room for an apex: the hexes at their
     // nodes go back to tets, which gives room, and the quads that opens get their pyramids.
     let mut pyramids_first = false;
+    // The fewest quads facing tets seen at the start of a rescue, and the rescues since that
+    // last fell while some were open (rescues for flat tets alone, with every quad closed, do
+    // not count).
+    let mut least = usize::MAX;
+    let mut stalled = 0;
     for _ in 0..MAX_RESCUES {
         // The nodes of flat tets, and of input quads still facing tets (hemmed in by the
         // pyramids on the hex faces around them).
         let flat: Vec<TetId> =
             mesh.tet_ids().filter(|&t| tet_scaled_jacobian(&mesh.tet_points(t)) < TET_SJ_FLOOR).collect();
         let facing = crate::site::quads_facing_tets(mesh);
+        if facing.len() < least {
+            least = facing.len();
+            stalled = 0;
+        } else if !facing.is_empty() {
+            stalled += 1;
+            if stalled >= RESCUE_STALL {
+                break;
+            }
+        }
         let mut nodes: Vec<hmorph_topo::mesh::NodeId> = flat.iter().flat_map(|&t| mesh.tet(t).v).collect();
         for &id in &facing {
             if let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face {
