@@ -306,19 +306,23 @@ impl Advancer {
         // The side fronts (alpha below 3 pi / 4). With `FrontOptions::drop_conflicting_sides`,
         // flattest corner first: where two of them give one corner different top nodes, the one
         // at the smaller angle is kept as a side and the other is left out of the proto-hex.
-        let mut sides: Vec<(f64, usize, FrontId)> = Vec::with_capacity(4);
+        // (A fixed array, not a vec: this runs for every proto-hex tried.)
+        let mut sides = [(0.0f64, 0usize, 0 as FrontId); 4];
+        let mut count = 0;
         for k in 0..4 {
             let i = (k + r) % 4;
             let Some((g, alpha)) = adjacent(mesh, &self.fronts, base, i) else { continue };
             if alpha < STATE_ANGLE {
-                sides.push((alpha, k, g));
+                sides[count] = (alpha, k, g);
+                count += 1;
             }
         }
+        let sides = &mut sides[..count];
         let drop = self.opts.drop_conflicting_sides;
         if drop {
             sides.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         }
-        for (_, k, g) in sides {
+        for &mut (_, k, g) in sides {
             let side = self.fronts.get(g).ok_or(FailReason::Topology)?;
             let (bk, bk1) = (proto.b(k), proto.b(k + 1));
             let j =
