@@ -38,6 +38,14 @@ pub enum Step {
         /// The node the last merge kept.
         node: NodeId,
     },
+    /// The proto-hex on front `front` was refused because two side fronts gave one base corner
+    /// different top nodes, and the two were merged into `node`; the front is tried again.
+    TopMerge {
+        /// The front whose proto-hex was refused.
+        front: FrontId,
+        /// The merged node.
+        node: NodeId,
+    },
     /// The proto-hex on the picked front was given up; the mesh is exactly as before.
     Failed {
         /// The front that was picked and is now marked failed.
@@ -64,6 +72,11 @@ pub struct Advancer {
     /// The tets the last start-of-level cleanups could not improve (skipped until something
     /// near them changes).
     unimproved: crate::cleanup::Unimproved,
+    /// Regions no new hex may have a node in.
+    keep_out: Vec<crate::KeepOut>,
+    /// The base corner and its two top nodes where the last proto-hex failed step 6b because two
+    /// side fronts disagree (for `FrontOptions::merge_conflicting_tops`).
+    conflict: std::cell::Cell<Option<(NodeId, NodeId, NodeId)>>,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -98,7 +111,20 @@ impl Advancer {
             pending_seams: Vec::new(),
             seams_tried: Default::default(),
             unimproved: Default::default(),
+            keep_out: Vec::new(),
+            conflict: std::cell::Cell::new(None),
         })
+    }
+
+    /// From now on, no hex is formed with a node in any of `regions` (its proto-hex fails with
+    /// `FailReason::KeptOut`). Hexes already formed stay.
+    pub fn keep_out(&mut self, regions: &[crate::KeepOut]) {
+        self.keep_out.extend_from_slice(regions);
+    }
+
+    /// Whether node `n` lies in a region kept free of hexes.
+    fn kept_out(&self, mesh: &Mesh, n: NodeId) -> bool {
+        !self.keep_out.is_empty() && self.keep_out.iter().any(|k| k.contains(mesh.pos(n)))
     }
 
     /// The fronts.
@@ -152,6 +178,7 @@ impl Advancer {
         self.report.attempts += 1;
         let cp = mesh.checkpoint();
         let counters = ops.counters;
+        self.conflict.set(None);
         match self.attempt(mesh, ops, picked) {
             Ok(formed) => {
                 mesh.commit(cp);
@@ -169,6 +196,11 @@ impl Advancer {
                 if let Some(f) = self.fronts.get_mut(picked) {
                     f.status = FrontStatus::Failed(reason);
                     f.failures += 1;
+                }
+                if reason == FailReason::Topology && self.opts.merge_conflicting_tops {
+                    if let Some(step) = self.merge_conflicting_tops(mesh, ops, picked) {
+                        return Some(step);
+                    }
                 }
                 Some(Step::Failed { front: picked, reason })
             }
@@ -200,6 +232,8 @@ impl Advancer {
                 Ok(done) => {
                     mesh.commit(cp);
                     let node = done.keep;
+                    self.report.seams += 1;
+                    self.report.seams_case1 += u64::from(done.case1);
                     self.finish_seam(mesh, done);
                     return Some(Step::Seam { fronts: [f, g], node });
                 }
@@ -216,8 +250,6 @@ impl Advancer {
     /// After a committed seam: retire the two fronts, rename the fronts the merges touched,
     /// smooth the nodes around the merged node (3.12) and reclassify (3.13).
     fn finish_seam(&mut self, mesh: &mut Mesh, done: crate::seam::SeamDone) {
-        self.report.seams += 1;
-        self.report.seams_case1 += u64::from(done.case1);
         let face = done.consumed.first().and_then(|&f| self.fronts.get(f)).map(|f| f.quad).unwrap_or_default();
         for &g in &done.consumed {
             self.fronts.retire(g);
@@ -241,6 +273,38 @@ impl Advancer {
             }
         }
         self.reclassify(mesh, &nodes, &moved, &[]);
+    }
+
+    /// Where the side fronts of the proto-hex on `picked`'s base give one base corner two top
+    /// nodes (the topology check of step 6b refused it), merges the two (`seam::merge_tops`), so
+    /// the proto-hex can take both sides when the front is tried again. `None` if there is no
+    /// such conflict or the merge is refused (the mesh is then as before).
+    fn merge_conflicting_tops(&mut self, mesh: &mut Mesh, ops: &mut TetOps, picked: FrontId) -> Option<Step> {
+        let (corner, x, y) = self.conflict.take()?;
+        let cp = mesh.checkpoint();
+        let counters = ops.counters;
+        match crate::seam::merge_tops(mesh, ops, &self.fronts, corner, x, y) {
+            Ok(done) => {
+                mesh.commit(cp);
+                let node = done.keep;
+                self.report.top_merges += 1;
+                self.finish_seam(mesh, done);
+                self.fronts.forget_adjacency();
+                // The front gets its try again with the merged corner.
+                if let Some(f) = self.fronts.get_mut(picked) {
+                    if f.is_live() && f.failures < self.opts.max_attempts {
+                        self.fronts.push(picked);
+                    }
+                }
+                Some(Step::TopMerge { front: picked, node })
+            }
+            Err(why) => {
+                mesh.rollback(cp);
+                ops.counters = counters;
+                *self.report.top_merge_refusals.entry(why).or_insert(0) += 1;
+                None
+            }
+        }
     }
 
     /// Queues, for seaming, the pairs of front `f` (whose adjacent fronts are `adj`) that meet
@@ -328,11 +392,12 @@ impl Advancer {
             let j =
                 (0..4).find(|&j| side.quad[j] == bk1 && side.quad[(j + 1) % 4] == bk).ok_or(FailReason::Topology)?;
             let tops = [(k, side.quad[(j + 2) % 4]), ((k + 1) % 4, side.quad[(j + 3) % 4])];
-            if tops.iter().any(|&(slot, n)| proto.t(slot).is_some_and(|x| x != n)) {
+            if let Some(&(slot, n)) = tops.iter().find(|&&(slot, n)| proto.t(slot).is_some_and(|x| x != n)) {
                 if drop {
                     proto.dropped_sides += 1;
                     continue;
                 }
+                self.conflict.set(proto.t(slot).map(|x| (proto.b(slot), x, n)));
                 return Err(FailReason::Topology);
             }
             for (slot, n) in tops {
@@ -354,6 +419,9 @@ impl Advancer {
     fn attempt(&self, mesh: &mut Mesh, ops: &mut TetOps, picked: FrontId) -> Result<Formed, FailReason> {
         let base = self.choose_base(mesh, picked);
         let mut proto = self.proto_on(mesh, base)?;
+        if proto.nodes.iter().any(|&n| n != hmorph_topo::mesh::NONE && self.kept_out(mesh, n)) {
+            return Err(FailReason::KeptOut);
+        }
         let mut work = EdgeWork::default();
         // 3.8.1 / 3.8.2: the missing side edges, those next to known top nodes first (their
         // beta then measures a real quad).
@@ -371,6 +439,9 @@ impl Advancer {
         }
         if !proto.nodes_distinct() {
             return Err(FailReason::Topology);
+        }
+        if proto.nodes.iter().any(|&n| self.kept_out(mesh, n)) {
+            return Err(FailReason::KeptOut);
         }
         // Existing fronts on the side and top quads (closure from another direction, 3.9).
         for k in 0..4 {

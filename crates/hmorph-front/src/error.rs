@@ -44,4 +44,7 @@ pub enum FailReason {
     NoTetBeyond,
     /// The store refused an element or a node removal.
     Store,
+    /// A node of the proto-hex lies in a region the caller keeps free of hexes
+    /// ([`crate::KeepOut`], `Advancer::keep_out`).
+    KeptOut,
 }

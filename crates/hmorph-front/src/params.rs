@@ -58,6 +58,13 @@ pub struct FrontOptions {
     /// meshes) but costs the generated plate with holes 12 points (65.9 -> 53.4 %), see
     /// docs/front.md.
     pub drop_conflicting_sides: bool,
+    /// Whether, where two side fronts give the corner between them different top nodes (the
+    /// proto-hex fails step 6b with `Topology`), the two nodes are merged like the nodes of a
+    /// seam (`seam::merge_tops`, both nodes movable) and the front is tried again. Not in the
+    /// paper, whose step 6b only says such a front is not processed. On by default: over 36 tet
+    /// meshes each it gains 0.3 to 0.5 points on blocky, cutblock, cube_cyls and the plate and
+    /// 1.7 on the 8 x 8 x 8 cube (docs/front.md).
+    pub merge_conflicting_tops: bool,
 }
 
 impl Default for FrontOptions {
@@ -82,6 +89,7 @@ impl Default for FrontOptions {
             seam_angle: PI / 6.0,
             flatten_mismatched: true,
             drop_conflicting_sides: false,
+            merge_conflicting_tops: true,
         }
     }
 }

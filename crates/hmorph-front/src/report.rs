@@ -32,6 +32,13 @@ pub struct FrontReport {
     /// hex splits them on the other diagonal than the element beyond
     /// (`FrontOptions::flatten_mismatched`).
     pub flattened_faces: u64,
+    /// Base corners to which two side fronts gave different top nodes, merged into one
+    /// (`FrontOptions::merge_conflicting_tops`, `seam::merge_tops`).
+    #[serde(default)]
+    pub top_merges: u64,
+    /// Top merges backed off, by reason (the proto-hex then stays failed with `Topology`).
+    #[serde(default)]
+    pub top_merge_refusals: BTreeMap<crate::seam::SeamRefusal, u64>,
     /// Side fronts of kept hexes left out of their proto-hex because a neighbouring side front
     /// gave their shared corner another top node (`FrontOptions::drop_conflicting_sides`).
     pub dropped_sides: u64,

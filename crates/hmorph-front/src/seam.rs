@@ -180,6 +180,33 @@ pub fn seam(
     }
 }
 
+/// Merges `x` and `y`, the two top nodes that two side fronts of one proto-hex give its base
+/// corner `corner` (a topology conflict of step 6b): edge `x-y` and triangle `corner-x-y` are
+/// recovered and `x-y` is collapsed as in case 1, so that the two side fronts then share the
+/// edge from `corner` and the proto-hex can take both. Inside the caller's checkpoint; on `Err`
+/// the mesh is part-way and must be rolled back.
+pub fn merge_tops(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    fronts: &Fronts,
+    corner: NodeId,
+    x: NodeId,
+    y: NodeId,
+) -> Result<SeamDone, SeamRefusal> {
+    // Only between nodes that may move: merging onto an input (or pinned) node pulls hex faces
+    // onto the surface beside it, as a seam with an input quad does (see `Advancer::queue_seams`).
+    if fixed(mesh, x) || fixed(mesh, y) {
+        return Err(SeamRefusal::FixedNodes);
+    }
+    let mut view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
+    let (keep, gone) = pick(mesh, x, y)?;
+    recover(mesh, ops, keep, gone, &[[corner, x, y]])?;
+    merge(mesh, &mut view, gone, keep, &[])?;
+    let consumed = view.consumed.clone();
+    let renamed = view.renamed.into_iter().filter(|r| !consumed.contains(&r.0)).collect();
+    Ok(SeamDone { keep, moved: vec![keep], consumed, renamed, case1: false })
+}
+
 /// Case 2 on the fronts as `view` has them now, and the seam's record.
 fn finish(
     mesh: &mut Mesh,

@@ -50,6 +50,14 @@ fn run_checked(name: &str) -> (usize, f64, usize) {
                     assert!(!adv.fronts().get(f).unwrap().is_live(), "{name}: seamed front {f} is still live");
                 }
             }
+            Step::TopMerge { front, node } => {
+                let v = validate(&mesh);
+                assert!(
+                    v.is_empty(),
+                    "{name}: after the top merge for front {front} at {node}: {:?}",
+                    &v[..v.len().min(5)]
+                );
+            }
             Step::Failed { .. } => {}
         }
     }
@@ -148,4 +156,51 @@ fn larger_fixtures_end_valid_and_conserve_volume() {
         assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
         eprintln!("{name}: {} hexes, {:.2}% by volume", mesh.hex_count(), 100.0 * hv / enclosed);
     }
+}
+
+/// Where two side fronts give a base corner different top nodes, the two are merged
+/// (`FrontOptions::merge_conflicting_tops`): on blocky some are, the mesh validates after every
+/// one, the merged node is a node of the mesh on a live front, and the report counts them. With
+/// the option off there is none.
+#[test]
+fn conflicting_top_nodes_are_merged_and_the_mesh_stays_valid() {
+    let (mut mesh, mut ops, enclosed) = tet_mesh("blocky.obj");
+    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
+    let mut merges = 0u64;
+    while let Some(step) = adv.step(&mut mesh, &mut ops) {
+        if let Step::TopMerge { front, node } = step {
+            merges += 1;
+            let v = validate(&mesh);
+            assert!(v.is_empty(), "after the top merge for front {front} at {node}: {:?}", &v[..v.len().min(5)]);
+            assert!(mesh.node_exists(node) && adv.fronts().node_on_front(node), "merged node {node}");
+        }
+    }
+    let report = adv.report(&ops);
+    assert!(merges > 0, "blocky has corners to merge: {report:?}");
+    assert_eq!(merges, report.top_merges);
+    let (hv, tv) = volumes(&mesh);
+    assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{hv} + {tv} != {enclosed}");
+    let (mut mesh, mut ops, _) = tet_mesh("blocky.obj");
+    let off = FrontOptions { merge_conflicting_tops: false, ..FrontOptions::default() };
+    let report = hmorph_front::advance(&mut mesh, &mut ops, &off).unwrap();
+    assert_eq!(report.top_merges, 0);
+    assert!(report.top_merge_refusals.is_empty());
+}
+
+/// No hex is formed with a node in a region kept free of hexes: on the cube, a ball round one
+/// corner of the surface stays free, the front fails there with `KeptOut`, and the mesh is valid.
+#[test]
+fn a_region_kept_free_of_hexes_gets_none() {
+    let (mut mesh, mut ops, _) = tet_mesh("cube.obj");
+    let ball = hmorph_front::KeepOut { centre: hmorph_topo::DVec3::ZERO, radius: 0.3 };
+    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
+    adv.keep_out(&[ball]);
+    adv.run(&mut mesh, &mut ops);
+    let report = adv.report(&ops);
+    assert!(report.hexes > 0 && report.hexes < 64, "{} hexes", report.hexes);
+    assert!(report.failures.get(&hmorph_front::FailReason::KeptOut).is_some_and(|&n| n > 0));
+    for h in mesh.hex_ids() {
+        assert!(mesh.hex(h).v.iter().all(|&n| !ball.contains(mesh.pos(n))), "hex {h} reaches into the ball");
+    }
+    assert!(validate(&mesh).is_empty());
 }

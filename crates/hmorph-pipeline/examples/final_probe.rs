@@ -13,26 +13,55 @@ use hmorph_recover::TetMeshOptions;
 use hmorph_topo::quality::hex_volume;
 use std::path::Path;
 
+/// One run: hexes, hex share by volume (%), reruns of the front.
+type Run = Result<(usize, f64, usize), String>;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     for name in std::env::args().skip(1) {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(&name);
         let surface = read_surface(&path)?;
         let mut line = format!("{name}:");
         let n: usize = std::env::var("PROBE_N").ok().and_then(|v| v.parse().ok()).unwrap_or(5).max(2);
-        let factors: Vec<f64> = (0..n).map(|i| 0.8 + 0.2 * i as f64 / (n - 1) as f64).collect();
-        let mut shares = Vec::with_capacity(n);
-        for &rf in &factors {
+        // `PROBE_RF`: that one radius factor only (to look at one run of a probe again).
+        let factors: Vec<f64> = match std::env::var("PROBE_RF").ok().and_then(|v| v.parse().ok()) {
+            Some(rf) => vec![rf],
+            None => (0..n).map(|i| 0.8 + 0.2 * i as f64 / (n - 1) as f64).collect(),
+        };
+        let n = factors.len();
+        // The runs are independent: `PROBE_THREADS` (default 2) of them at a time.
+        let threads: usize = std::env::var("PROBE_THREADS").ok().and_then(|v| v.parse().ok()).unwrap_or(2).max(1);
+        let run = |rf: f64| -> Run {
             let refine = RefineOptions { radius_factor: rf, ..RefineOptions::default() };
-            let tets = tetmesh_stage(&surface, &TetMeshOptions { refine })?;
-            let done = run_to(tets, Stage::Smooth, &RunOptions::default(), &mut |_| {})?;
+            let tets = tetmesh_stage(&surface, &TetMeshOptions { refine }).map_err(|e| e.to_string())?;
+            let done = run_to(tets, Stage::Smooth, &RunOptions::default(), &mut |_| {}).map_err(|e| e.to_string())?;
             let m = &done.mesh;
             let hv: f64 = m.hex_ids().map(|h| hex_volume(&m.hex(h).v.map(|n| m.pos(n)))).sum();
-            let share = 100.0 * hv / done.enclosed_volume;
+            Ok((m.hex_count(), 100.0 * hv / done.enclosed_volume, done.front_retries))
+        };
+        let results: Vec<Run> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads)
+                .map(|t| {
+                    let (run, factors) = (&run, &factors);
+                    scope.spawn(move || {
+                        factors.iter().skip(t).step_by(threads).map(|&rf| (rf, run(rf))).collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            let mut all: Vec<(f64, Run)> = handles.into_iter().flat_map(|h| h.join().unwrap_or_default()).collect();
+            all.sort_by(|a, b| a.0.total_cmp(&b.0));
+            all.into_iter().map(|(_, r)| r).collect()
+        });
+        let mut shares = Vec::with_capacity(n);
+        for (&rf, r) in factors.iter().zip(results) {
+            let (hexes, share, retries) = r?;
             shares.push(share);
-            line += &format!(" [{rf:.3}: {} hexes, {share:.1}%]", m.hex_count());
+            // A front that had to be rerun with fewer hexes (the pyramids could not close it) is
+            // marked with its number of reruns.
+            let rerun = if retries > 0 { format!(", {retries} reruns") } else { String::new() };
+            line += &format!(" [{rf:.3}: {hexes} hexes, {share:.1}%{rerun}]");
         }
         let mean = shares.iter().sum::<f64>() / n as f64;
-        let var = shares.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        let var = shares.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64;
         println!("{line} mean {mean:.2}% (standard error {:.2})", (var / n as f64).sqrt());
     }
     Ok(())

@@ -47,6 +47,9 @@ pub enum PipelineError {
         count: usize,
         /// The first one.
         first: Violation,
+        /// The quads left facing tets among them (`Violation::SplitQuad`; after the pyramid
+        /// stage, the quads no pyramid closed).
+        open_quads: Vec<[hmorph_topo::mesh::NodeId; 4]>,
     },
     /// A snapshot file is not one this version of hmorph wrote, or is damaged.
     #[error("{file}: not a usable hmorph snapshot: {what}")]

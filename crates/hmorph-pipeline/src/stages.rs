@@ -2,13 +2,13 @@
 
 use crate::error::PipelineError;
 use crate::snapshot::{FrontEnd, Snapshot};
-use hmorph_front::{Advancer, FrontOptions};
+use hmorph_front::{Advancer, FrontOptions, KeepOut};
 use hmorph_recover::{tetmesh_with, TetMeshOptions};
 use hmorph_smooth::{smooth_globally, smooth_globally_except, GlobalOptions, GlobalReport};
 use hmorph_tetops::TetOps;
 use hmorph_topo::mesh::NodeId;
 use hmorph_topo::surface::{prepare_surface, CheckOptions, PreparedSurface};
-use hmorph_topo::{validate_with, ValidateOptions, VolumeMesh};
+use hmorph_topo::{validate_with, ValidateOptions, Violation, VolumeMesh};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
@@ -109,15 +109,17 @@ pub fn tetmesh_stage(surface: &Surface, opts: &TetMeshOptions) -> Result<Snapsho
     checked(snap)
 }
 
-/// When the front stops early. The front always ends at a valid mesh, so the pyramids can
-/// follow whenever it stops.
-#[derive(Clone, Copy, Debug, Default)]
+/// When the front stops early, and where it forms no hex. The front always ends at a valid
+/// mesh, so the pyramids can follow whenever it stops.
+#[derive(Clone, Debug, Default)]
 pub struct FrontLimits {
     /// Stop once this many hexes are formed.
     pub max_hexes: Option<usize>,
     /// Stop at the first step that ends after this instant (the step under way finishes, so
     /// the front stops at most one proto-hex late).
     pub deadline: Option<Instant>,
+    /// Regions no hex may have a node in (`Advancer::keep_out`).
+    pub keep_out: Vec<KeepOut>,
 }
 
 /// Where the front is, for progress displays.
@@ -155,6 +157,7 @@ pub fn front_stage(
     }
     let mut adv = Advancer::new(&snap.mesh, &ops, opts)
         .map_err(|source| PipelineError::Front { file: snap.surface.clone(), source })?;
+    adv.keep_out(&limits.keep_out);
     let mut end = FrontEnd::Finished;
     let mut steps = 0u64;
     let report_now = |adv: &Advancer, ops: &TetOps, progress: &mut dyn FnMut(FrontProgress)| {
@@ -290,7 +293,7 @@ pub fn smooth_stage(snap: Snapshot, opts: &GlobalOptions) -> Result<Snapshot, Pi
 }
 
 /// The settings of every stage after the tet mesh, for [`run_to`].
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct RunOptions {
     /// The advancing front's settings.
     pub front: FrontOptions,
@@ -347,12 +350,24 @@ pub struct FrontThenPyramids {
     pub seconds_pyramids: f64,
 }
 
+/// Most reruns of [`front_then_pyramids`] that keep the open quads free of hexes before the
+/// reruns halve the front.
+pub const MAX_KEEP_OUT_RUNS: usize = 3;
+
+/// The ball kept free of hexes round a quad left open, as a multiple of the ball through the
+/// quad's nodes: 2 takes in the hexes on the quad and next to it.
+pub const KEEP_OUT_GROWTH: f64 = 2.0;
+
 /// [`front_stage`], then [`pyramid_stage`]. Where the pyramids cannot close every quad on the
 /// front's mesh even after their rescues (a front that ran into many levels of small hexes can
 /// leave the tets at an input quad so that no pyramid fits it), the front runs again from the tet
-/// mesh, allowed half as many hexes as it made, and so on down to none (a tet mesh takes its
-/// pyramids); `front_retries` in the front report's snapshot counts these runs. So the pipeline
-/// hands back a finished mesh wherever the tet mesh takes pyramids.
+/// mesh: first, up to [`MAX_KEEP_OUT_RUNS`] times, with the balls round the quads left open kept
+/// free of hexes ([`KEEP_OUT_GROWTH`] times the ball through each quad's nodes, added to those of
+/// the runs before); then allowed half as
+/// many hexes as it made, and so on down to none (a tet mesh takes its pyramids).
+/// `front_retries` in the front report's snapshot counts these runs. So the pipeline hands back a
+/// finished mesh wherever the tet mesh takes pyramids, and one quad left open costs the hexes
+/// round it, not half of them.
 pub fn front_then_pyramids(
     tets: Snapshot,
     opts: &RunOptions,
@@ -369,9 +384,10 @@ fn rerun_until_finished(
     progress: &mut dyn FnMut(FrontProgress),
     pyramids: &mut dyn FnMut(Snapshot) -> Result<Snapshot, PipelineError>,
 ) -> Result<FrontThenPyramids, PipelineError> {
-    let mut limits = opts.limits;
+    let mut limits = opts.limits.clone();
     let (mut seconds_front, mut seconds_pyramids) = (0.0, 0.0);
     let mut retries = 0;
+    let mut keep_out_runs = 0;
     loop {
         let t = Instant::now();
         let mut front = front_stage(tets.clone(), &opts.front, &limits, progress)?;
@@ -382,9 +398,19 @@ fn rerun_until_finished(
         seconds_pyramids += t.elapsed().as_secs_f64();
         match done {
             Ok(pyramids) => return Ok(FrontThenPyramids { front, pyramids, seconds_front, seconds_pyramids }),
-            Err(PipelineError::Invalid { .. }) if front.mesh.hex_count() > 0 => {
-                let made = front.front.as_ref().map_or(0, |r| r.hexes as usize);
-                limits.max_hexes = Some(made / 2);
+            Err(PipelineError::Invalid { open_quads, .. }) if front.mesh.hex_count() > 0 => {
+                // The open quads' nodes are the front's (the pyramid stage adds apexes only).
+                let open: Vec<[NodeId; 4]> =
+                    open_quads.into_iter().filter(|q| q.iter().all(|&n| front.mesh.node_exists(n))).collect();
+                if !open.is_empty() && keep_out_runs < MAX_KEEP_OUT_RUNS {
+                    keep_out_runs += 1;
+                    for q in open {
+                        limits.keep_out.push(KeepOut::around(&q.map(|n| front.mesh.pos(n)), KEEP_OUT_GROWTH));
+                    }
+                } else {
+                    let made = front.front.as_ref().map_or(0, |r| r.hexes as usize);
+                    limits.max_hexes = Some(made / 2);
+                }
                 retries += 1;
             }
             Err(e) => return Err(e),
@@ -414,6 +440,13 @@ fn checked(snap: Snapshot) -> Result<Snapshot, PipelineError> {
             stage: snap.stage,
             count: violations.len(),
             first: first.clone(),
+            open_quads: violations
+                .iter()
+                .filter_map(|v| match v {
+                    Violation::SplitQuad { quad } => Some(*quad),
+                    _ => None,
+                })
+                .collect(),
         }),
     }
 }
@@ -439,19 +472,21 @@ mod tests {
     use super::*;
     use hmorph_topo::surface::generate::cube;
 
-    /// A pyramid stage that refuses the front's mesh `refusals` times, as one that leaves a quad
-    /// open does, and then runs for real.
+    /// A pyramid stage that refuses the front's mesh `refusals` times with a violation that
+    /// names no open quad (so no region can be kept free of hexes: the reruns halve the front),
+    /// and then runs for real.
     fn refusing(refusals: usize, opts: &RunOptions) -> impl FnMut(Snapshot) -> Result<Snapshot, PipelineError> + '_ {
         let mut left = refusals;
         move |front: Snapshot| {
             if left > 0 {
                 left -= 1;
-                let first = hmorph_topo::Violation::SplitQuad { quad: [0, 1, 2, 3] };
+                let first = hmorph_topo::Violation::MissingBoundaryFace { index: 0 };
                 return Err(PipelineError::Invalid {
                     file: front.surface.clone(),
                     stage: Stage::Pyramids,
                     count: 1,
                     first,
+                    open_quads: Vec::new(),
                 });
             }
             pyramid_stage(front, opts.global.as_ref())
@@ -495,6 +530,54 @@ mod tests {
         // Open every time: an error, not a mesh with open quads.
         let err = pyramid_stage_with(front, g, &mut forming_after(3)).unwrap_err();
         assert!(matches!(err, PipelineError::Invalid { .. }), "{err}");
+    }
+
+    /// A pyramid stage that leaves `quad` open on its first call (as one whose rescues fail there
+    /// does) and then runs for real.
+    fn open_once(quad: [NodeId; 4], opts: &RunOptions) -> impl FnMut(Snapshot) -> Result<Snapshot, PipelineError> + '_ {
+        let mut left = 1;
+        move |front: Snapshot| {
+            if left > 0 {
+                left -= 1;
+                let first = hmorph_topo::Violation::SplitQuad { quad };
+                let open_quads = vec![quad];
+                return Err(PipelineError::Invalid {
+                    file: front.surface.clone(),
+                    stage: Stage::Pyramids,
+                    count: 1,
+                    first,
+                    open_quads,
+                });
+            }
+            pyramid_stage(front, opts.global.as_ref())
+        }
+    }
+
+    /// One quad left open costs the hexes round it, not half the front: the rerun keeps a ball
+    /// round the quad free of hexes and forms every hex it can elsewhere.
+    #[test]
+    fn a_quad_the_pyramids_leave_open_is_kept_free_of_hexes_in_the_rerun() {
+        use hmorph_topo::mesh::HEX_FACES;
+        let surface = check_surface(cube(4, 1.0), "cube").unwrap();
+        let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+        let opts = RunOptions::default();
+        let full = front_stage(tets.clone(), &opts.front, &opts.limits, &mut |_| {}).unwrap();
+        let made = full.front.as_ref().unwrap().hexes as usize;
+        // The bottom face of the first hex: a quad on the cube's surface.
+        let h = full.mesh.hex_ids().next().unwrap();
+        let quad = HEX_FACES[0].map(|i| full.mesh.hex(h).v[i]);
+        let ball = KeepOut::around(&quad.map(|n| full.mesh.pos(n)), KEEP_OUT_GROWTH);
+        let done = rerun_until_finished(tets, &opts, &mut |_| {}, &mut open_once(quad, &opts)).unwrap();
+        assert_eq!(done.front.front_retries, 1);
+        assert_eq!(done.front.front_end, Some(FrontEnd::Finished), "not halved");
+        let m = &done.front.mesh;
+        for h in m.hex_ids() {
+            assert!(m.hex(h).v.iter().all(|&n| !ball.contains(m.pos(n))), "hex {h} has a node in the kept-out ball");
+        }
+        let again = done.front.front.as_ref().unwrap();
+        assert!(again.hexes > 0 && (again.hexes as usize) < made, "{} of {made} hexes", again.hexes);
+        assert!(again.failures.get(&hmorph_front::FailReason::KeptOut).is_some_and(|&n| n > 0));
+        assert!(stage_violations(&done.pyramids).is_empty());
     }
 
     #[test]

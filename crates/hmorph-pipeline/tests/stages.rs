@@ -18,7 +18,7 @@ fn fixture(name: &str) -> Surface {
 
 fn straight(surface: &Surface, limits: &FrontLimits) -> Snapshot {
     let tets = tetmesh_stage(surface, &Default::default()).expect("tet mesh");
-    let opts = RunOptions { limits: *limits, ..RunOptions::default() };
+    let opts = RunOptions { limits: limits.clone(), ..RunOptions::default() };
     run_to(tets, Stage::Smooth, &opts, &mut |_| {}).expect("front, pyramids and smoothing")
 }
 

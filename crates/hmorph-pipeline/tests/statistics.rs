@@ -8,7 +8,9 @@
 //! Update with `INSTA_UPDATE=always cargo test -p hmorph-pipeline --test statistics` and review
 //! the `.snap` diff.
 
-use hmorph_pipeline::{front_stage, pyramid_stage, read_surface, smooth_stage, tetmesh_stage, FrontLimits, Snapshot};
+use hmorph_pipeline::{
+    front_then_pyramids, read_surface, smooth_stage, tetmesh_stage, FrontThenPyramids, RunOptions, Snapshot,
+};
 use hmorph_smooth::global::element_quality;
 use hmorph_topo::mesh::ElemRef;
 use hmorph_topo::quality::{cell_scaled_jacobian, cell_volume};
@@ -100,9 +102,15 @@ fn pin_every_stage(name: &str) {
     let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
     let mut stages = BTreeMap::new();
     stages.insert("1_tetmesh", stage_stats(&tets, pinned(&tets.tetmesh), name));
-    let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
-    stages.insert("2_front", stage_stats(&front, pinned(&front.front), name));
-    let pyramids = pyramid_stage(front, Some(&Default::default())).unwrap();
+    // The front and the pyramids as the pipeline runs them: where the pyramids leave a quad
+    // open, the front runs again with that quad kept free of hexes (`front_retries`).
+    let FrontThenPyramids { front, pyramids, .. } =
+        front_then_pyramids(tets, &RunOptions::default(), &mut |_| {}).unwrap();
+    let mut front_report = pinned(&front.front);
+    if let Value::Object(m) = &mut front_report {
+        m.insert("front_retries".into(), Value::from(front.front_retries));
+    }
+    stages.insert("2_front", stage_stats(&front, front_report, name));
     stages.insert("3_pyramids", stage_stats(&pyramids, pinned(&pyramids.pyramids), name));
     let smoothed = smooth_stage(pyramids.clone(), &Default::default()).unwrap();
     global_smoothing_keeps_its_promises(&pyramids, &smoothed, name);

@@ -257,7 +257,7 @@ fn mesh_one(
     };
     let opts = RunOptions {
         front: FrontOptions::default(),
-        limits: FrontLimits { max_hexes: args.max_hexes, deadline },
+        limits: FrontLimits { max_hexes: args.max_hexes, deadline, ..FrontLimits::default() },
         global: args.global_smooth.then(GlobalOptions::default),
     };
     while snap.stage < args.stop_after {
@@ -412,15 +412,17 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             }
             Some("max_hexes") => ", stopped at --max-hexes",
             Some("time_limit") => ", stopped at --time-limit",
+            _ if s.front_retries > 0 => ", rerun with the quads the pyramids left open kept free of hexes",
             _ => "",
         };
         out!(
-            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} faces made planar, \
+            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} corners merged, {} faces made planar, \
              {dropped}{} fronts left, {} levels{end}",
             f.hexes,
             f.attempts,
             f.total_failures(),
             f.seams,
+            f.top_merges,
             f.flattened_faces,
             f.fronts_left,
             f.max_level

@@ -1,0 +1,55 @@
+//! Steps through the advancing front on one surface and prints, per layer, the hexes formed, and
+//! per level of the picked front, its failures by reason and base state (the 4-bit field of
+//! 3.5), with the seconds spent in steps that formed a hex, failed, or seamed.
+//! `cargo run --release -p hmorph-front --example trace_steps SURFACE`; `TRACE_V=1` also prints
+//! every failure with the centre of its front.
+use hmorph_front::{Advancer, FrontOptions, Step};
+use hmorph_recover::tetmesh;
+use hmorph_tetops::TetOps;
+use hmorph_topo::surface::{prepare_surface, CheckOptions};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let path = std::env::args().nth(1).ok_or("usage: trace_steps SURFACE")?;
+    let s = hmorph_io::read_surface(std::path::Path::new(&path))?;
+    let p = prepare_surface(s, &CheckOptions::default())?;
+    let mut ops = TetOps::default();
+    let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops)?;
+    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default())?;
+    let mut hexes: BTreeMap<u32, u32> = BTreeMap::new();
+    let mut fails: BTreeMap<(u32, String, u8), u32> = BTreeMap::new();
+    let verbose = std::env::var("TRACE_V").is_ok();
+    // Seconds in steps that formed a hex, failed, or seamed (seams and top merges).
+    let mut seconds = [0.0f64; 3];
+    loop {
+        let t = Instant::now();
+        let Some(step) = adv.step(&mut mesh, &mut ops) else { break };
+        let dt = t.elapsed().as_secs_f64();
+        match step {
+            Step::Hex { hex, .. } => {
+                seconds[0] += dt;
+                *hexes.entry(mesh.hex(hex).level).or_default() += 1;
+            }
+            Step::Failed { front, reason } => {
+                seconds[1] += dt;
+                let Some(f) = adv.fronts().get(front) else { continue };
+                *fails.entry((f.level, format!("{reason:?}"), f.state)).or_default() += 1;
+                if verbose {
+                    let c = f.quad.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / 4.0;
+                    println!(
+                        "fail level {} state {:04b} {reason:?} at {:.3} {:.3} {:.3}",
+                        f.level, f.state, c.x, c.y, c.z
+                    );
+                }
+            }
+            Step::Seam { .. } | Step::TopMerge { .. } => seconds[2] += dt,
+        }
+    }
+    println!("hexes per layer {hexes:?}");
+    println!("seconds in steps: hex {:.3}, failed {:.3}, seam {:.3}", seconds[0], seconds[1], seconds[2]);
+    for ((l, r, s), n) in &fails {
+        println!("level {l} {r} state {s:04b}: {n}");
+    }
+    Ok(())
+}
