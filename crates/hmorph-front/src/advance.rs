@@ -250,7 +250,8 @@ impl Advancer {
     /// After a committed seam: retire the two fronts, rename the fronts the merges touched,
     /// smooth the nodes around the merged node (3.12) and reclassify (3.13).
     fn finish_seam(&mut self, mesh: &mut Mesh, done: crate::seam::SeamDone) {
-        let face = done.consumed.first().and_then(|&f| self.fronts.get(f)).map(|f| f.quad).unwrap_or_default();
+        // The first consumed front's quad (a top merge may consume none).
+        let face: Option<[NodeId; 4]> = done.consumed.first().and_then(|&f| self.fronts.get(f)).map(|f| f.quad);
         for &g in &done.consumed {
             self.fronts.retire(g);
         }
@@ -258,7 +259,7 @@ impl Advancer {
             self.fronts.rename(f, q, c);
         }
         let mut nodes: Vec<NodeId> = done.moved.clone();
-        nodes.extend(face.iter().filter(|&&n| mesh.node_exists(n)));
+        nodes.extend(face.iter().flatten().filter(|&&n| mesh.node_exists(n)));
         nodes.sort_unstable();
         nodes.dedup();
         let mut moved = done.moved.clone();
