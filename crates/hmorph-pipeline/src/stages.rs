@@ -363,9 +363,8 @@ pub const KEEP_OUT_GROWTH: f64 = 2.0;
 /// leave the tets at an input quad so that no pyramid fits it), the front runs again from the tet
 /// mesh: first, up to [`MAX_KEEP_OUT_RUNS`] times, with the balls round the quads left open kept
 /// free of hexes ([`KEEP_OUT_GROWTH`] times the ball through each quad's nodes, added to those of
-/// the runs before); then allowed half as
-/// many hexes as it made, and so on down to none (a tet mesh takes its pyramids).
-/// `front_retries` in the front report's snapshot counts these runs. So the pipeline hands back a
+/// the runs before); then allowed half as many hexes as it made, and so on down to none (a tet
+/// mesh takes its pyramids). `front_retries` in the front report's snapshot counts these runs. So the pipeline hands back a
 /// finished mesh wherever the tet mesh takes pyramids, and one quad left open costs the hexes
 /// round it, not half of them.
 pub fn front_then_pyramids(
