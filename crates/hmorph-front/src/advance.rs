@@ -124,7 +124,7 @@ impl Advancer {
 
     /// Whether node `n` lies in a region kept free of hexes.
     fn kept_out(&self, mesh: &Mesh, n: NodeId) -> bool {
-        !self.keep_out.is_empty() && self.keep_out.iter().any(|k| k.contains(mesh.pos(n)))
+        self.keep_out.iter().any(|k| k.contains(mesh.pos(n)))
     }
 
     /// The fronts.
@@ -226,11 +226,9 @@ impl Advancer {
                 _ => continue,
             }
             self.seams_tried.insert((f.min(g), f.max(g)));
-            let cp = mesh.checkpoint();
-            let counters = ops.counters;
-            match crate::seam::seam(mesh, ops, &self.fronts, f, g, i) {
+            let fronts = &self.fronts;
+            match in_checkpoint(mesh, ops, |mesh, ops| crate::seam::seam(mesh, ops, fronts, f, g, i)) {
                 Ok(done) => {
-                    mesh.commit(cp);
                     let node = done.keep;
                     self.report.seams += 1;
                     self.report.seams_case1 += u64::from(done.case1);
@@ -238,8 +236,6 @@ impl Advancer {
                     return Some(Step::Seam { fronts: [f, g], node });
                 }
                 Err(why) => {
-                    mesh.rollback(cp);
-                    ops.counters = counters;
                     *self.report.seam_refusals.entry(why).or_insert(0) += 1;
                 }
             }
@@ -282,11 +278,9 @@ impl Advancer {
     /// such conflict or the merge is refused (the mesh is then as before).
     fn merge_conflicting_tops(&mut self, mesh: &mut Mesh, ops: &mut TetOps, picked: FrontId) -> Option<Step> {
         let (corner, x, y) = self.conflict.take()?;
-        let cp = mesh.checkpoint();
-        let counters = ops.counters;
-        match crate::seam::merge_tops(mesh, ops, &self.fronts, corner, x, y) {
+        let fronts = &self.fronts;
+        match in_checkpoint(mesh, ops, |mesh, ops| crate::seam::merge_tops(mesh, ops, fronts, corner, x, y)) {
             Ok(done) => {
-                mesh.commit(cp);
                 let node = done.keep;
                 self.report.top_merges += 1;
                 self.finish_seam(mesh, done);
@@ -300,8 +294,6 @@ impl Advancer {
                 Some(Step::TopMerge { front: picked, node })
             }
             Err(why) => {
-                mesh.rollback(cp);
-                ops.counters = counters;
                 *self.report.top_merge_refusals.entry(why).or_insert(0) += 1;
                 None
             }
@@ -706,6 +698,25 @@ impl Advancer {
             self.fronts.push(f);
         }
     }
+}
+
+/// Runs `f` (a seam or a top merge, which leave the mesh part-way when they refuse) in a mesh
+/// checkpoint: committed on `Ok`, rolled back with the transformation counters on `Err`.
+fn in_checkpoint<T, E>(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    f: impl FnOnce(&mut Mesh, &mut TetOps) -> Result<T, E>,
+) -> Result<T, E> {
+    let cp = mesh.checkpoint();
+    let counters = ops.counters;
+    let r = f(mesh, ops);
+    if r.is_ok() {
+        mesh.commit(cp);
+    } else {
+        mesh.rollback(cp);
+        ops.counters = counters;
+    }
+    r
 }
 
 /// From the centre of face `q` towards the centre of the proto-hex.

@@ -114,6 +114,14 @@ impl View<'_> {
         self.renamed.retain(|r| r.0 != f);
         self.renamed.push((f, q, c));
     }
+
+    /// The record of a committed merge for the front store: the consumed fronts, and the renames
+    /// of the fronts that stay.
+    fn into_done(self, keep: NodeId, moved: Vec<NodeId>, case1: bool) -> SeamDone {
+        let consumed = self.consumed;
+        let renamed = self.renamed.into_iter().filter(|r| !consumed.contains(&r.0)).collect();
+        SeamDone { keep, moved, consumed, renamed, case1 }
+    }
 }
 
 fn options() -> RecoveryOptions {
@@ -199,12 +207,10 @@ pub fn merge_tops(
         return Err(SeamRefusal::FixedNodes);
     }
     let mut view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
-    let (keep, gone) = pick(mesh, x, y)?;
-    recover(mesh, ops, keep, gone, &[[corner, x, y]])?;
-    merge(mesh, &mut view, gone, keep, &[])?;
-    let consumed = view.consumed.clone();
-    let renamed = view.renamed.into_iter().filter(|r| !consumed.contains(&r.0)).collect();
-    Ok(SeamDone { keep, moved: vec![keep], consumed, renamed, case1: false })
+    // Both movable: `x` stays (as `pick` would choose).
+    recover(mesh, ops, x, y, &[[corner, x, y]])?;
+    merge(mesh, &mut view, y, x, &[])?;
+    Ok(view.into_done(x, vec![x], false))
 }
 
 /// Case 2 on the fronts as `view` has them now, and the seam's record.
@@ -221,9 +227,7 @@ fn finish(
     moved.push(keep);
     moved.sort_unstable();
     moved.dedup();
-    let consumed = view.consumed.clone();
-    let renamed = view.renamed.into_iter().filter(|r| !consumed.contains(&r.0)).collect();
-    Ok(SeamDone { keep, moved, consumed, renamed, case1 })
+    Ok(view.into_done(keep, moved, case1))
 }
 
 /// Which of `x`, `y` stays: a fixed (input or pinned) node if there is one (it cannot move),

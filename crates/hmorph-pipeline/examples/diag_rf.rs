@@ -7,8 +7,9 @@ use hmorph_recover::refine::RefineOptions;
 use hmorph_recover::TetMeshOptions;
 use std::path::Path;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let name = std::env::args().nth(1).unwrap();
-    let rf: f64 = std::env::args().nth(2).unwrap().parse()?;
+    let usage = "usage: diag_rf FIXTURE RADIUS_FACTOR";
+    let name = std::env::args().nth(1).ok_or(usage)?;
+    let rf: f64 = std::env::args().nth(2).ok_or(usage)?.parse()?;
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(&name);
     let surface = read_surface(&path)?;
     let refine = RefineOptions { radius_factor: rf, ..RefineOptions::default() };

@@ -471,25 +471,34 @@ mod tests {
     use super::*;
     use hmorph_topo::surface::generate::cube;
 
-    /// A pyramid stage that refuses the front's mesh `refusals` times with a violation that
-    /// names no open quad (so no region can be kept free of hexes: the reruns halve the front),
-    /// and then runs for real.
-    fn refusing(refusals: usize, opts: &RunOptions) -> impl FnMut(Snapshot) -> Result<Snapshot, PipelineError> + '_ {
+    /// A pyramid stage that refuses the front's mesh `refusals` times with `first` (and the quads
+    /// `open` left facing tets), and then runs for real.
+    fn refusing_with(
+        refusals: usize,
+        first: hmorph_topo::Violation,
+        open: Vec<[NodeId; 4]>,
+        opts: &RunOptions,
+    ) -> impl FnMut(Snapshot) -> Result<Snapshot, PipelineError> + '_ {
         let mut left = refusals;
         move |front: Snapshot| {
             if left > 0 {
                 left -= 1;
-                let first = hmorph_topo::Violation::MissingBoundaryFace { index: 0 };
                 return Err(PipelineError::Invalid {
                     file: front.surface.clone(),
                     stage: Stage::Pyramids,
                     count: 1,
-                    first,
-                    open_quads: Vec::new(),
+                    first: first.clone(),
+                    open_quads: open.clone(),
                 });
             }
             pyramid_stage(front, opts.global.as_ref())
         }
+    }
+
+    /// [`refusing_with`] a violation that names no open quad (so no region can be kept free of
+    /// hexes: the reruns halve the front).
+    fn refusing(refusals: usize, opts: &RunOptions) -> impl FnMut(Snapshot) -> Result<Snapshot, PipelineError> + '_ {
+        refusing_with(refusals, hmorph_topo::Violation::MissingBoundaryFace { index: 0 }, Vec::new(), opts)
     }
 
     /// A pyramid stage that forms nothing its first `refusals` calls (every quad is left facing
@@ -534,22 +543,7 @@ mod tests {
     /// A pyramid stage that leaves `quad` open on its first call (as one whose rescues fail there
     /// does) and then runs for real.
     fn open_once(quad: [NodeId; 4], opts: &RunOptions) -> impl FnMut(Snapshot) -> Result<Snapshot, PipelineError> + '_ {
-        let mut left = 1;
-        move |front: Snapshot| {
-            if left > 0 {
-                left -= 1;
-                let first = hmorph_topo::Violation::SplitQuad { quad };
-                let open_quads = vec![quad];
-                return Err(PipelineError::Invalid {
-                    file: front.surface.clone(),
-                    stage: Stage::Pyramids,
-                    count: 1,
-                    first,
-                    open_quads,
-                });
-            }
-            pyramid_stage(front, opts.global.as_ref())
-        }
+        refusing_with(1, hmorph_topo::Violation::SplitQuad { quad }, vec![quad], opts)
     }
 
     /// One quad left open costs the hexes round it, not half the front: the rerun keeps a ball
