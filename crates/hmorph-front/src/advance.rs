@@ -13,7 +13,7 @@ use crate::report::FrontReport;
 use crate::state::{adjacent, adjacents, classify_all, state_from, STATE_ANGLE};
 use crate::store::Adjacents;
 use crate::store::{is_front_constraint, Fronts};
-use hmorph_recover::recovery::RecoveryStats;
+use hmorph_recover::recovery::{transaction, RecoveryStats};
 use hmorph_tetops::{Counters, TetOps};
 use hmorph_topo::geom::Diagonal;
 use hmorph_topo::mesh::{HexId, NodeId};
@@ -227,7 +227,7 @@ impl Advancer {
             }
             self.seams_tried.insert((f.min(g), f.max(g)));
             let fronts = &self.fronts;
-            match in_checkpoint(mesh, ops, |mesh, ops| crate::seam::seam(mesh, ops, fronts, f, g, i)) {
+            match transaction(mesh, ops, |mesh, ops| crate::seam::seam(mesh, ops, fronts, f, g, i)) {
                 Ok(done) => {
                     let node = done.keep;
                     self.report.seams += 1;
@@ -279,7 +279,7 @@ impl Advancer {
     fn merge_conflicting_tops(&mut self, mesh: &mut Mesh, ops: &mut TetOps, picked: FrontId) -> Option<Step> {
         let (corner, x, y) = self.conflict.take()?;
         let fronts = &self.fronts;
-        match in_checkpoint(mesh, ops, |mesh, ops| crate::seam::merge_tops(mesh, ops, fronts, corner, x, y)) {
+        match transaction(mesh, ops, |mesh, ops| crate::seam::merge_tops(mesh, ops, fronts, corner, x, y)) {
             Ok(done) => {
                 let node = done.keep;
                 self.report.top_merges += 1;
@@ -698,25 +698,6 @@ impl Advancer {
             self.fronts.push(f);
         }
     }
-}
-
-/// Runs `f` (a seam or a top merge, which leave the mesh part-way when they refuse) in a mesh
-/// checkpoint: committed on `Ok`, rolled back with the transformation counters on `Err`.
-fn in_checkpoint<T, E>(
-    mesh: &mut Mesh,
-    ops: &mut TetOps,
-    f: impl FnOnce(&mut Mesh, &mut TetOps) -> Result<T, E>,
-) -> Result<T, E> {
-    let cp = mesh.checkpoint();
-    let counters = ops.counters;
-    let r = f(mesh, ops);
-    if r.is_ok() {
-        mesh.commit(cp);
-    } else {
-        mesh.rollback(cp);
-        ops.counters = counters;
-    }
-    r
 }
 
 /// From the centre of face `q` towards the centre of the proto-hex.

@@ -95,12 +95,14 @@ pub fn recover_edge(
     transaction(mesh, ops, |mesh, ops| edge_steps(mesh, ops, a, b, inward, opts))
 }
 
-/// Runs `f` on the mesh; if it fails, the mesh and the counters are put back as they were.
-pub(crate) fn transaction<T>(
+/// Runs `f` on the mesh in a checkpoint: committed if it succeeds; if it fails, the mesh and the
+/// counters are put back exactly as they were (for any work that leaves the mesh part-way when
+/// it gives up: recoveries here, the front's seams).
+pub fn transaction<T, E>(
     mesh: &mut Mesh,
     ops: &mut TetOps,
-    f: impl FnOnce(&mut Mesh, &mut TetOps) -> Result<T, RecoveryError>,
-) -> Result<T, RecoveryError> {
+    f: impl FnOnce(&mut Mesh, &mut TetOps) -> Result<T, E>,
+) -> Result<T, E> {
     let cp = mesh.checkpoint();
     let counters = ops.counters;
     let r = f(mesh, ops);
