@@ -123,6 +123,23 @@ impl Advancer {
     }
 
     /// Whether node `n` lies in a region kept free of hexes.
+    /// 3.11's local smoothing of `n`, except that a move into a kept-out region is undone (the
+    /// node goes back where it was, which is the mesh as it was before the move): the regions
+    /// stay free of hex nodes after a hex forms as well. `None` where the node did not move.
+    fn smooth_node(
+        &self,
+        mesh: &mut Mesh,
+        n: NodeId,
+        proto: Option<&hmorph_smooth::ProtoHex>,
+    ) -> Option<hmorph_smooth::SmoothMove> {
+        let m = hmorph_smooth::smooth_node(mesh, n, proto).ok()?;
+        if m.to != m.from && self.keep_out.iter().any(|k| k.contains(m.to)) {
+            mesh.set_pos(n, m.from);
+            return None;
+        }
+        Some(m)
+    }
+
     fn kept_out(&self, mesh: &Mesh, n: NodeId) -> bool {
         self.keep_out.iter().any(|k| k.contains(mesh.pos(n)))
     }
@@ -226,8 +243,11 @@ impl Advancer {
                 _ => continue,
             }
             self.seams_tried.insert((f.min(g), f.max(g)));
-            let fronts = &self.fronts;
-            match transaction(mesh, ops, |mesh, ops| crate::seam::seam(mesh, ops, fronts, f, g, i)) {
+            let (fronts, keep_out) = (&self.fronts, &self.keep_out);
+            let seamed = |mesh: &mut Mesh, ops: &mut TetOps| {
+                crate::seam::seam(mesh, ops, fronts, f, g, i).and_then(|done| outside(mesh, keep_out, done))
+            };
+            match transaction(mesh, ops, seamed) {
                 Ok(done) => {
                     let node = done.keep;
                     self.report.seams += 1;
@@ -261,7 +281,7 @@ impl Advancer {
         let mut moved = done.moved.clone();
         for _ in 0..self.opts.smoothing_passes {
             for &n in &nodes {
-                if let Ok(m) = hmorph_smooth::smooth_node(mesh, n, None) {
+                if let Some(m) = self.smooth_node(mesh, n, None) {
                     if m.to != m.from {
                         self.report.smoothing_moves += 1;
                         moved.push(n);
@@ -278,8 +298,11 @@ impl Advancer {
     /// such conflict or the merge is refused (the mesh is then as before).
     fn merge_conflicting_tops(&mut self, mesh: &mut Mesh, ops: &mut TetOps, picked: FrontId) -> Option<Step> {
         let (corner, x, y) = self.conflict.take()?;
-        let fronts = &self.fronts;
-        match transaction(mesh, ops, |mesh, ops| crate::seam::merge_tops(mesh, ops, fronts, corner, x, y)) {
+        let (fronts, keep_out) = (&self.fronts, &self.keep_out);
+        let merged = |mesh: &mut Mesh, ops: &mut TetOps| {
+            crate::seam::merge_tops(mesh, ops, fronts, corner, x, y).and_then(|done| outside(mesh, keep_out, done))
+        };
+        match transaction(mesh, ops, merged) {
             Ok(done) => {
                 let node = done.keep;
                 self.report.top_merges += 1;
@@ -632,7 +655,7 @@ impl Advancer {
         let before = ops.counters;
         for _ in 0..self.opts.smoothing_passes {
             for &n in &proto.nodes {
-                if let Ok(m) = hmorph_smooth::smooth_node(mesh, n, Some(&sp)) {
+                if let Some(m) = self.smooth_node(mesh, n, Some(&sp)) {
                     if m.to != m.from {
                         self.report.smoothing_moves += 1;
                         moved.push(n);
@@ -721,6 +744,21 @@ fn push_reversed(out: &mut Vec<[NodeId; 3]>, mesh: &Mesh, f: Option<&Front>) -> 
         out.push([t[0], t[2], t[1]]);
     }
     Ok(())
+}
+
+/// A committed seam or merge as long as no node it moved (each a hex node) lies in a kept-out
+/// region: a merge must not bring a hex into a ball any more than a new hex may.
+fn outside(
+    mesh: &Mesh,
+    keep_out: &[crate::KeepOut],
+    done: crate::seam::SeamDone,
+) -> Result<crate::seam::SeamDone, crate::seam::SeamRefusal> {
+    let inside = done.moved.iter().any(|&n| keep_out.iter().any(|k| k.contains(mesh.pos(n))));
+    if inside {
+        Err(crate::seam::SeamRefusal::KeptOut)
+    } else {
+        Ok(done)
+    }
 }
 
 /// Runs the advancing front to the end on a boundary-constrained tet mesh (boundary quads as
