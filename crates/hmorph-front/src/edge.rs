@@ -203,7 +203,7 @@ fn shorten(
     }
     if movable && mesh.node(m).tag == NodeTag::Interior && !fronts.node_on_front(m) {
         let target = p + (mesh.pos(m) - p) * (h / len);
-        if ops.relocate(mesh, m, target).is_ok() {
+        if relocate_opening(mesh, ops, m, target) {
             work.relocations += 1;
         }
         let now = p.distance(mesh.pos(m));
@@ -215,6 +215,21 @@ fn shorten(
     let change = ops.edge_split(mesh, nk, m, h / now).map_err(|_| FailReason::EdgeDetermination)?;
     work.nodes_added += 1;
     change.new_node.ok_or(FailReason::EdgeDetermination)
+}
+
+/// Relocates interior node `n` towards `target` (Table 1's relocation, which backs off where a
+/// tet would invert); where it stops short, the far faces of the tets that fold at `target` are
+/// flipped away ([`crate::seam::open_link`]) and it moves again. Whether it moved at all. The
+/// paper's 3.8.1 relocates `N_m` to length `h`; the flips let it get there where the tets
+/// round it, not the hexes, are what stops it.
+fn relocate_opening(mesh: &mut Mesh, ops: &mut TetOps, n: NodeId, target: DVec3) -> bool {
+    let moved = match ops.relocate(mesh, n, target) {
+        Ok(f) if f >= 1.0 => return true,
+        Ok(_) => true,
+        Err(_) => false,
+    };
+    let again = crate::seam::open_link(mesh, ops, &[n], target, &[]) && ops.relocate(mesh, n, target).is_ok();
+    moved || again
 }
 
 /// Where the ray from `p` along `v` leaves the star of `nk`.
