@@ -122,24 +122,43 @@ impl Advancer {
         self.keep_out.extend_from_slice(regions);
     }
 
-    /// Whether node `n` lies in a region kept free of hexes.
-    /// 3.11's local smoothing of `n`, except that a move into a kept-out region is undone (the
-    /// node goes back where it was, which is the mesh as it was before the move): the regions
-    /// stay free of hex nodes after a hex forms as well. `None` where the node did not move.
+    /// 3.11's local smoothing of `n`. Where tets round the node stop the move short of its
+    /// target (the smoother backs off or refuses where a tet would invert), their far faces are
+    /// flipped away (`hmorph_tetops::open_link`) and the node is smoothed again: the hexes, not
+    /// the tets ahead of the front, are what the smoothing is for. A move into a kept-out region
+    /// is undone (the node goes back to where that move started, which is the mesh as it was
+    /// before it): the regions stay free of hex nodes after a hex forms as well. The returned
+    /// move runs from where the node was to where it is.
     fn smooth_node(
         &self,
         mesh: &mut Mesh,
+        ops: &mut TetOps,
         n: NodeId,
         proto: Option<&hmorph_smooth::ProtoHex>,
     ) -> Option<hmorph_smooth::SmoothMove> {
-        let m = hmorph_smooth::smooth_node(mesh, n, proto).ok()?;
-        if m.to != m.from && self.keep_out.iter().any(|k| k.contains(m.to)) {
-            mesh.set_pos(n, m.from);
+        use hmorph_smooth::{Outcome, Refused};
+        let into_kept_out =
+            |m: &hmorph_smooth::SmoothMove| m.to != m.from && self.keep_out.iter().any(|k| k.contains(m.to));
+        let first = hmorph_smooth::smooth_node(mesh, n, proto).ok()?;
+        if into_kept_out(&first) {
+            mesh.set_pos(n, first.from);
             return None;
         }
-        Some(m)
+        let stopped_by_tets =
+            matches!(first.outcome, Outcome::BackedOffInversion | Outcome::Refused(Refused::WouldInvert));
+        let Some(goal) = first.target.filter(|_| stopped_by_tets) else { return Some(first) };
+        if !hmorph_tetops::open_link(mesh, ops, &[n], goal, &[]) {
+            return Some(first);
+        }
+        let Ok(again) = hmorph_smooth::smooth_node(mesh, n, proto) else { return Some(first) };
+        if into_kept_out(&again) {
+            mesh.set_pos(n, again.from);
+            return Some(first);
+        }
+        Some(hmorph_smooth::SmoothMove { from: first.from, ..again })
     }
 
+    /// Whether node `n` lies in a region kept free of hexes.
     fn kept_out(&self, mesh: &Mesh, n: NodeId) -> bool {
         self.keep_out.iter().any(|k| k.contains(mesh.pos(n)))
     }
@@ -252,7 +271,7 @@ impl Advancer {
                     let node = done.keep;
                     self.report.seams += 1;
                     self.report.seams_case1 += u64::from(done.case1);
-                    self.finish_seam(mesh, done);
+                    self.finish_seam(mesh, ops, done);
                     return Some(Step::Seam { fronts: [f, g], node });
                 }
                 Err(why) => {
@@ -265,7 +284,7 @@ impl Advancer {
 
     /// After a committed seam: retire the two fronts, rename the fronts the merges touched,
     /// smooth the nodes around the merged node (3.12) and reclassify (3.13).
-    fn finish_seam(&mut self, mesh: &mut Mesh, done: crate::seam::SeamDone) {
+    fn finish_seam(&mut self, mesh: &mut Mesh, ops: &mut TetOps, done: crate::seam::SeamDone) {
         // The first consumed front's quad (a top merge may consume none).
         let face: Option<[NodeId; 4]> = done.consumed.first().and_then(|&f| self.fronts.get(f)).map(|f| f.quad);
         for &g in &done.consumed {
@@ -281,7 +300,7 @@ impl Advancer {
         let mut moved = done.moved.clone();
         for _ in 0..self.opts.smoothing_passes {
             for &n in &nodes {
-                if let Some(m) = self.smooth_node(mesh, n, None) {
+                if let Some(m) = self.smooth_node(mesh, ops, n, None) {
                     if m.to != m.from {
                         self.report.smoothing_moves += 1;
                         moved.push(n);
@@ -306,7 +325,7 @@ impl Advancer {
             Ok(done) => {
                 let node = done.keep;
                 self.report.top_merges += 1;
-                self.finish_seam(mesh, done);
+                self.finish_seam(mesh, ops, done);
                 self.fronts.forget_adjacency();
                 // The front gets its try again with the merged corner.
                 if let Some(f) = self.fronts.get_mut(picked) {
@@ -652,10 +671,9 @@ impl Advancer {
         // 3.11: the hex's nodes, with the proto-hex's new edges (eq. 7's c_k).
         let mut moved: Vec<NodeId> = Vec::new();
         let sp = proto.for_smoothing();
-        let before = ops.counters;
         for _ in 0..self.opts.smoothing_passes {
             for &n in &proto.nodes {
-                if let Some(m) = self.smooth_node(mesh, n, Some(&sp)) {
+                if let Some(m) = self.smooth_node(mesh, ops, n, Some(&sp)) {
                     if m.to != m.from {
                         self.report.smoothing_moves += 1;
                         moved.push(n);
@@ -663,8 +681,6 @@ impl Advancer {
                 }
             }
         }
-        // Smoothing relocates through its own plans; they are not counted by `ops`.
-        ops.counters = before;
         self.reclassify(mesh, &proto.nodes, &moved, &new_ids);
     }
 

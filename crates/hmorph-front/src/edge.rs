@@ -219,7 +219,7 @@ fn shorten(
 
 /// Relocates interior node `n` towards `target` (Table 1's relocation, which backs off where a
 /// tet would invert); where it stops short, the far faces of the tets that fold at `target` are
-/// flipped away ([`crate::seam::open_link`]) and it moves again. Whether it moved at all. The
+/// flipped away ([`hmorph_tetops::open_link`]) and it moves again. Whether it moved at all. The
 /// paper's 3.8.1 relocates `N_m` to length `h`; the flips let it get there where the tets
 /// round it, not the hexes, are what stops it.
 fn relocate_opening(mesh: &mut Mesh, ops: &mut TetOps, n: NodeId, target: DVec3) -> bool {
@@ -228,7 +228,7 @@ fn relocate_opening(mesh: &mut Mesh, ops: &mut TetOps, n: NodeId, target: DVec3)
         Ok(_) => true,
         Err(_) => false,
     };
-    let again = crate::seam::open_link(mesh, ops, &[n], target, &[]) && ops.relocate(mesh, n, target).is_ok();
+    let again = hmorph_tetops::open_link(mesh, ops, &[n], target, &[]) && ops.relocate(mesh, n, target).is_ok();
     moved || again
 }
 

@@ -434,7 +434,8 @@ impl Elem {
 /// Deletes `region` (and the interior nodes only it uses), then merges `gone` into `keep`: the
 /// tets on both go, every other element of `gone` is renamed, front constraints are renamed with
 /// it, and `keep` takes the best position that keeps every element around it positive (where
-/// at every position only tets would fold, their faces are flipped away first: [`open_link`]). Checks
+/// at every position only tets would fold, their faces are flipped away first:
+/// [`hmorph_tetops::open_link`]). Checks
 /// that the elements around `keep` fill exactly the volume the removed and renamed ones filled
 /// (so nothing overlaps) and that no element repeats a node.
 fn merge(
@@ -448,52 +449,8 @@ fn merge(
     merge_opening(mesh, ops, view, gone, keep, region, true)
 }
 
-/// Most flips [`open_link`] makes for one merge.
-pub const MAX_OPENING_FLIPS: usize = 12;
-
-/// Opens the link of nodes about to be merged at `p`: while a tet at one of `nodes` (outside
-/// `region`, and with no second node of `nodes`: those go in the merge) would invert with that
-/// node at `p`, the tet's face opposite the node is flipped away, by swap23 with the tet beyond
-/// or by edge suppression of one of the face's edges, so the node's link holds the tet beyond
-/// instead (the collapse of Table 1 needs `p` inside the link; 3.12 leaves the position to the
-/// collapse). Every flip keeps the mesh valid: flips refuse constrained faces and edges and
-/// inverted tets, and none may remove a tet of `region`. At most [`MAX_OPENING_FLIPS`] flips;
-/// returns whether no tet would invert any more (else the caller rolls back).
-pub fn open_link(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[NodeId], p: DVec3, region: &[TetId]) -> bool {
-    let mut flips = 0;
-    loop {
-        let inverted = nodes.iter().find_map(|&n| {
-            mesh.tets_around(n).find_map(|t| {
-                let v = mesh.tet(t).v;
-                if region.contains(&t) || v.iter().filter(|m| nodes.contains(m)).count() > 1 {
-                    return None;
-                }
-                let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
-                (orient3d(q[0], q[1], q[2], q[3]) <= 0.0)
-                    .then(|| (t, v.iter().position(|&m| m == n).unwrap_or(0) as u8))
-            })
-        });
-        let Some((t, fi)) = inverted else { return true };
-        if flips == MAX_OPENING_FLIPS {
-            return false;
-        }
-        flips += 1;
-        let face = mesh.tet_face(t, fi);
-        // Tried in order, each planned only if the one before is refused.
-        let flipped = std::iter::once(())
-            .map(|_| hmorph_tetops::plan_swap23(mesh, t, fi))
-            .chain((0..3).map(|k| hmorph_tetops::plan_edge_suppress(mesh, face[k], face[(k + 1) % 3])))
-            .flatten()
-            .find(|plan| !plan.remove.iter().any(|r| region.contains(r)));
-        match flipped {
-            Some(plan) if ops.apply(mesh, &plan).is_ok() => {}
-            _ => return false,
-        }
-    }
-}
-
 /// [`merge`], where `may_open` says whether tets that fold at every position may be flipped
-/// away ([`open_link`]) before one more try.
+/// away ([`hmorph_tetops::open_link`]) before one more try.
 fn merge_opening(
     mesh: &mut Mesh,
     ops: &mut TetOps,
@@ -586,7 +543,7 @@ fn merge_opening(
             }
         }
         let (_, p) = open_at.ok_or(SeamRefusal::Inverted)?;
-        if !open_link(mesh, ops, &[keep, gone], p, region) {
+        if !hmorph_tetops::open_link(mesh, ops, &[keep, gone], p, region) {
             return Err(SeamRefusal::Inverted);
         }
         return merge_opening(mesh, ops, view, gone, keep, region, false);
@@ -706,48 +663,4 @@ fn merge_opening(
         return Err(SeamRefusal::Topology);
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use hmorph_topo::surface::{generate, prepare_surface, CheckOptions};
-    use hmorph_topo::{validate, NodeTag};
-
-    /// Moving an interior node past a face of one of its tets folds that tet; `open_link` must
-    /// flip until no tet at the node folds at the new position, and keep the mesh valid whether
-    /// it succeeds or not. It succeeds for 280 of the 752 moves here; the others fold more tets
-    /// than a flip each can open, or run into the cube's faces, which never flip.
-    #[test]
-    fn opening_a_link_unfolds_every_tet_at_the_new_position() {
-        let p = prepare_surface(generate::cube(4, 1.0), &CheckOptions::default()).unwrap();
-        let mut ops = TetOps::default();
-        let (mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
-        let interior: Vec<NodeId> =
-            mesh.node_ids().filter(|&n| mesh.node(n).tag == NodeTag::Interior).take(30).collect();
-        let (mut tried, mut opened) = (0, 0);
-        for n in interior {
-            for t in mesh.tets_around(n).collect::<Vec<_>>() {
-                let v = mesh.tet(t).v;
-                let k = v.iter().position(|&m| m == n).unwrap();
-                let c = mesh.tet_face(t, k as u8).iter().map(|&m| mesh.pos(m)).sum::<DVec3>() / 3.0;
-                let target = mesh.pos(n) + (c - mesh.pos(n)) * 1.3;
-                let mut m = mesh.clone();
-                let mut o = TetOps::default();
-                tried += 1;
-                let ok = open_link(&mut m, &mut o, &[n], target, &[]);
-                assert!(validate(&m).is_empty(), "opening the link of {n} left an invalid mesh");
-                if ok {
-                    opened += 1;
-                    for u in m.tets_around(n) {
-                        let q = m.tet(u).v.map(|x| if x == n { target } else { m.pos(x) });
-                        assert!(orient3d(q[0], q[1], q[2], q[3]) > 0.0, "tet {u} still folds at the new position");
-                    }
-                    assert!(o.counters.swap23 + o.counters.edge_suppress > 0, "opened without a flip");
-                }
-            }
-        }
-        assert!(tried > 100, "too few moves to test with: {tried}");
-        assert!(opened * 4 > tried, "opened only {opened} of {tried}");
-    }
 }

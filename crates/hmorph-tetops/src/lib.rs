@@ -28,6 +28,7 @@
 mod collapse;
 mod delaunay;
 mod flips;
+mod open;
 mod outcome;
 mod plan;
 mod relocate;
@@ -40,6 +41,7 @@ pub use delaunay::{
     plan_insert_local, star_shaped_within, Inserter, Location,
 };
 pub use flips::{plan_swap22, plan_swap23, plan_swap32, plan_swap44, ring_triangle_tets};
+pub use open::{open_link, MAX_OPENING_FLIPS};
 pub use outcome::{Change, Counters, OpKind, Refusal};
 pub use plan::{Plan, NEW_NODE};
 pub use relocate::{plan_relocate, star_positive_at, Hold, BISECTION_STEPS};
