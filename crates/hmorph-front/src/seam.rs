@@ -169,7 +169,7 @@ pub fn seam(
                 let mut view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
                 let tried = pick(mesh, c, d).and_then(|(keep, gone)| {
                     recover(mesh, ops, keep, gone, &[[pivot, c, d]])?;
-                    merge(mesh, ops, &mut view, gone, keep, &[])?;
+                    merge(mesh, ops, &mut view, gone, keep, &[], true)?;
                     finish(mesh, ops, view, f, g, vec![keep], true)
                 });
                 match tried {
@@ -211,7 +211,7 @@ pub fn merge_tops(
     let mut view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
     // Both movable: `x` stays (as `pick` would choose).
     recover(mesh, ops, x, y, &[[corner, x, y]])?;
-    merge(mesh, ops, &mut view, y, x, &[])?;
+    merge(mesh, ops, &mut view, y, x, &[], true)?;
     Ok(view.into_done(x, vec![x], false))
 }
 
@@ -293,7 +293,7 @@ fn case2(mesh: &mut Mesh, ops: &mut TetOps, view: &mut View, f: FrontId, g: Fron
         }
     }
     view.consumed.extend([f, g]);
-    merge(mesh, ops, view, gone, keep, &region)?;
+    merge(mesh, ops, view, gone, keep, &region, true)?;
     Ok(keep)
 }
 
@@ -433,25 +433,12 @@ impl Elem {
 
 /// Deletes `region` (and the interior nodes only it uses), then merges `gone` into `keep`: the
 /// tets on both go, every other element of `gone` is renamed, front constraints are renamed with
-/// it, and `keep` takes the best position that keeps every element around it positive (where
-/// at every position only tets would fold, their faces are flipped away first:
-/// [`hmorph_tetops::open_link`]). Checks
-/// that the elements around `keep` fill exactly the volume the removed and renamed ones filled
-/// (so nothing overlaps) and that no element repeats a node.
+/// it, and `keep` takes the best position that keeps every element around it positive. Where
+/// at every position only tets would fold and `may_open` is set, their far faces are flipped
+/// away first ([`hmorph_tetops::open_link`]) and the merge is tried once more. Checks that the
+/// elements around `keep` fill exactly the volume the removed and renamed ones filled (so
+/// nothing overlaps) and that no element repeats a node.
 fn merge(
-    mesh: &mut Mesh,
-    ops: &mut TetOps,
-    view: &mut View,
-    gone: NodeId,
-    keep: NodeId,
-    region: &[TetId],
-) -> Result<(), SeamRefusal> {
-    merge_opening(mesh, ops, view, gone, keep, region, true)
-}
-
-/// [`merge`], where `may_open` says whether tets that fold at every position may be flipped
-/// away ([`hmorph_tetops::open_link`]) before one more try.
-fn merge_opening(
     mesh: &mut Mesh,
     ops: &mut TetOps,
     view: &mut View,
@@ -546,7 +533,7 @@ fn merge_opening(
         if !hmorph_tetops::open_link(mesh, ops, &[keep, gone], p, region) {
             return Err(SeamRefusal::Inverted);
         }
-        return merge_opening(mesh, ops, view, gone, keep, region, false);
+        return merge(mesh, ops, view, gone, keep, region, false);
     }
     let (_, p) = best.ok_or(SeamRefusal::Inverted)?;
     // Apply: remove, move, add back renamed.
