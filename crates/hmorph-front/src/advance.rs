@@ -138,7 +138,7 @@ impl Advancer {
     ) -> Option<hmorph_smooth::SmoothMove> {
         use hmorph_smooth::{Outcome, Refused};
         let into_kept_out =
-            |m: &hmorph_smooth::SmoothMove| m.to != m.from && self.keep_out.iter().any(|k| k.contains(m.to));
+            |m: &hmorph_smooth::SmoothMove| m.to != m.from && crate::KeepOut::any_contains(&self.keep_out, m.to);
         let first = hmorph_smooth::smooth_node(mesh, n, proto).ok()?;
         if into_kept_out(&first) {
             mesh.set_pos(n, first.from);
@@ -160,7 +160,7 @@ impl Advancer {
 
     /// Whether node `n` lies in a region kept free of hexes.
     fn kept_out(&self, mesh: &Mesh, n: NodeId) -> bool {
-        self.keep_out.iter().any(|k| k.contains(mesh.pos(n)))
+        crate::KeepOut::any_contains(&self.keep_out, mesh.pos(n))
     }
 
     /// The fronts.
@@ -769,7 +769,7 @@ fn outside(
     keep_out: &[crate::KeepOut],
     done: crate::seam::SeamDone,
 ) -> Result<crate::seam::SeamDone, crate::seam::SeamRefusal> {
-    let inside = done.moved.iter().any(|&n| keep_out.iter().any(|k| k.contains(mesh.pos(n))));
+    let inside = done.moved.iter().any(|&n| crate::KeepOut::any_contains(keep_out, mesh.pos(n)));
     if inside {
         Err(crate::seam::SeamRefusal::KeptOut)
     } else {

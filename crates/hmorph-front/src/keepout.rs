@@ -28,6 +28,11 @@ impl KeepOut {
     pub fn contains(&self, p: DVec3) -> bool {
         p.distance_squared(self.centre) <= self.radius * self.radius
     }
+
+    /// Whether `p` lies in any of `regions`.
+    pub fn any_contains(regions: &[KeepOut], p: DVec3) -> bool {
+        regions.iter().any(|k| k.contains(p))
+    }
 }
 
 #[cfg(test)]

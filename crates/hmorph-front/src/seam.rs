@@ -499,36 +499,31 @@ fn merge(
     } else {
         vec![mesh.pos(keep).lerp(mesh.pos(gone), 0.5), mesh.pos(keep), mesh.pos(gone)]
     };
+    // One pass per candidate: the worst quality where every element is positive; else, where
+    // only tets fold, how many (the link may be opened there).
     let mut best: Option<(f64, DVec3)> = None;
+    let mut open_at: Option<(usize, DVec3)> = None;
     for &p in &candidates {
         let pos = |n: NodeId| if n == keep { p } else { mesh.pos(n) };
-        let worst = renamed.iter().chain(&stay).try_fold(f64::INFINITY, |w, el| el.measure(&pos).1.map(|q| w.min(q)));
-        if let Some(w) = worst {
-            if best.is_none_or(|(b, _)| w > b) {
-                best = Some((w, p));
+        let (mut worst, mut folded, mut fits) = (f64::INFINITY, 0usize, true);
+        for el in renamed.iter().chain(&stay) {
+            match (el.measure(&pos).1, el) {
+                (Some(q), _) => worst = worst.min(q),
+                (None, Elem::Tet(_)) => folded += 1,
+                (None, _) => fits = false,
             }
+        }
+        if fits && folded == 0 {
+            if best.is_none_or(|(b, _)| worst > b) {
+                best = Some((worst, p));
+            }
+        } else if fits && open_at.is_none_or(|(f, _)| folded < f) {
+            open_at = Some((folded, p));
         }
     }
     if best.is_none() && may_open {
-        // The hexes and pyramids fit but tets fold: open the link at the position where they
-        // fit best (fewest folded tets), then merge again.
-        let mut open_at: Option<(usize, DVec3)> = None;
-        for &p in &candidates {
-            let pos = |n: NodeId| if n == keep { p } else { mesh.pos(n) };
-            let mut folded = 0;
-            let mut fits = true;
-            for el in renamed.iter().chain(&stay) {
-                if el.measure(&pos).1.is_none() {
-                    match el {
-                        Elem::Tet(_) => folded += 1,
-                        _ => fits = false,
-                    }
-                }
-            }
-            if fits && open_at.is_none_or(|(f, _)| folded < f) {
-                open_at = Some((folded, p));
-            }
-        }
+        // The hexes and pyramids fit but tets fold: open the link at the position where the
+        // fewest fold, then merge again.
         let (_, p) = open_at.ok_or(SeamRefusal::Inverted)?;
         if !hmorph_tetops::open_link(mesh, ops, &[keep, gone], p, region) {
             return Err(SeamRefusal::Inverted);

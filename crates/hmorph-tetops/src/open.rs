@@ -12,13 +12,14 @@ use hmorph_topo::Mesh;
 /// Most flips [`open_link`] makes for one call.
 pub const MAX_OPENING_FLIPS: usize = 12;
 
-/// Opens the link of nodes about to move (or be merged) to `p`: while a tet at one of `nodes` (outside
-/// `region`, and with no second node of `nodes`: those go in the merge) would invert with that
-/// node at `p`, the tet's face opposite the node is flipped away, by swap23 with the tet beyond
-/// or by edge suppression of one of the face's edges, so the node's link holds the tet beyond
-/// instead (a relocation or the collapse of Table 1 needs `p` inside the link). Every flip keeps the mesh valid: flips refuse constrained faces and edges and
-/// inverted tets, and none may remove a tet of `region`. At most [`MAX_OPENING_FLIPS`] flips;
-/// returns whether no tet would invert any more (else the caller rolls back).
+/// Opens the link of nodes about to move (or be merged) to `p`: while a tet at one of `nodes`
+/// (outside `region`, and with no second node of `nodes`: those go in the merge) would invert
+/// with that node at `p`, the tet's face opposite the node is flipped away, by swap23 with the
+/// tet beyond or by edge suppression of one of the face's edges, so the node's link holds the
+/// tet beyond instead (a relocation or the collapse of Table 1 needs `p` inside the link). Every
+/// flip keeps the mesh valid: flips refuse constrained faces and edges and inverted tets, and
+/// none may remove a tet of `region`. At most [`MAX_OPENING_FLIPS`] flips; returns whether no
+/// tet would invert any more (else the caller rolls back, or keeps the valid flipped mesh).
 pub fn open_link(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[NodeId], p: DVec3, region: &[TetId]) -> bool {
     let mut flips = 0;
     loop {
