@@ -10,7 +10,7 @@ use crate::params::FrontOptions;
 use crate::planar;
 use crate::proto::{diagonal_edge, side_diagonal, ProtoHex, BASE_DIAGONAL, TOP_DIAGONAL};
 use crate::report::FrontReport;
-use crate::state::{adjacent, adjacents, classify_all, state_from, STATE_ANGLE};
+use crate::state::{adjacent, classify_all, state_from, STATE_ANGLE};
 use crate::store::Adjacents;
 use crate::store::{is_front_constraint, Fronts};
 use hmorph_recover::recovery::{transaction, RecoveryStats};
@@ -187,7 +187,6 @@ impl Advancer {
         // tet mesh as the tet stage left it (already improved there).
         if let Some(l) = self.fronts.next_level() {
             if self.level.is_some_and(|done| l > done) && self.opts.level_cleanup {
-                self.fronts.forget_adjacency();
                 let (flips, moves) = crate::cleanup::improve_all(mesh, ops, &mut self.unimproved);
                 self.report.cleanup_flips += flips as u64;
                 self.report.cleanup_moves += moves as u64;
@@ -201,8 +200,6 @@ impl Advancer {
             }
         }
         if let Some(seamed) = self.seam_pending(mesh, ops) {
-            // A seam moves and merges front nodes.
-            self.fronts.forget_adjacency();
             return Some(seamed);
         }
         let picked = self.fronts.pop()?;
@@ -221,8 +218,6 @@ impl Advancer {
                 let base = formed.proto.base;
                 let hex = formed.hex;
                 self.finish(mesh, ops, formed);
-                // The local smoothing of 3.11 moved front nodes.
-                self.fronts.forget_adjacency();
                 Some(Step::Hex { hex, picked, base })
             }
             Err(reason) => {
@@ -326,7 +321,6 @@ impl Advancer {
                 let node = done.keep;
                 self.report.top_merges += 1;
                 self.finish_seam(mesh, ops, done);
-                self.fronts.forget_adjacency();
                 // The front gets its try again with the merged corner.
                 if let Some(f) = self.fronts.get_mut(picked) {
                     if f.is_live() && f.failures < self.opts.max_attempts {
@@ -709,7 +703,7 @@ impl Advancer {
             if new_ids.contains(&f) {
                 continue;
             }
-            let adj = adjacents(mesh, &self.fronts, f);
+            let adj = self.fronts.adjacents_cached(mesh, f);
             self.queue_seams(f, &adj);
             let s = state_from(&adj);
             let Some(front) = self.fronts.get_mut(f) else { continue };
@@ -728,7 +722,7 @@ impl Advancer {
             }
         }
         for &f in new_ids {
-            let adj = adjacents(mesh, &self.fronts, f);
+            let adj = self.fronts.adjacents_cached(mesh, f);
             self.queue_seams(f, &adj);
             let s = state_from(&adj);
             if let Some(front) = self.fronts.get_mut(f) {

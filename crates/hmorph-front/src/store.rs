@@ -3,6 +3,7 @@
 
 use crate::error::FrontError;
 use crate::front::{Front, FrontId, FrontStatus};
+use hmorph_topo::geom::Diagonal;
 use hmorph_topo::mesh::{ConstrainedFace, ConstraintId, ConstraintKind, NodeId};
 use hmorph_topo::surface::Face;
 use hmorph_topo::Mesh;
@@ -20,9 +21,40 @@ pub struct Fronts {
     /// level -> the five state lists (index = number of edges with alpha < 3pi/4), each a stack
     /// of (front, stamp); an entry whose stamp is not the front's current one is stale.
     lists: BTreeMap<u32, [Vec<(FrontId, u32)>; 5]>,
-    /// The adjacent fronts and alphas (`state::adjacents`) of the fronts lambda traversals have
-    /// visited since the fronts or their nodes last changed: see [`Fronts::adjacents_cached`].
-    adjacency: RefCell<FxHashMap<FrontId, Adjacents>>,
+    /// The adjacent fronts and alphas (`state::adjacents`) last computed for each front, with
+    /// what they were computed from: see [`Fronts::adjacents_cached`].
+    adjacency: RefCell<FxHashMap<FrontId, RememberedAdjacents>>,
+    /// Bumped at every insert, retire and rename (the fronts' topology changed).
+    topo_clock: u64,
+    /// Per node, the `topo_clock` of the last insert, retire or rename of a front at it.
+    topo_stamps: Vec<u64>,
+}
+
+/// Most fronts sharing an edge with a front whose answer is remembered (a manifold front has
+/// four).
+const MAX_NEIGHBOURS: usize = 6;
+
+/// Most nodes a remembered answer depends on: the front's four, and two more for each front
+/// sharing one of its edges.
+const MAX_DEPENDENCIES: usize = 4 + 2 * MAX_NEIGHBOURS;
+
+/// A [`Fronts::adjacents_cached`] answer and everything it was computed from: the nodes whose
+/// positions it read (bit for bit), the fronts whose normals it took with the diagonals they had
+/// (a normal is the mean of the two triangles'), and the moment of the fronts' topology.
+#[derive(Clone, Debug)]
+struct RememberedAdjacents {
+    adjacents: Adjacents,
+    topo: u64,
+    len: usize,
+    nodes: [NodeId; MAX_DEPENDENCIES],
+    pos: [[u64; 3]; MAX_DEPENDENCIES],
+    fronts_len: usize,
+    fronts: [(FrontId, Option<Diagonal>); 1 + MAX_NEIGHBOURS],
+}
+
+fn pos_bits(mesh: &Mesh, n: NodeId) -> [u64; 3] {
+    let p = mesh.pos(n);
+    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
 }
 
 /// The adjacent front and alpha at each of a front's four edges.
@@ -70,7 +102,7 @@ impl Fronts {
 
     /// Adds a front (live) and indexes it at its nodes; returns its id.
     pub fn insert(&mut self, front: Front) -> FrontId {
-        self.forget_adjacency();
+        self.stamp_topology(front.quad);
         let id = self.fronts.len() as FrontId;
         for &n in &front.quad {
             let n = n as usize;
@@ -85,7 +117,10 @@ impl Fronts {
 
     /// Marks front `f` done and drops it from the node index.
     pub fn retire(&mut self, f: FrontId) {
-        self.forget_adjacency();
+        let Some(quad) = self.fronts.get(f as usize).map(|fr| fr.quad) else {
+            return;
+        };
+        self.stamp_topology(quad);
         let Some(front) = self.fronts.get_mut(f as usize) else {
             return;
         };
@@ -100,7 +135,11 @@ impl Fronts {
     /// Gives live front `f` a new quad and constraint (a seam merged one of its nodes into
     /// another), keeping the node index in step.
     pub fn rename(&mut self, f: FrontId, quad: [NodeId; 4], constraint: ConstraintId) {
-        self.forget_adjacency();
+        let Some(old) = self.fronts.get(f as usize).map(|fr| fr.quad) else {
+            return;
+        };
+        self.stamp_topology(old);
+        self.stamp_topology(quad);
         let Some(front) = self.fronts.get_mut(f as usize) else {
             return;
         };
@@ -124,28 +163,94 @@ impl Fronts {
         }
     }
 
-    /// `state::adjacents` of front `f`, remembered until [`Fronts::forget_adjacency`] (or a
-    /// front is inserted, retired or renamed). The lambda traversal of every attempt visits up to
-    /// 256 fronts, and the attempts between two hexes visit mostly the same ones (on
-    /// cube_cyls_fine the traversals were a fifth of the front's time). The caller must forget
-    /// whenever a front node may have moved (the advancer does after every hex and seam, and a
-    /// failed attempt puts every node back). Debug builds check every answer against a fresh one.
-    pub fn adjacents_cached(&self, mesh: &Mesh, f: FrontId) -> Adjacents {
-        if let Some(&a) = self.adjacency.borrow().get(&f) {
-            debug_assert!(
-                same_adjacents(&a, &crate::state::adjacents(mesh, self, f)),
-                "front {f}: remembered adjacents are stale"
-            );
-            return a;
+    /// Marks the fronts' topology at the nodes of `quad` changed (a front there was inserted,
+    /// retired or renamed).
+    fn stamp_topology(&mut self, quad: [NodeId; 4]) {
+        self.topo_clock += 1;
+        for n in quad {
+            let n = n as usize;
+            if self.topo_stamps.len() <= n {
+                self.topo_stamps.resize(n + 1, 0);
+            }
+            self.topo_stamps[n] = self.topo_clock;
         }
-        let a = crate::state::adjacents(mesh, self, f);
-        self.adjacency.borrow_mut().insert(f, a);
-        a
     }
 
-    /// Forgets every remembered [`Fronts::adjacents_cached`] answer.
-    pub fn forget_adjacency(&self) {
-        self.adjacency.borrow_mut().clear();
+    /// `state::adjacents` of front `f`, remembered with what it was computed from and reused
+    /// while that is unchanged. The answer reads the positions of `f`'s nodes and of the other
+    /// two nodes of every live front on one of `f`'s edges, and which fronts are at `f`'s nodes;
+    /// it is reused only while none of those positions differs by a bit and no front at any of
+    /// those nodes was inserted, retired or renamed, so it is always the answer a fresh
+    /// computation gives (debug builds check every reuse against one). Nothing needs to be
+    /// forgotten after a move or a rollback. The lambda traversal of every attempt visits up to
+    /// 256 fronts, and reclassification after each hex a ring of fronts around it, mostly the
+    /// same ones from one hex to the next (on cube_cyls_fine the adjacency was a sixth of the
+    /// front's time when the answers were forgotten after every hex).
+    pub fn adjacents_cached(&self, mesh: &Mesh, f: FrontId) -> Adjacents {
+        if let Some(r) = self.adjacency.borrow().get(&f) {
+            if self.still_valid(mesh, r) {
+                debug_assert!(
+                    same_adjacents(&r.adjacents, &crate::state::adjacents(mesh, self, f)),
+                    "front {f}: remembered adjacents are stale"
+                );
+                return r.adjacents;
+            }
+        }
+        let adjacents = crate::state::adjacents(mesh, self, f);
+        if let Some(r) = self.remember(mesh, f, adjacents) {
+            self.adjacency.borrow_mut().insert(f, r);
+        }
+        adjacents
+    }
+
+    /// Whether nothing a remembered answer was computed from has changed.
+    fn still_valid(&self, mesh: &Mesh, r: &RememberedAdjacents) -> bool {
+        (0..r.len).all(|i| {
+            let n = r.nodes[i];
+            self.topo_stamps.get(n as usize).is_none_or(|&t| t <= r.topo) && pos_bits(mesh, n) == r.pos[i]
+        }) && r.fronts[..r.fronts_len].iter().all(|&(g, d)| self.get(g).is_some_and(|fr| fr.diagonal(mesh) == d))
+    }
+
+    /// What `state::adjacents` of `f` reads: `None` when it is more than [`MAX_DEPENDENCIES`]
+    /// nodes (such an answer is not remembered).
+    fn remember(&self, mesh: &Mesh, f: FrontId, adjacents: Adjacents) -> Option<RememberedAdjacents> {
+        let quad = self.get(f)?.quad;
+        let mut r = RememberedAdjacents {
+            adjacents,
+            topo: self.topo_clock,
+            len: 0,
+            nodes: [0; MAX_DEPENDENCIES],
+            pos: [[0; 3]; MAX_DEPENDENCIES],
+            fronts_len: 1,
+            fronts: [(f, self.get(f)?.diagonal(mesh)); 1 + MAX_NEIGHBOURS],
+        };
+        for n in quad {
+            r.nodes[r.len] = n;
+            r.pos[r.len] = pos_bits(mesh, n);
+            r.len += 1;
+        }
+        for i in 0..4 {
+            let (a, b) = (quad[i], quad[(i + 1) % 4]);
+            for &g in self.at_node(a) {
+                let Some(other) = self.get(g) else { continue };
+                if g == f {
+                    continue;
+                }
+                if let Some(j) = (0..4).find(|&j| other.quad[j] == b && other.quad[(j + 1) % 4] == a) {
+                    if r.fronts_len == r.fronts.len() {
+                        return None;
+                    }
+                    r.fronts[r.fronts_len] = (g, other.diagonal(mesh));
+                    r.fronts_len += 1;
+                    for n in [other.quad[(j + 2) % 4], other.quad[(j + 3) % 4]] {
+                        r.nodes[r.len] = n;
+                        r.pos[r.len] = pos_bits(mesh, n);
+                        r.len += 1;
+                    }
+                }
+            }
+        }
+        Some(r)
     }
 
     /// Front `f`, if it exists.
