@@ -248,8 +248,8 @@ pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) 
         return Ok(mv);
     };
     mv.target = Some(goal);
-    let safe = match plan_relocate(mesh, n, goal) {
-        Ok((_, f)) => f,
+    let (first, safe) = match plan_relocate(mesh, n, goal) {
+        Ok(planned) => planned,
         Err(Refusal::InvertedElement(_)) => {
             mv.outcome = Outcome::Refused(Refused::WouldInvert);
             return Ok(mv);
@@ -259,25 +259,29 @@ pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) 
     };
     let at = |t: f64| from + (goal - from) * t;
     let mut fraction = safe;
-    let mut found = false;
+    let mut found = None;
     for _ in 0..=QUALITY_BACKOFFS {
-        if worst_hex_sj_at(mesh, n, at(fraction)) >= before {
-            found = true;
+        let worst = worst_hex_sj_at(mesh, n, at(fraction));
+        if worst >= before {
+            found = Some(worst);
             break;
         }
         fraction *= 0.5;
     }
-    if !found {
+    let Some(worst_there) = found else {
         mv.outcome = Outcome::Refused(Refused::QualityWouldFall);
         return Ok(mv);
-    }
-    // The relocation itself: a fraction of a feasible move is feasible (the feasible set is
-    // convex), so this plan makes the whole of it; its own back-off would only shorten it.
-    let (plan, f2) = plan_relocate(mesh, n, at(fraction))?;
+    };
+    // The relocation itself. Without a quality back-off it is the first plan, which goes to
+    // `at(safe)`, a point its own check found valid. Else a fraction of a feasible move is
+    // feasible (the feasible set is convex), so a new plan makes the whole of it; its own
+    // back-off would only shorten it.
+    let (plan, f2) = if fraction == safe { (first, 1.0) } else { plan_relocate(mesh, n, at(fraction))? };
     plan.apply(mesh)?;
     mv.to = mesh.pos(n);
     mv.fraction = fraction * f2;
-    mv.worst_sj_after = worst_hex_sj_at(mesh, n, mv.to);
+    // Measured above where the node went where the loop put it (the usual case).
+    mv.worst_sj_after = if mv.to == at(fraction) { worst_there } else { worst_hex_sj_at(mesh, n, mv.to) };
     if mv.worst_sj_after < before {
         // Only reachable if the relocation shortened the move below the checked fraction.
         mesh.set_pos(n, from);
