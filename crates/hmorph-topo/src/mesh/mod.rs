@@ -387,8 +387,20 @@ impl Mesh {
         let mut same = None;
         let mut opposite = None;
         let [a, b, c] = tri;
-        for t in self.tets_around(a) {
+        // Every tet on the triangle is in the star of each of its nodes: the smallest is read.
+        let (la, lb, lc) = (self.stars[a as usize].len(), self.stars[b as usize].len(), self.stars[c as usize].len());
+        let n = if lb < la && lb <= lc {
+            b
+        } else if lc < la && lc < lb {
+            c
+        } else {
+            a
+        };
+        for t in self.tets_around(n) {
             let v = self.tets[t as usize].v;
+            if !(v.contains(&a) && v.contains(&b) && v.contains(&c)) {
+                continue;
+            }
             // The face of t made of a, b, c is opposite the node that is none of them.
             let Some(f) = (0..4).find(|&i| v[i] != a && v[i] != b && v[i] != c) else {
                 continue;
@@ -420,7 +432,9 @@ impl Mesh {
 
     /// Whether `a-b` is an edge of some tet.
     pub fn tet_edge_exists(&self, a: NodeId, b: NodeId) -> bool {
-        self.tets_around(a).any(|t| self.tets[t as usize].v.contains(&b))
+        // The answer is the same from either end; the smaller star is read.
+        let (x, y) = if self.stars[b as usize].len() < self.stars[a as usize].len() { (b, a) } else { (a, b) };
+        self.tets_around(x).any(|t| self.tets[t as usize].v.contains(&y))
     }
 
     /// A tet that has edge `a-b`, if any.
