@@ -266,6 +266,7 @@ impl Advancer {
                     let node = done.keep;
                     self.report.seams += 1;
                     self.report.seams_case1 += u64::from(done.case1);
+                    self.report.seams_planar += u64::from(done.planar);
                     self.finish_seam(mesh, ops, done);
                     return Some(Step::Seam { fronts: [f, g], node });
                 }

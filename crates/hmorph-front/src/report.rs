@@ -20,6 +20,9 @@ pub struct FrontReport {
     pub seams: u64,
     /// Of those, the ones that started as case 1 (one common edge).
     pub seams_case1: u64,
+    /// Of those, the ones whose two quads split on different diagonals: the merged face was made
+    /// planar (its kept node moved onto the plane of the other three) and its nodes pinned.
+    pub seams_planar: u64,
     /// Seams backed off, by reason.
     pub seam_refusals: BTreeMap<crate::seam::SeamRefusal, u64>,
     /// Side edges taken by closure resolution (categories 1 and 2 of 3.8.2).

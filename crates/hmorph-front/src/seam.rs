@@ -45,7 +45,8 @@ pub enum SeamRefusal {
     /// Both nodes to merge are fixed (input or pinned nodes), which never move.
     FixedNodes,
     /// The quads split on diagonals that would differ once merged, so the hexes on the two sides
-    /// of the merged face would measure it differently.
+    /// of the merged face would measure it differently, and the face could not be made planar
+    /// (its three shared nodes are collinear, or the kept node is fixed off their plane).
     Diagonal,
     /// The edge or a triangle closing the region between the fronts could not be recovered.
     Recovery,
@@ -84,6 +85,9 @@ pub struct SeamDone {
     pub renamed: Vec<(FrontId, [NodeId; 4], ConstraintId)>,
     /// Whether case 1 came first.
     pub case1: bool,
+    /// Whether the two quads split on different diagonals, so the merged face was made planar
+    /// and its nodes pinned.
+    pub planar: bool,
 }
 
 /// The fronts as the seam sees them: the store's quads, with the renames of this seam on top.
@@ -119,10 +123,10 @@ impl View<'_> {
 
     /// The record of a committed merge for the front store: the consumed fronts, and the renames
     /// of the fronts that stay.
-    fn into_done(self, keep: NodeId, moved: Vec<NodeId>, case1: bool) -> SeamDone {
+    fn into_done(self, keep: NodeId, moved: Vec<NodeId>, case1: bool, planar: bool) -> SeamDone {
         let consumed = self.consumed;
         let renamed = self.renamed.into_iter().filter(|r| !consumed.contains(&r.0)).collect();
-        SeamDone { keep, moved, consumed, renamed, case1 }
+        SeamDone { keep, moved, consumed, renamed, case1, planar }
     }
 }
 
@@ -169,7 +173,7 @@ pub fn seam(
                 let mut view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
                 let tried = pick(mesh, c, d).and_then(|(keep, gone)| {
                     recover(mesh, ops, keep, gone, &[[pivot, c, d]])?;
-                    merge(mesh, ops, &mut view, gone, keep, &[], true)?;
+                    merge(mesh, ops, &mut view, gone, keep, &[], Placement::ANYWHERE)?;
                     finish(mesh, ops, view, f, g, vec![keep], true)
                 });
                 match tried {
@@ -211,8 +215,8 @@ pub fn merge_tops(
     let mut view = View { fronts, renamed: Vec::new(), consumed: Vec::new() };
     // Both movable: `x` stays (as `pick` would choose).
     recover(mesh, ops, x, y, &[[corner, x, y]])?;
-    merge(mesh, ops, &mut view, y, x, &[], true)?;
-    Ok(view.into_done(x, vec![x], false))
+    merge(mesh, ops, &mut view, y, x, &[], Placement::ANYWHERE)?;
+    Ok(view.into_done(x, vec![x], false, false))
 }
 
 /// Case 2 on the fronts as `view` has them now, and the seam's record.
@@ -225,11 +229,11 @@ fn finish(
     mut moved: Vec<NodeId>,
     case1: bool,
 ) -> Result<SeamDone, SeamRefusal> {
-    let keep = case2(mesh, ops, &mut view, f, g)?;
+    let (keep, planar) = case2(mesh, ops, &mut view, f, g)?;
     moved.push(keep);
     moved.sort_unstable();
     moved.dedup();
-    Ok(view.into_done(keep, moved, case1))
+    Ok(view.into_done(keep, moved, case1, planar))
 }
 
 /// Which of `x`, `y` stays: a fixed (input or pinned) node if there is one (it cannot move),
@@ -253,8 +257,15 @@ fn recover(mesh: &mut Mesh, ops: &mut TetOps, a: NodeId, b: NodeId, tris: &[[Nod
     ok.then_some(()).ok_or(SeamRefusal::Recovery)
 }
 
-/// Case 2 on the current quads of `f` and `g`; returns the kept node.
-fn case2(mesh: &mut Mesh, ops: &mut TetOps, view: &mut View, f: FrontId, g: FrontId) -> Result<NodeId, SeamRefusal> {
+/// Case 2 on the current quads of `f` and `g`; returns the kept node, and whether the merged
+/// face was made planar (the quads split on different diagonals).
+fn case2(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    view: &mut View,
+    f: FrontId,
+    g: FrontId,
+) -> Result<(NodeId, bool), SeamRefusal> {
     let (fq, fc) = view.quad(f).ok_or(SeamRefusal::Shape)?;
     let (gq, gc) = view.quad(g).ok_or(SeamRefusal::Shape)?;
     let e = *fq.iter().find(|n| !gq.contains(n)).ok_or(SeamRefusal::Shape)?;
@@ -271,9 +282,21 @@ fn case2(mesh: &mut Mesh, ops: &mut TetOps, view: &mut View, f: FrontId, g: Fron
     }
     let fd = diagonal_edge(fq, mesh.constraint(fc).diagonal);
     let gd = diagonal_edge(gq, mesh.constraint(gc).diagonal);
-    if !fd.contains(&b) || !gd.contains(&b) {
-        return Err(SeamRefusal::Diagonal);
-    }
+    // Split on different diagonals (one through `b`, the other not: both off it would be one
+    // triangle with a hex on each side), the two hexes would measure the merged face on
+    // different splits, which hold the same volume only if it is planar: the kept node then goes
+    // onto the plane of `a b c`, and the face's nodes are pinned.
+    let mismatch = !fd.contains(&b) || !gd.contains(&b);
+    let plane = if mismatch {
+        let (pa, pb, pc) = (mesh.pos(a), mesh.pos(b), mesh.pos(c));
+        let n = (pb - pa).cross(pc - pa).normalize_or_zero();
+        if n == DVec3::ZERO {
+            return Err(SeamRefusal::Diagonal);
+        }
+        Some((pa, n))
+    } else {
+        None
+    };
     let (keep, gone) = pick(mesh, e, x)?;
     recover(mesh, ops, e, x, &[[e, x, c], [e, x, a]])?;
     // The region's faces, outward: the fronts' triangles reversed (they look into the region),
@@ -293,8 +316,19 @@ fn case2(mesh: &mut Mesh, ops: &mut TetOps, view: &mut View, f: FrontId, g: Fron
         }
     }
     view.consumed.extend([f, g]);
-    merge(mesh, ops, view, gone, keep, &region, true)?;
-    Ok(keep)
+    merge(mesh, ops, view, gone, keep, &region, Placement { may_open: true, plane })?;
+    if plane.is_some() {
+        // The two hexes split the merged face on different diagonals: it holds their volumes
+        // together only while it stays planar, so its nodes are pinned (as `planar.rs` does).
+        let face = [keep, c, b, a];
+        if !crate::planar::is_planar(mesh, face) {
+            return Err(SeamRefusal::Diagonal);
+        }
+        for n in face {
+            mesh.pin_node(n);
+        }
+    }
+    Ok((keep, plane.is_some()))
 }
 
 /// Whether face `fi` of tet `t` has no tet beyond and is not a constrained triangle (a hole).
@@ -431,11 +465,26 @@ impl Elem {
     }
 }
 
+/// Where a merge may put the node it keeps.
+#[derive(Clone, Copy, Debug)]
+struct Placement {
+    /// Where only tets fold at every position, their far faces may be flipped away once.
+    may_open: bool,
+    /// A plane the node must end on (a point of it and its unit normal).
+    plane: Option<(DVec3, DVec3)>,
+}
+
+impl Placement {
+    /// Any position, the link opened if need be.
+    const ANYWHERE: Placement = Placement { may_open: true, plane: None };
+}
+
 /// Deletes `region` (and the interior nodes only it uses), then merges `gone` into `keep`: the
 /// tets on both go, every other element of `gone` is renamed, front constraints are renamed with
-/// it, and `keep` takes the best position that keeps every element around it positive. Where
-/// at every position only tets would fold and `may_open` is set, their far faces are flipped
-/// away first ([`hmorph_tetops::open_link`]) and the merge is tried once more. Checks that the
+/// it, and `keep` takes the best position that keeps every element around it positive (on
+/// `place.plane` if given: the candidates projected onto it). Where at every position only tets
+/// would fold and `place.may_open` is set, their far faces are flipped away first
+/// ([`hmorph_tetops::open_link`]) and the merge is tried once more. Checks that the
 /// elements around `keep` fill exactly the volume the removed and renamed ones filled (so
 /// nothing overlaps) and that no element repeats a node.
 fn merge(
@@ -445,8 +494,9 @@ fn merge(
     gone: NodeId,
     keep: NodeId,
     region: &[TetId],
-    may_open: bool,
+    place: Placement,
 ) -> Result<(), SeamRefusal> {
+    let Placement { may_open, plane } = place;
     if fixed(mesh, gone) || gone == keep {
         return Err(SeamRefusal::FixedNodes);
     }
@@ -494,11 +544,22 @@ fn merge(
     let stay: Vec<Elem> = at_keep.iter().map(|&e| Elem::of(mesh, e)).collect();
     volume_before += stay.iter().map(|el| el.measure(&pos0).0).sum::<f64>();
     // The position: the best of the midpoint, keep and gone (keep alone if it is fixed).
-    let candidates: Vec<DVec3> = if fixed(mesh, keep) {
+    let mut candidates: Vec<DVec3> = if fixed(mesh, keep) {
         vec![mesh.pos(keep)]
     } else {
         vec![mesh.pos(keep).lerp(mesh.pos(gone), 0.5), mesh.pos(keep), mesh.pos(gone)]
     };
+    // On a plane (the merged face must be planar): each candidate projected onto it; a fixed
+    // `keep` must already lie on it.
+    if let Some((o, n)) = plane {
+        if fixed(mesh, keep) {
+            candidates.clear();
+        } else {
+            for p in &mut candidates {
+                *p -= n * (*p - o).dot(n);
+            }
+        }
+    }
     // One pass per candidate: the worst quality where every element is positive; else, where
     // only tets fold, how many (the link may be opened there).
     let mut best: Option<(f64, DVec3)> = None;
@@ -528,7 +589,7 @@ fn merge(
         if !hmorph_tetops::open_link(mesh, ops, &[keep, gone], p, region) {
             return Err(SeamRefusal::Inverted);
         }
-        return merge(mesh, ops, view, gone, keep, region, false);
+        return merge(mesh, ops, view, gone, keep, region, Placement { may_open: false, plane });
     }
     let (_, p) = best.ok_or(SeamRefusal::Inverted)?;
     // Apply: remove, move, add back renamed.

@@ -118,8 +118,51 @@ fn penta_validates_after_every_hex() {
     assert!((share - 1.0).abs() < 1e-9, "penta: {share}");
 }
 
+/// The diagonal (as a sorted node pair) on which hex `h`'s five-tet volume split cuts its face
+/// `f` (local indices from `HEX_FACES`): the face diagonal that is an edge of one of the tets.
+fn split_diagonal(mesh: &Mesh, h: u32, f: [usize; 4]) -> [u32; 2] {
+    let v = mesh.hex(h).v;
+    let on =
+        |i: usize, j: usize| hmorph_topo::quality::HEX_VOLUME_TETS.iter().any(|t| t.contains(&i) && t.contains(&j));
+    let (i, j) = if on(f[0], f[2]) { (f[0], f[2]) } else { (f[1], f[3]) };
+    let mut d = [v[i], v[j]];
+    d.sort_unstable();
+    d
+}
+
+/// Every face two hexes share is split on one diagonal by both, or is planar with every node
+/// fixed (input or pinned), so that its two splits hold the same volume for good.
+fn shared_faces_agree_or_stay_planar(mesh: &Mesh, name: &str) {
+    use hmorph_topo::mesh::HEX_FACES;
+    let mut faces: std::collections::BTreeMap<[u32; 4], Vec<(u32, [usize; 4])>> = Default::default();
+    for h in mesh.hex_ids() {
+        let v = mesh.hex(h).v;
+        for f in HEX_FACES {
+            let mut key = f.map(|i| v[i]);
+            key.sort_unstable();
+            faces.entry(key).or_default().push((h, f));
+        }
+    }
+    for (key, on) in faces.iter().filter(|(_, on)| on.len() == 2) {
+        let (a, b) = (split_diagonal(mesh, on[0].0, on[0].1), split_diagonal(mesh, on[1].0, on[1].1));
+        if a == b {
+            continue;
+        }
+        let q = on[0].1.map(|i| mesh.hex(on[0].0).v[i]);
+        assert!(
+            hmorph_topo::geom::quad_is_planar(q.map(|n| mesh.pos(n))),
+            "{name}: face {key:?} is split both ways and warped"
+        );
+        assert!(
+            q.iter().all(|&n| !mesh.node(n).tag.is_movable()),
+            "{name}: face {key:?} is split both ways and may move"
+        );
+    }
+}
+
 /// The larger fixtures, checked once at the end (validating after each of their hexes would take
-/// minutes): valid, every hex positive, volume conserved, and some hexes made.
+/// minutes): valid, every hex positive, volume conserved, some hexes made, and every face two
+/// hexes split differently planar and fixed.
 #[test]
 fn larger_fixtures_end_valid_and_conserve_volume() {
     for name in ["blocky.obj", "cutblock.obj", "cube_cyls.obj"] {
@@ -154,6 +197,12 @@ fn larger_fixtures_end_valid_and_conserve_volume() {
         }
         let (hv, tv) = volumes(&mesh);
         assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
+        // Seams between quads split on different diagonals make the merged face planar and pin
+        // it; cutblock has some.
+        shared_faces_agree_or_stay_planar(&mesh, name);
+        if name == "cutblock.obj" {
+            assert!(report.seams_planar > 0, "{name}: no seam made planar");
+        }
         eprintln!("{name}: {} hexes, {:.2}% by volume", mesh.hex_count(), 100.0 * hv / enclosed);
     }
 }

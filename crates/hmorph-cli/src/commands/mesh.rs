@@ -416,12 +416,13 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             _ => "",
         };
         out!(
-            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams, {} corners merged, {} faces made planar, \
-             {dropped}{} fronts left, {} levels{end}",
+            "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams ({} made planar), {} corners merged, \
+             {} faces made planar, {dropped}{} fronts left, {} levels{end}",
             f.hexes,
             f.attempts,
             f.total_failures(),
             f.seams,
+            f.seams_planar,
             f.top_merges,
             f.flattened_faces,
             f.fronts_left,
