@@ -46,7 +46,8 @@ pub enum SeamRefusal {
     FixedNodes,
     /// The quads split on diagonals that would differ once merged, so the hexes on the two sides
     /// of the merged face would measure it differently, and the face could not be made planar
-    /// (its three shared nodes are collinear, or the kept node is fixed off their plane).
+    /// (its three shared nodes are collinear, or the kept node is fixed and cannot go onto their
+    /// plane).
     Diagonal,
     /// The edge or a triangle closing the region between the fronts could not be recovered.
     Recovery,
@@ -549,15 +550,14 @@ fn merge(
     } else {
         vec![mesh.pos(keep).lerp(mesh.pos(gone), 0.5), mesh.pos(keep), mesh.pos(gone)]
     };
-    // On a plane (the merged face must be planar): each candidate projected onto it; a fixed
-    // `keep` must already lie on it.
+    // On a plane (the merged face must be planar): each candidate projected onto it. A fixed
+    // `keep` cannot be moved there, so the merge is refused for the diagonals.
     if let Some((o, n)) = plane {
         if fixed(mesh, keep) {
-            candidates.clear();
-        } else {
-            for p in &mut candidates {
-                *p -= n * (*p - o).dot(n);
-            }
+            return Err(SeamRefusal::Diagonal);
+        }
+        for p in &mut candidates {
+            *p -= n * (*p - o).dot(n);
         }
     }
     // One pass per candidate: the worst quality where every element is positive; else, where
