@@ -257,11 +257,7 @@ impl Advancer {
                 _ => continue,
             }
             self.seams_tried.insert((f.min(g), f.max(g)));
-            let (fronts, keep_out) = (&self.fronts, &self.keep_out);
-            let seamed = |mesh: &mut Mesh, ops: &mut TetOps| {
-                crate::seam::seam(mesh, ops, fronts, f, g, i).and_then(|done| outside(mesh, keep_out, done))
-            };
-            match transaction(mesh, ops, seamed) {
+            match self.merge_outside(mesh, ops, |mesh, ops, fronts| crate::seam::seam(mesh, ops, fronts, f, g, i)) {
                 Ok(done) => {
                     let node = done.keep;
                     self.report.seams += 1;
@@ -276,6 +272,27 @@ impl Advancer {
             }
         }
         None
+    }
+
+    /// Runs `merging` (a seam or a top merge) in a transaction: kept only if it succeeds and moves
+    /// no node into a kept-out region (a merge must not bring a hex into a ball any more than a
+    /// new hex may); otherwise the mesh and counters are as before.
+    fn merge_outside(
+        &self,
+        mesh: &mut Mesh,
+        ops: &mut TetOps,
+        merging: impl FnOnce(&mut Mesh, &mut TetOps, &Fronts) -> Result<crate::seam::SeamDone, crate::seam::SeamRefusal>,
+    ) -> Result<crate::seam::SeamDone, crate::seam::SeamRefusal> {
+        let (fronts, keep_out) = (&self.fronts, &self.keep_out);
+        transaction(mesh, ops, |mesh, ops| {
+            let done = merging(mesh, ops, fronts)?;
+            let inside = done.moved.iter().any(|&n| crate::KeepOut::any_contains(keep_out, mesh.pos(n)));
+            if inside {
+                Err(crate::seam::SeamRefusal::KeptOut)
+            } else {
+                Ok(done)
+            }
+        })
     }
 
     /// After a committed seam: retire the two fronts, rename the fronts the merges touched,
@@ -313,11 +330,9 @@ impl Advancer {
     /// such conflict or the merge is refused (the mesh is then as before).
     fn merge_conflicting_tops(&mut self, mesh: &mut Mesh, ops: &mut TetOps, picked: FrontId) -> Option<Step> {
         let (corner, x, y) = self.conflict.take()?;
-        let (fronts, keep_out) = (&self.fronts, &self.keep_out);
-        let merged = |mesh: &mut Mesh, ops: &mut TetOps| {
-            crate::seam::merge_tops(mesh, ops, fronts, corner, x, y).and_then(|done| outside(mesh, keep_out, done))
-        };
-        match transaction(mesh, ops, merged) {
+        match self
+            .merge_outside(mesh, ops, |mesh, ops, fronts| crate::seam::merge_tops(mesh, ops, fronts, corner, x, y))
+        {
             Ok(done) => {
                 let node = done.keep;
                 self.report.top_merges += 1;
@@ -755,21 +770,6 @@ fn push_reversed(out: &mut Vec<[NodeId; 3]>, mesh: &Mesh, f: Option<&Front>) -> 
         out.push([t[0], t[2], t[1]]);
     }
     Ok(())
-}
-
-/// A committed seam or merge as long as no node it moved (each a hex node) lies in a kept-out
-/// region: a merge must not bring a hex into a ball any more than a new hex may.
-fn outside(
-    mesh: &Mesh,
-    keep_out: &[crate::KeepOut],
-    done: crate::seam::SeamDone,
-) -> Result<crate::seam::SeamDone, crate::seam::SeamRefusal> {
-    let inside = done.moved.iter().any(|&n| crate::KeepOut::any_contains(keep_out, mesh.pos(n)));
-    if inside {
-        Err(crate::seam::SeamRefusal::KeptOut)
-    } else {
-        Ok(done)
-    }
 }
 
 /// Runs the advancing front to the end on a boundary-constrained tet mesh (boundary quads as

@@ -81,6 +81,12 @@ impl Front {
         self.quad.iter().position(|&x| x == n)
     }
 
+    /// The index `j` at which the quad runs edge `a-b` the other way (`quad[j] == b`,
+    /// `quad[j + 1] == a`), as a front sharing that edge with another on the same side does.
+    pub fn reversed_edge(&self, a: NodeId, b: NodeId) -> Option<usize> {
+        (0..4).find(|&j| self.quad[j] == b && self.quad[(j + 1) % 4] == a)
+    }
+
     /// Whether `a-b` is one of the quad's four edges (either direction; not the diagonal).
     pub fn has_edge(&self, a: NodeId, b: NodeId) -> bool {
         (0..4).any(|i| {

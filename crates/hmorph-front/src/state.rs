@@ -36,7 +36,7 @@ fn adjacent_with_normal(mesh: &Mesh, fronts: &Fronts, f: FrontId, n: DVec3, i: u
             continue;
         }
         let Some(other) = fronts.get(g) else { continue };
-        if !(0..4).any(|j| other.quad[j] == b && other.quad[(j + 1) % 4] == a) {
+        if other.reversed_edge(a, b).is_none() {
             continue;
         }
         let alpha = front_alpha(n, other.normal(mesh), e);

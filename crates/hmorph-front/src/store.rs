@@ -214,7 +214,8 @@ impl Fronts {
     /// What `state::adjacents` of `f` reads: `None` when it is more than [`MAX_DEPENDENCIES`]
     /// nodes (such an answer is not remembered).
     fn remember(&self, mesh: &Mesh, f: FrontId, adjacents: Adjacents) -> Option<RememberedAdjacents> {
-        let quad = self.get(f)?.quad;
+        let front = self.get(f)?;
+        let quad = front.quad;
         let mut r = RememberedAdjacents {
             adjacents,
             topo: self.topo_clock,
@@ -222,7 +223,7 @@ impl Fronts {
             nodes: [0; MAX_DEPENDENCIES],
             pos: [[0; 3]; MAX_DEPENDENCIES],
             fronts_len: 1,
-            fronts: [(f, self.get(f)?.diagonal(mesh)); 1 + MAX_NEIGHBOURS],
+            fronts: [(f, front.diagonal(mesh)); 1 + MAX_NEIGHBOURS],
         };
         for n in quad {
             r.nodes[r.len] = n;
@@ -236,7 +237,7 @@ impl Fronts {
                 if g == f {
                     continue;
                 }
-                if let Some(j) = (0..4).find(|&j| other.quad[j] == b && other.quad[(j + 1) % 4] == a) {
+                if let Some(j) = other.reversed_edge(a, b) {
                     if r.fronts_len == r.fronts.len() {
                         return None;
                     }

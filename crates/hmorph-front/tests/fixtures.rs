@@ -119,13 +119,10 @@ fn penta_validates_after_every_hex() {
 }
 
 /// The diagonal (as a sorted node pair) on which hex `h`'s five-tet volume split cuts its face
-/// `f` (local indices from `HEX_FACES`): the face diagonal that is an edge of one of the tets.
+/// `f` (local indices from `HEX_FACES`).
 fn split_diagonal(mesh: &Mesh, h: u32, f: [usize; 4]) -> [u32; 2] {
     let v = mesh.hex(h).v;
-    let on =
-        |i: usize, j: usize| hmorph_topo::quality::HEX_VOLUME_TETS.iter().any(|t| t.contains(&i) && t.contains(&j));
-    let (i, j) = if on(f[0], f[2]) { (f[0], f[2]) } else { (f[1], f[3]) };
-    let mut d = [v[i], v[j]];
+    let mut d = hmorph_topo::quality::hex_split_diagonal(f).map(|i| v[i]);
     d.sort_unstable();
     d
 }

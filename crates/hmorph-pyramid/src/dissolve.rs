@@ -36,9 +36,6 @@ pub struct Dissolved {
     pub fan: bool,
 }
 
-/// The corners of the hex's volume split whose pairs are its face diagonals (`1, 3, 4, 6`).
-const SPLIT_CORNERS: [usize; 4] = [1, 3, 4, 6];
-
 /// What is on the other side of a hex face.
 enum Beyond {
     Hex(HexId),
@@ -140,8 +137,7 @@ pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError
 
 /// The diagonal of hex face `face` (corner indices) in the hex's five-tet split.
 fn split_diagonal(v: [NodeId; 8], face: [usize; 4]) -> [NodeId; 2] {
-    let mut d = face.iter().filter(|i| SPLIT_CORNERS.contains(i)).map(|&i| v[i]);
-    [d.next().unwrap_or(v[face[0]]), d.next().unwrap_or(v[face[2]])]
+    hmorph_topo::quality::hex_split_diagonal(face).map(|i| v[i])
 }
 
 /// The diagonal hex `g`'s split gives its face on the nodes of `q`.

@@ -280,7 +280,7 @@ pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) 
     plan.apply(mesh)?;
     mv.to = mesh.pos(n);
     mv.fraction = fraction * f2;
-    // Measured above where the node went where the loop put it (the usual case).
+    // Where the node went exactly where the loop measured it (the usual case), that measure holds.
     mv.worst_sj_after = if mv.to == at(fraction) { worst_there } else { worst_hex_sj_at(mesh, n, mv.to) };
     if mv.worst_sj_after < before {
         // Only reachable if the relocation shortened the move below the checked fraction.

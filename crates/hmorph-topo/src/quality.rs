@@ -433,6 +433,17 @@ pub fn pyramid_volume(p: &[DVec3; 5]) -> f64 {
 /// The five tets whose volumes sum to [`hex_volume`].
 pub const HEX_VOLUME_TETS: [[usize; 4]; 5] = [[0, 1, 3, 4], [1, 2, 3, 6], [1, 4, 5, 6], [3, 4, 6, 7], [1, 3, 4, 6]];
 
+/// The corners of the central tet of [`HEX_VOLUME_TETS`] (`1, 3, 4, 6`): every hex face holds two
+/// of them, and they are the ends of the diagonal the split gives that face.
+pub const HEX_SPLIT_CORNERS: [usize; 4] = [1, 3, 4, 6];
+
+/// The diagonal (two corner indices, in the face's order) on which the five-tet split of
+/// [`hex_volume`] cuts the hex face with corners `face` (one of `mesh::HEX_FACES`).
+pub fn hex_split_diagonal(face: [usize; 4]) -> [usize; 2] {
+    let mut d = face.iter().copied().filter(|i| HEX_SPLIT_CORNERS.contains(i));
+    [d.next().unwrap_or(face[0]), d.next().unwrap_or(face[2])]
+}
+
 /// Signed volume of a hex as the sum of the five tets [`HEX_VOLUME_TETS`]
 /// `(0,1,3,4)`, `(1,2,3,6)`, `(1,4,5,6)`, `(3,4,6,7)`, `(1,3,4,6)` — the decomposition the project's
 /// independent checker uses. Exact for hexes with planar faces; for warped faces it differs from
