@@ -64,8 +64,10 @@ pub fn surroundings(mesh: &Mesh, n: NodeId) -> Result<Surroundings, SmoothError>
     if star.is_empty() {
         return Err(SmoothError::EmptyStar(n));
     }
-    let mut hexes = Vec::new();
-    let mut tets = Vec::new();
+    // Sized once from the star: this runs for every node every smoothing pass looks at.
+    let hexes_in_star = star.iter().filter(|e| e.kind() == ElemKind::Hex).count();
+    let mut hexes = Vec::with_capacity(hexes_in_star);
+    let mut tets = Vec::with_capacity(star.len() - hexes_in_star);
     for e in star {
         match e.kind() {
             ElemKind::Tet => tets.push(e.slot()),
@@ -96,7 +98,7 @@ pub fn classify(mesh: &Mesh, n: NodeId) -> Result<NodeKind, SmoothError> {
 /// The edges at `n` surrounded by hexes only.
 fn all_hex_edges(mesh: &Mesh, n: NodeId, hexes: &[HexId], tets: &[TetId]) -> Vec<AllHexEdge> {
     // Every hex edge at n, as (other end, hex, local index of the other end).
-    let mut ends: Vec<(NodeId, HexId, usize)> = Vec::new();
+    let mut ends: Vec<(NodeId, HexId, usize)> = Vec::with_capacity(NEIGHBOURS.len() * hexes.len());
     for &h in hexes {
         let Some(frame) = corner_of(mesh, h, n).and_then(hex_frame) else { continue };
         let v = mesh.hex(h).v;

@@ -106,6 +106,7 @@ pub(crate) fn closed_shell(mesh: &Mesh, a: NodeId, b: NodeId, n: usize) -> Resul
 pub(crate) fn shell_plan(mesh: &Mesh, s: &Shell, kind: OpKind, tris: &[[usize; 3]]) -> Result<Plan, Refusal> {
     let mut p = Plan::new(kind);
     p.remove = s.tets.clone();
+    p.create.reserve_exact(2 * tris.len());
     for &t in tris {
         p.create.extend(ring_triangle_tets(s, t));
     }

@@ -181,7 +181,11 @@ impl Plan {
             }
         }
         let mut old = Vec::with_capacity(self.remove.len());
-        let mut change = Change::default();
+        let mut change = Change {
+            removed: Vec::with_capacity(self.remove.len()),
+            created: Vec::with_capacity(self.create.len()),
+            ..Change::default()
+        };
         for &t in &self.remove {
             if let Ok(tet) = mesh.remove_tet(t) {
                 old.push(tet.v);

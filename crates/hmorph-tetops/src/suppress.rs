@@ -26,7 +26,12 @@ pub fn ring_triangle_quality(mesh: &Mesh, shell: &Shell, tri: [usize; 3]) -> f64
 /// predicate (the costly part) then runs only for triangles that can matter.
 fn ring_triangle_quality_above(mesh: &Mesh, shell: &Shell, tri: [usize; 3], bar: f64) -> f64 {
     let tets = ring_triangle_tets(shell, tri).map(|t| t.map(|n| mesh.pos(n)));
-    let q = tet_scaled_jacobian(&tets[0]).min(tet_scaled_jacobian(&tets[1]));
+    // The second tet's quality only where the first's clears the bar (most do not).
+    let q0 = tet_scaled_jacobian(&tets[0]);
+    if q0 <= bar {
+        return f64::NEG_INFINITY;
+    }
+    let q = q0.min(tet_scaled_jacobian(&tets[1]));
     if q <= bar || tets.iter().any(|p| !is_positive(p[0], p[1], p[2], p[3])) {
         return f64::NEG_INFINITY;
     }
@@ -66,9 +71,9 @@ fn best_ring_triangulation_above(
     if n < 3 {
         return (Vec::new(), f64::NEG_INFINITY);
     }
-    // best[i * n + j]: worst quality of the best triangulation of ring i..=j; apex[..] its k.
-    let mut best = vec![f64::INFINITY; n * n];
-    let mut apex = vec![usize::MAX; n * n];
+    // table[i * n + j]: the worst quality of the best triangulation of ring i..=j and its apex
+    // k (one table, not two: this runs for every edge a recovery or quality pass tries).
+    let mut table = vec![(f64::INFINITY, 0u32); n * n];
     for len in 2..n {
         for i in 0..n - len {
             let j = i + len;
@@ -81,7 +86,7 @@ fn best_ring_triangulation_above(
                 if crosses {
                     continue;
                 }
-                let sub = best[i * n + k].min(best[k * n + j]);
+                let sub = table[i * n + k].0.min(table[k * n + j].0);
                 if sub <= b {
                     // Not better than the apex found already, whatever this triangle is.
                     continue;
@@ -92,22 +97,25 @@ fn best_ring_triangulation_above(
                     arg = k;
                 }
             }
-            best[i * n + j] = b;
-            apex[i * n + j] = arg;
+            table[i * n + j] = (b, arg as u32);
         }
     }
     let mut tris = Vec::with_capacity(n - 2);
-    let mut stack = vec![(0usize, n - 1)];
-    while let Some((i, j)) = stack.pop() {
-        if j < i + 2 {
-            continue;
-        }
-        let k = apex[i * n + j];
-        tris.push([i, k, j]);
-        stack.push((i, k));
-        stack.push((k, j));
+    trace_triangles(&table, n, 0, n - 1, &mut tris);
+    (tris, table[n - 1].0)
+}
+
+/// The triangles of the best triangulation of ring `i..=j` from the apex table, in the order
+/// of a depth-first walk (outer triangle first, then the left and the right sub-polygon's).
+/// Recursive, so the walk needs no stack of its own; its depth is at most the ring's length.
+fn trace_triangles(table: &[(f64, u32)], n: usize, i: usize, j: usize, tris: &mut Vec<[usize; 3]>) {
+    if j < i + 2 {
+        return;
     }
-    (tris, best[n - 1])
+    let k = table[i * n + j].1 as usize;
+    tris.push([i, k, j]);
+    trace_triangles(table, n, k, j, tris);
+    trace_triangles(table, n, i, k, tris);
 }
 
 /// edge_suppress of edge `a-b` with the best ring triangulation. Refused when the shell is open
@@ -149,7 +157,8 @@ pub fn plan_edge_suppress_requiring(
     required: &[(NodeId, NodeId)],
 ) -> Result<Plan, Refusal> {
     let s = suppressible_shell(mesh, a, b)?;
-    let mut chords = Vec::with_capacity(required.len());
+    // Ring indices of the required chords: recovery asks for one or two.
+    let mut chords: smallvec::SmallVec<[(usize, usize); 4]> = smallvec::SmallVec::with_capacity(required.len());
     for &(u, v) in required {
         let (Some(i), Some(j)) = (s.ring.iter().position(|&x| x == u), s.ring.iter().position(|&x| x == v)) else {
             return Err(Refusal::NotApplicable("a required edge's node is not on the ring"));
@@ -186,17 +195,18 @@ pub fn plan_shell_chord(mesh: &Mesh, a: NodeId, b: NodeId, u: NodeId, v: NodeId)
         }
         let ring: Vec<NodeId> = (0..=len).map(|k| s.ring[(from + k) % n]).collect();
         let tets: Vec<TetId> = (0..len).map(|k| s.tets[(from + k) % n]).collect();
-        let arc = Shell { a, b, tets: tets.clone(), ring: ring.clone(), closed: true };
+        let arc = Shell { a, b, tets, ring, closed: true };
         let (tris, worst) = best_ring_triangulation(mesh, &arc);
         if worst == f64::NEG_INFINITY {
             continue;
         }
         let mut plan = Plan::new(OpKind::EdgeSuppress);
-        plan.remove = tets;
-        plan.create.push([a, b, ring[0], ring[len]]);
+        plan.create.reserve_exact(1 + 2 * tris.len());
+        plan.create.push([a, b, arc.ring[0], arc.ring[len]]);
         for t in tris {
             plan.create.extend(ring_triangle_tets(&arc, t));
         }
+        plan.remove = arc.tets;
         match plan.check(mesh) {
             Ok(p) => {
                 let q = p.worst_quality(mesh);
