@@ -212,7 +212,19 @@ impl Advancer {
         let cp = mesh.checkpoint();
         let counters = ops.counters;
         self.conflict.set(None);
-        match self.attempt(mesh, ops, picked) {
+        // A hex one of whose new faces folds onto a live front is refused (`crate::fold`).
+        let attempted = self.attempt(mesh, ops, picked).and_then(|formed| {
+            let folds = self.opts.refuse_folds
+                && formed.new_faces.iter().any(|&(q, _)| {
+                    crate::fold::folded_onto(mesh, &self.fronts, q, &formed.consumed, self.opts.seam_angle).is_some()
+                });
+            if folds {
+                Err(FailReason::Fold)
+            } else {
+                Ok(formed)
+            }
+        });
+        match attempted {
             Ok(formed) => {
                 mesh.commit(cp);
                 let base = formed.proto.base;

@@ -30,6 +30,7 @@ pub mod closure;
 pub mod edge;
 pub mod error;
 pub mod faces;
+pub mod fold;
 pub mod front;
 pub mod hexform;
 pub mod keepout;

@@ -56,7 +56,8 @@ pub struct FrontOptions {
     /// proto-hex with `Topology`. Not in the paper, whose step 6b only says such a front is not
     /// processed. Off by default: it gains on cube_cyls (56.3 -> 57.9 % final, mean of 12 tet
     /// meshes) but costs the generated plate with holes 12 points (65.9 -> 53.4 %), see
-    /// docs/front.md.
+    /// docs/front.md. With `refuse_folds` on as well, most such hexes are refused: the side
+    /// left out meets the new face beside it over three nodes at a small angle, a fold.
     pub drop_conflicting_sides: bool,
     /// Whether, where two side fronts give the corner between them different top nodes (the
     /// proto-hex fails step 6b with `Topology`), the two nodes are merged like the nodes of a
@@ -65,6 +66,15 @@ pub struct FrontOptions {
     /// meshes each it gains 0.3 to 0.5 points on blocky, cutblock, cube_cyls and the plate and
     /// 1.7 on the 8 x 8 x 8 cube (docs/front.md).
     pub merge_conflicting_tops: bool,
+    /// Whether a hex is refused (`FailReason::Fold`) when one of its new faces would lie folded
+    /// onto a live front over three shared nodes, their normals within `seam_angle` of opposite
+    /// (`crate::fold`). Not in the paper: such a wedge takes no pyramid, so the pyramid stage
+    /// gives one of the two hexes back. Off by default: over 36 tet meshes each the final share
+    /// gains 1.9 points on blocky, 0.4 on cutblock, 0.9 on cube_cyls and 0.6 on the plate (the
+    /// 8 x 8 x 8 cube the same), but the fronts it leaves failing can converge: a generated
+    /// sphere's front runs 48 levels instead of 14, and a star's pyramid stage cannot close
+    /// it, so the front runs again (docs/front.md, "Folded faces").
+    pub refuse_folds: bool,
 }
 
 impl Default for FrontOptions {
@@ -90,6 +100,7 @@ impl Default for FrontOptions {
             flatten_mismatched: true,
             drop_conflicting_sides: false,
             merge_conflicting_tops: true,
+            refuse_folds: false,
         }
     }
 }

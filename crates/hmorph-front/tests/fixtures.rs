@@ -233,6 +233,44 @@ fn conflicting_top_nodes_are_merged_and_the_mesh_stays_valid() {
     assert!(report.top_merge_refusals.is_empty());
 }
 
+/// Live fronts at the end that fold onto another live front over three shared nodes (normals
+/// within the seam angle of opposite): the wedges the pyramid stage cannot close.
+fn folded_fronts(mesh: &Mesh, adv: &Advancer) -> usize {
+    let angle = FrontOptions::default().seam_angle;
+    let fronts = adv.fronts();
+    fronts
+        .all()
+        .iter()
+        .filter(|f| f.is_live() && hmorph_front::fold::folded_onto(mesh, fronts, f.quad, &[], angle).is_some())
+        .count()
+}
+
+/// With `FrontOptions::refuse_folds` hexes are refused for folding a face onto a live front, the
+/// mesh stays valid with its volume, and the front ends with fewer folded fronts than without:
+/// on blocky and cutblock. Without it no hex is refused for that.
+#[test]
+fn hexes_that_would_fold_a_face_onto_a_front_are_refused() {
+    for name in ["blocky.obj", "cutblock.obj"] {
+        let mut folded = [0usize; 2];
+        for (k, refuse) in [true, false].into_iter().enumerate() {
+            let (mut mesh, mut ops, enclosed) = tet_mesh(name);
+            let opts = FrontOptions { refuse_folds: refuse, ..FrontOptions::default() };
+            let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+            adv.run(&mut mesh, &mut ops);
+            let report = adv.report(&ops);
+            let refusals = report.failures.get(&hmorph_front::FailReason::Fold).copied().unwrap_or(0);
+            assert_eq!(refusals > 0, refuse, "{name}: {refusals} fold refusals with refuse_folds {refuse}");
+            let v = validate(&mesh);
+            assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(5)]);
+            let (hv, tv) = volumes(&mesh);
+            assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
+            folded[k] = folded_fronts(&mesh, &adv);
+        }
+        eprintln!("{name}: folded fronts at the end {} (refused) against {} (not)", folded[0], folded[1]);
+        assert!(folded[0] < folded[1], "{name}: {} folded fronts with the refusal, {} without", folded[0], folded[1]);
+    }
+}
+
 /// No hex is formed with a node in a region kept free of hexes: on the cube, a ball round one
 /// corner of the surface stays free, the front fails there with `KeptOut`, and the mesh is valid.
 #[test]
