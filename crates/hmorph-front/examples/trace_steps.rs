@@ -2,7 +2,8 @@
 //! per level of the picked front, its failures by reason and base state (the 4-bit field of
 //! 3.5), with the seconds spent in steps that formed a hex, failed, or seamed.
 //! `cargo run --release -p hmorph-front --example trace_steps SURFACE`; `TRACE_V=1` also prints
-//! every failure with the centre of its front.
+//! every failure with the centre of its front, `TRACE_SIZE=1` the mean hex edge per layer, and
+//! `TRACE_FOLDS=1` runs with `FrontOptions::refuse_folds`.
 use hmorph_front::{Advancer, FrontOptions, Step};
 use hmorph_recover::tetmesh;
 use hmorph_tetops::TetOps;
@@ -16,8 +17,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let p = prepare_surface(s, &CheckOptions::default())?;
     let mut ops = TetOps::default();
     let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops)?;
-    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default())?;
+    // `TRACE_FOLDS=1`: with `FrontOptions::refuse_folds`.
+    let opts = FrontOptions { refuse_folds: std::env::var("TRACE_FOLDS").is_ok(), ..FrontOptions::default() };
+    let mut adv = Advancer::new(&mesh, &ops, opts)?;
     let mut hexes: BTreeMap<u32, u32> = BTreeMap::new();
+    let mut edges: BTreeMap<u32, (f64, u32)> = BTreeMap::new();
     let mut fails: BTreeMap<(u32, String, u8), u32> = BTreeMap::new();
     let verbose = std::env::var("TRACE_V").is_ok();
     // Seconds in steps that formed a hex, failed, or seamed (seams and top merges).
@@ -30,6 +34,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Step::Hex { hex, .. } => {
                 seconds[0] += dt;
                 *hexes.entry(mesh.hex(hex).level).or_default() += 1;
+                if std::env::var("TRACE_SIZE").is_ok() {
+                    let p = mesh.hex(hex).v.map(|n| mesh.pos(n));
+                    let e = hmorph_topo::mesh::HEX_EDGES.iter().map(|&[i, j]| p[i].distance(p[j])).sum::<f64>() / 12.0;
+                    let en = edges.entry(mesh.hex(hex).level).or_insert((0.0, 0));
+                    en.0 += e;
+                    en.1 += 1;
+                }
             }
             Step::Failed { front, reason } => {
                 seconds[1] += dt;
@@ -47,6 +58,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     println!("hexes per layer {hexes:?}");
+    if !edges.is_empty() {
+        let m: Vec<String> = edges.iter().map(|(l, (e, n))| format!("{l}: {:.3}", e / *n as f64)).collect();
+        println!("mean hex edge per layer {}", m.join(", "));
+    }
     println!("seconds in steps: hex {:.3}, failed {:.3}, seam {:.3}", seconds[0], seconds[1], seconds[2]);
     for ((l, r, s), n) in &fails {
         println!("level {l} {r} state {s:04b}: {n}");
