@@ -3,7 +3,8 @@
 //! 3.5), with the seconds spent in steps that formed a hex, failed, or seamed.
 //! `cargo run --release -p hmorph-front --example trace_steps SURFACE`; `TRACE_V=1` also prints
 //! every failure with the centre of its front, `TRACE_SIZE=1` the mean hex edge per layer, and
-//! `TRACE_FOLDS=1` runs with `FrontOptions::refuse_folds`.
+//! `TRACE_FOLDS=1` runs with `FrontOptions::refuse_folds`; `TRACE_DEEP=1` counts the hexes by
+//! band of ten layers and by how many of their faces they share with other hexes.
 use hmorph_front::{Advancer, FrontOptions, Step};
 use hmorph_recover::tetmesh;
 use hmorph_tetops::TetOps;
@@ -58,6 +59,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     println!("hexes per layer {hexes:?}");
+    if std::env::var("TRACE_DEEP").is_ok() {
+        let mut faces: BTreeMap<[u32; 4], u32> = BTreeMap::new();
+        for h in mesh.hex_ids() {
+            for f in hmorph_topo::mesh::HEX_FACES {
+                let mut k = f.map(|i| mesh.hex(h).v[i]);
+                k.sort_unstable();
+                *faces.entry(k).or_default() += 1;
+            }
+        }
+        let mut hist: BTreeMap<(u32, u32), u32> = BTreeMap::new();
+        for h in mesh.hex_ids() {
+            let shared = hmorph_topo::mesh::HEX_FACES
+                .iter()
+                .filter(|f| {
+                    let mut k = f.map(|i| mesh.hex(h).v[i]);
+                    k.sort_unstable();
+                    faces[&k] > 1
+                })
+                .count() as u32;
+            let band = mesh.hex(h).level / 10;
+            *hist.entry((band, shared)).or_default() += 1;
+        }
+        println!("(level band of 10, faces shared with hexes): count {hist:?}");
+    }
     if !edges.is_empty() {
         let m: Vec<String> = edges.iter().map(|(l, (e, n))| format!("{l}: {:.3}", e / *n as f64)).collect();
         println!("mean hex edge per layer {}", m.join(", "));
