@@ -126,7 +126,10 @@ pub fn determine(
     let nk = proto.b(k);
     let p = mesh.pos(nk);
     let v = projection(mesh, fronts, proto, k);
-    let h = ideal_length(mesh, fronts, proto);
+    // Not below `min_projection_ratio` of the surface quad's size the layers grew from: where
+    // `h` comes from a converging region's small hexes it would otherwise keep them small.
+    let size = fronts.get(proto.base).map_or(0.0, |f| f.size);
+    let h = ideal_length(mesh, fronts, proto).max(opts.min_projection_ratio * size);
     if v == DVec3::ZERO || h.is_nan() || h <= 0.0 {
         return Err(FailReason::EdgeDetermination);
     }

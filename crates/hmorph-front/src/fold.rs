@@ -7,7 +7,7 @@
 //! can be merged, which on cutblock is refused for most such pairs (their unshared nodes are half
 //! an edge or more apart). With `FrontOptions::refuse_folds` the front refuses the hex that
 //! would make the fold (`FailReason::Fold`): its base stays a front, to be tried again or to take
-//! a pyramid. See docs/front.md, "Folded faces", for what that gains and why it is off by default.
+//! a pyramid (on by default). See docs/front.md, "Folded faces", for what that gains.
 
 use crate::front::FrontId;
 use crate::store::Fronts;

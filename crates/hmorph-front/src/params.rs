@@ -69,12 +69,20 @@ pub struct FrontOptions {
     /// Whether a hex is refused (`FailReason::Fold`) when one of its new faces would lie folded
     /// onto a live front over three shared nodes, their normals within `seam_angle` of opposite
     /// (`crate::fold`). Not in the paper: such a wedge takes no pyramid, so the pyramid stage
-    /// gives one of the two hexes back. Off by default: over 36 tet meshes each the final share
-    /// gains 1.9 points on blocky, 0.4 on cutblock, 0.9 on cube_cyls and 0.6 on the plate (the
-    /// 8 x 8 x 8 cube the same), but the fronts it leaves failing can converge: a generated
-    /// sphere's front runs 48 levels instead of 14, and a star's pyramid stage cannot close
-    /// it, so the front runs again (docs/front.md, "Folded faces").
+    /// gives one of the two hexes back. On by default: with `min_projection_ratio` (without it
+    /// the fronts it leaves failing can converge into ever smaller hexes: a generated sphere ran
+    /// 48 levels instead of 14) the final share over 36 tet meshes each gains 1.9 points on
+    /// blocky, 0.7 on cutblock, 1.1 on cube_cyls and 1.6 on the plate, the 8 x 8 x 8 cube the
+    /// same (docs/front.md, "Folded faces").
     pub refuse_folds: bool,
+    /// The least `h` of 3.8.1, as a fraction of the size of the surface quad the front's layers
+    /// grew from (`Front::size`). Not in the paper, whose `h` is the mean of the proto-hex's
+    /// known side edges: in a region where hexes came out small those keep the next ones small,
+    /// layer after layer (with `refuse_folds`, a generated star ran 69 levels of hexes a quarter
+    /// of the surface size). 0.5 by default: alone it changes the fixtures' final shares by noise
+    /// (36 tet meshes each), and with `refuse_folds` it keeps the sphere at 15 levels and the star
+    /// at 13 (docs/front.md).
+    pub min_projection_ratio: f64,
 }
 
 impl Default for FrontOptions {
@@ -100,7 +108,8 @@ impl Default for FrontOptions {
             flatten_mismatched: true,
             drop_conflicting_sides: false,
             merge_conflicting_tops: true,
-            refuse_folds: false,
+            refuse_folds: true,
+            min_projection_ratio: 0.5,
         }
     }
 }

@@ -86,26 +86,29 @@ fn cube_validates_after_every_hex() {
     assert!((share - 1.0).abs() < 1e-9, "cube: {share}");
 }
 
-/// Seams (3.12) are what closes the cube: without them its front leaves cells of tets; with them
-/// every seam leaves the mesh valid (checked in `run_checked`) and the count of seams made is
-/// the report's.
+/// Seams (3.12) close the cube: without them (and without the fold refusal, which on the cube
+/// avoids the cells the seams close) its front leaves cells of tets; with them every seam leaves
+/// the mesh valid (checked in `run_checked`), the count of seams made is the report's, and no tet
+/// is left. With the default options (folds refused) no tet is left either.
 #[test]
 fn seams_close_the_cells_the_layers_meet_in() {
-    let (mut mesh, mut ops, _) = tet_mesh("cube.obj");
-    let opts = FrontOptions { seams: false, ..FrontOptions::default() };
-    let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
-    adv.run(&mut mesh, &mut ops);
-    let without = adv.report(&ops);
+    let run = |opts: FrontOptions| {
+        let (mut mesh, mut ops, _) = tet_mesh("cube.obj");
+        let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+        adv.run(&mut mesh, &mut ops);
+        let (_, tets) = volumes(&mesh);
+        (adv.report(&ops), mesh.tet_count(), tets)
+    };
+    let folds_allowed = FrontOptions { refuse_folds: false, ..FrontOptions::default() };
+    let (without, count, tets_without) = run(FrontOptions { seams: false, ..folds_allowed });
     assert_eq!(without.seams, 0);
-    let (_, tets_without) = volumes(&mesh);
-    assert!(mesh.tet_count() > 0 && tets_without > 0.0, "without seams the cube keeps some tets");
-    let (mut mesh, mut ops, _) = tet_mesh("cube.obj");
-    let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default()).unwrap();
-    adv.run(&mut mesh, &mut ops);
-    let with = adv.report(&ops);
+    assert!(count > 0 && tets_without > 0.0, "without seams the cube keeps some tets");
+    let (with, count, _) = run(folds_allowed);
     assert!(with.seams > 0, "{with:?}");
     assert!(with.hexes >= without.hexes, "seams {} -> hexes {} against {}", with.seams, with.hexes, without.hexes);
-    assert_eq!(mesh.tet_count(), 0, "seams {}: the cube keeps tets of volume {tets_without} without them", with.seams);
+    assert_eq!(count, 0, "seams {}: the cube keeps tets of volume {tets_without} without them", with.seams);
+    let (default, count, _) = run(FrontOptions::default());
+    assert_eq!((default.hexes, count), (64, 0), "{default:?}");
 }
 
 #[test]
@@ -245,9 +248,9 @@ fn folded_fronts(mesh: &Mesh, adv: &Advancer) -> usize {
         .count()
 }
 
-/// With `FrontOptions::refuse_folds` hexes are refused for folding a face onto a live front, the
-/// mesh stays valid with its volume, and the front ends with fewer folded fronts than without:
-/// on blocky and cutblock. Without it no hex is refused for that.
+/// With `FrontOptions::refuse_folds` (the default) hexes are refused for folding a face onto a
+/// live front, the mesh stays valid with its volume, and the front ends with fewer folded fronts
+/// than without: on blocky and cutblock. Without it no hex is refused for that.
 #[test]
 fn hexes_that_would_fold_a_face_onto_a_front_are_refused() {
     for name in ["blocky.obj", "cutblock.obj"] {

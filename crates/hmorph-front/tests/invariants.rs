@@ -112,7 +112,9 @@ fn runs_are_deterministic() {
 #[test]
 fn a_left_out_side_front_stays_a_live_front() {
     let (mut mesh, mut ops) = tet_mesh("blocky.obj");
-    let opts = FrontOptions { drop_conflicting_sides: true, ..FrontOptions::default() };
+    // Without the fold refusal: a left-out side front meets the new face beside it over three
+    // nodes at a small angle, which `refuse_folds` refuses (on blocky every such hex).
+    let opts = FrontOptions { drop_conflicting_sides: true, refuse_folds: false, ..FrontOptions::default() };
     let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
     let mut checked = 0;
     let mut dropped = 0;

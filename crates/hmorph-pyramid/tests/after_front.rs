@@ -187,9 +187,10 @@ fn pyramids_after_the_front_leave_no_quad_facing_tets() {
 /// front quad), the mesh valid after each; the pyramids formed again then make it whole.
 #[test]
 fn every_pyramid_goes_back_to_tets_and_comes_again() {
-    // With seams the cube's front leaves no quad facing tets, so no pyramid: without them it
-    // leaves a few cells of tets, a small case with pyramids of every way.
-    let mut mesh = after_front_with("cube.obj", &FrontOptions { seams: false, ..FrontOptions::default() });
+    // With seams (or with folds refused) the cube's front leaves no quad facing tets, so no
+    // pyramid: without both it leaves a few cells of tets, a small case with pyramids of every way.
+    let opts = FrontOptions { seams: false, refuse_folds: false, ..FrontOptions::default() };
+    let mut mesh = after_front_with("cube.obj", &opts);
     form_pyramids(&mut mesh, &mut TetOps::default());
     let pyramids: Vec<u32> = mesh.pyramid_ids().collect();
     assert!(!pyramids.is_empty());
