@@ -14,11 +14,10 @@ use crate::store::Fronts;
 use hmorph_topo::mesh::NodeId;
 use hmorph_topo::{DVec3, Mesh};
 
-/// The unit normal of quad `q` from its two diagonals (zero if degenerate): for a quad with its
-/// right-hand normal into the tets, it points into them, as a front's normal does.
+/// The unit normal of quad `q` from its two diagonals (`geom::quad_diagonal_normal`): for a quad
+/// with its right-hand normal into the tets, it points into them, as a front's normal does.
 fn diagonal_normal(mesh: &Mesh, q: [NodeId; 4]) -> DVec3 {
-    let p = q.map(|n| mesh.pos(n));
-    (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero()
+    hmorph_topo::geom::quad_diagonal_normal(q.map(|n| mesh.pos(n)))
 }
 
 /// The first live front that quad `quad` (oriented into the tets it faces) would fold onto: a

@@ -289,8 +289,8 @@ fn case2(
     // onto the plane of `a b c`, and the face's nodes are pinned.
     let mismatch = !fd.contains(&b) || !gd.contains(&b);
     let plane = if mismatch {
-        let (pa, pb, pc) = (mesh.pos(a), mesh.pos(b), mesh.pos(c));
-        let n = (pb - pa).cross(pc - pa).normalize_or_zero();
+        let pa = mesh.pos(a);
+        let n = hmorph_topo::geom::triangle_normal(pa, mesh.pos(b), mesh.pos(c));
         if n == DVec3::ZERO {
             return Err(SeamRefusal::Diagonal);
         }

@@ -112,8 +112,7 @@ pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError
     if !fan && HEX_VOLUME_TETS.iter().any(|t| !is_positive(p[t[0]], p[t[1]], p[t[2]], p[t[3]])) {
         return Err(refuse());
     }
-    let mut centre = centroid;
-    if fan {
+    let centre = if fan {
         // The fan's centre: the centroid, or else a point a third of the way from it to a corner
         // or to a face's centre, the first from which every face triangle is seen from inside
         // (a hex bent by the smoothing is not always star-shaped from its centroid).
@@ -127,8 +126,10 @@ pub fn dissolve_hex(mesh: &mut Mesh, h: HexId) -> Result<Dissolved, PyramidError
         };
         let face_centres = HEX_FACES.map(|f| f.iter().map(|&i| p[i]).sum::<hmorph_topo::DVec3>() / 4.0);
         let toward = p.iter().chain(face_centres.iter()).map(|&x| centroid.lerp(x, 1.0 / 3.0));
-        centre = std::iter::once(centroid).chain(toward).find(|&c| sees_all(c)).ok_or_else(refuse)?;
-    }
+        std::iter::once(centroid).chain(toward).find(|&c| sees_all(c)).ok_or_else(refuse)?
+    } else {
+        centroid
+    };
     let cp = mesh.checkpoint();
     match rebuild(mesh, h, v, &beyond, fan.then_some(centre)) {
         Ok(d) => {

@@ -906,7 +906,7 @@ fn hex_behind(mesh: &Mesh, id: ConstraintId) -> Option<hmorph_topo::mesh::HexId>
 pub(crate) fn room(mesh: &Mesh, s: &QuadSite) -> f64 {
     let p = s.base.map(|n| mesh.pos(n));
     let c = (p[0] + p[1] + p[2] + p[3]) / 4.0;
-    let n = (p[2] - p[0]).cross(p[3] - p[1]).normalize_or_zero();
+    let n = hmorph_topo::geom::quad_diagonal_normal(p);
     let edge = (0..4).map(|i| p[i].distance(p[(i + 1) % 4])).sum::<f64>() / 4.0;
     s.apex.iter().map(|&a| (mesh.pos(a) - c).dot(n)).fold(f64::INFINITY, f64::min) / edge
 }

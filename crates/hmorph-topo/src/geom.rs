@@ -155,6 +155,13 @@ pub fn quad_normal(q: [DVec3; 4], d: Diagonal) -> DVec3 {
     (triangle_normal(t0[0], t0[1], t0[2]) + triangle_normal(t1[0], t1[1], t1[2])).normalize_or_zero()
 }
 
+/// Unit normal of a quad from the cross product of its diagonals, `(q2 - q0) x (q3 - q1)`, zero
+/// if degenerate: right-hand with respect to the node order, and one normal whichever diagonal
+/// splits the quad.
+pub fn quad_diagonal_normal(q: [DVec3; 4]) -> DVec3 {
+    (q[2] - q[0]).cross(q[3] - q[1]).normalize_or_zero()
+}
+
 /// Largest `|orient3d|` of a quad counted as planar by [`quad_is_planar`], relative to its mean
 /// edge cubed: the sliver between its two splits (`|orient3d| / 6`) is then some 1e-13 of a hex,
 /// far below the validator's 1e-9 of the volume even summed over many such faces.
