@@ -209,21 +209,25 @@ impl Advancer {
             self.report.cleanup_flips += crate::cleanup::improve_near(mesh, ops, &nodes) as u64;
         }
         self.report.attempts += 1;
-        let cp = mesh.checkpoint();
+        let mut cp = mesh.checkpoint();
         let counters = ops.counters;
         self.conflict.set(None);
-        // A hex one of whose new faces folds onto a live front is refused (`crate::fold`).
-        let attempted = self.attempt(mesh, ops, picked).and_then(|formed| {
-            let folds = self.opts.refuse_folds
-                && formed.new_faces.iter().any(|&(q, _)| {
-                    crate::fold::folded_onto(mesh, &self.fronts, q, &formed.consumed, self.opts.seam_angle).is_some()
-                });
-            if folds {
-                Err(FailReason::Fold)
-            } else {
-                Ok(formed)
+        // A hex one of whose new faces folds onto a live front is refused (`crate::fold`); where
+        // the fold's node of the new face is one edge determination chose, the proto-hex is
+        // tried once more with the front's node there instead (`FrontOptions::snap_folds`).
+        let mut attempted = self.attempt_unfolded(mesh, ops, picked, None);
+        if let Err((FailReason::Fold, Some(snap))) = attempted {
+            if self.opts.snap_folds {
+                mesh.rollback(cp);
+                ops.counters = counters;
+                cp = mesh.checkpoint();
+                attempted = self.attempt_unfolded(mesh, ops, picked, Some(snap));
+                if attempted.is_ok() {
+                    self.report.fold_snaps += 1;
+                }
             }
-        });
+        }
+        let attempted = attempted.map_err(|(r, _)| r);
         match attempted {
             Ok(formed) => {
                 mesh.commit(cp);
@@ -248,6 +252,35 @@ impl Advancer {
                 Some(Step::Failed { front: picked, reason })
             }
         }
+    }
+
+    /// [`Advancer::attempt`], refused with `FailReason::Fold` where a new face would fold onto a
+    /// live front; then also the base corner and front node to try instead, where the fold's
+    /// node of the new face is a top node edge determination chose.
+    fn attempt_unfolded(
+        &self,
+        mesh: &mut Mesh,
+        ops: &mut TetOps,
+        picked: FrontId,
+        forced: Option<(NodeId, NodeId)>,
+    ) -> Result<Formed, (FailReason, Option<(NodeId, NodeId)>)> {
+        let formed = self.attempt(mesh, ops, picked, forced).map_err(|r| (r, None))?;
+        if !self.opts.refuse_folds {
+            return Ok(formed);
+        }
+        let fold = formed.new_faces.iter().find_map(|&(q, _)| {
+            crate::fold::folded_onto(mesh, &self.fronts, q, &formed.consumed, self.opts.seam_angle).map(|g| (q, g))
+        });
+        let Some((q, g)) = fold else { return Ok(formed) };
+        let other = self.fronts.get(g).map(|f| f.quad);
+        let snap = other.and_then(|other| {
+            let e = *q.iter().find(|n| !other.contains(n))?;
+            let x = *other.iter().find(|n| !q.contains(n))?;
+            let k = (0..4).find(|&k| formed.proto.t(k) == Some(e))?;
+            let b = formed.proto.b(k);
+            formed.proto.new_edges.contains(&[b, e]).then_some((b, x))
+        });
+        Err((FailReason::Fold, if forced.is_none() { snap } else { None }))
     }
 
     /// Runs [`Advancer::step`] until it returns `None`.
@@ -473,7 +506,13 @@ impl Advancer {
     }
 
     /// One proto-hex, inside the caller's checkpoint.
-    fn attempt(&self, mesh: &mut Mesh, ops: &mut TetOps, picked: FrontId) -> Result<Formed, FailReason> {
+    fn attempt(
+        &self,
+        mesh: &mut Mesh,
+        ops: &mut TetOps,
+        picked: FrontId,
+        forced: Option<(NodeId, NodeId)>,
+    ) -> Result<Formed, FailReason> {
         let base = self.choose_base(mesh, picked);
         let mut proto = self.proto_on(mesh, base)?;
         if proto.nodes.iter().any(|&n| n != hmorph_topo::mesh::NONE && self.kept_out(mesh, n)) {
@@ -485,8 +524,13 @@ impl Advancer {
         if (0..4).any(|k| proto.t(k).is_none()) {
             let lambda = std::cell::OnceCell::new();
             while let Some(k) = next_unknown(&proto) {
-                let inp = EdgeInputs { fronts: &self.fronts, proto: &proto, lambda: &lambda, opts: &self.opts };
-                let m = determine(mesh, ops, &inp, k, &mut work)?;
+                let m = match forced {
+                    Some((b, x)) if proto.b(k) == b && mesh.node_exists(x) => x,
+                    _ => {
+                        let inp = EdgeInputs { fronts: &self.fronts, proto: &proto, lambda: &lambda, opts: &self.opts };
+                        determine(mesh, ops, &inp, k, &mut work)?
+                    }
+                };
                 if proto.nodes.contains(&m) {
                     return Err(FailReason::Topology);
                 }

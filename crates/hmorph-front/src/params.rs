@@ -83,6 +83,15 @@ pub struct FrontOptions {
     /// (36 tet meshes each), and with `refuse_folds` it keeps the sphere at 15 levels and the star
     /// at 13 (docs/front.md).
     pub min_projection_ratio: f64,
+    /// Whether, where a hex is refused for a fold (`refuse_folds`) and the new face's unshared
+    /// node is a top node that edge determination chose, the proto-hex is tried once more (in
+    /// the same step) with the folded-onto front's unshared node as that corner's top node: the
+    /// new face is then that front, the closure 3.8.2 looks for, found after the fact. Not in
+    /// the paper. On by default: over 36 tet meshes each the final share gains 0.8 points on
+    /// blocky, cube_cyls and the 8 x 8 x 8 cube and 1.4 on the plate, cutblock the same
+    /// (-0.2 (0.3)); the generated 7 x 7 x 7 cube becomes all-hex (docs/front.md, "Folds snapped
+    /// onto the front").
+    pub snap_folds: bool,
 }
 
 impl Default for FrontOptions {
@@ -109,6 +118,7 @@ impl Default for FrontOptions {
             drop_conflicting_sides: false,
             merge_conflicting_tops: true,
             refuse_folds: true,
+            snap_folds: true,
             min_projection_ratio: 0.5,
         }
     }

@@ -42,6 +42,10 @@ pub struct FrontReport {
     /// Top merges backed off, by reason (the proto-hex then stays failed with `Topology`).
     #[serde(default)]
     pub top_merge_refusals: BTreeMap<crate::seam::SeamRefusal, u64>,
+    /// Hexes formed on a second try with a fold's front node as a top node
+    /// (`FrontOptions::snap_folds`).
+    #[serde(default)]
+    pub fold_snaps: u64,
     /// Side fronts of kept hexes left out of their proto-hex because a neighbouring side front
     /// gave their shared corner another top node (`FrontOptions::drop_conflicting_sides`).
     pub dropped_sides: u64,

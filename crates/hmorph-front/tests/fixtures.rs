@@ -274,6 +274,36 @@ fn hexes_that_would_fold_a_face_onto_a_front_are_refused() {
     }
 }
 
+/// With `FrontOptions::snap_folds` (the default), a proto-hex refused because a new face would
+/// fold onto a live front is tried again with that front's node as the top node edge
+/// determination had chosen, and on the generated 7 x 7 x 7 cube that closes the core: all 343
+/// hexes and no tet left, the mesh valid after every hex, where without it tets remain.
+#[test]
+fn folds_snapped_onto_the_front_close_the_7_cube() {
+    let surface = hmorph_topo::surface::generate::cube(7, 1.0);
+    let p = prepare_surface(surface, &CheckOptions::default()).unwrap();
+    let mut left = [0usize; 2];
+    for (k, snap) in [true, false].into_iter().enumerate() {
+        let mut ops = TetOps::default();
+        let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+        let opts = FrontOptions { snap_folds: snap, ..FrontOptions::default() };
+        let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+        while let Some(step) = adv.step(&mut mesh, &mut ops) {
+            if let Step::Hex { hex, .. } = step {
+                let v = validate(&mesh);
+                assert!(v.is_empty(), "snap {snap}: after hex {hex}: {:?}", &v[..v.len().min(5)]);
+            }
+        }
+        let report = adv.report(&ops);
+        assert_eq!(report.fold_snaps > 0, snap, "{} snaps with snap_folds {snap}", report.fold_snaps);
+        left[k] = mesh.tet_count();
+        if snap {
+            assert_eq!((mesh.hex_count(), left[k]), (343, 0), "the 7-cube with snapped folds");
+        }
+    }
+    assert!(left[1] > 0, "without snapping the 7-cube keeps tets");
+}
+
 /// No hex is formed with a node in a region kept free of hexes: on the cube, a ball round one
 /// corner of the surface stays free, the front fails there with `KeptOut`, and the mesh is valid.
 #[test]

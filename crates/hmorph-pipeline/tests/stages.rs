@@ -145,11 +145,11 @@ fn the_twisted_prism_gets_its_pyramids_with_the_smoothing_before_them() {
         assert!(s.mesh.pyramid_count() > 0);
     }
 
-    // Where it works (blocky: 41 hexes back against 53; on cutblock's default tet mesh, since
-    // the front refuses folds, as many either way), the smoothed mesh is kept and fewer hexes go
-    // back to tets.
-    let blocky = fixture("blocky.obj");
-    let tets = tetmesh_stage(&blocky, &Default::default()).unwrap();
+    // Where it works (cube_cyls: 80 hexes back against 108, cutblock 51 against 58; on blocky's
+    // default tet mesh, since folds snap onto the front, as many either way), the smoothed mesh
+    // is kept and fewer hexes go back to tets.
+    let cube_cyls = fixture("cube_cyls.obj");
+    let tets = tetmesh_stage(&cube_cyls, &Default::default()).unwrap();
     let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
     let plain = pyramid_stage(front.clone(), None).unwrap();
     let done = pyramid_stage(front, Some(&Default::default())).unwrap();
