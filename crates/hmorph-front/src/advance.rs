@@ -216,15 +216,13 @@ impl Advancer {
         // the fold's node of the new face is one edge determination chose, the proto-hex is
         // tried once more with the front's node there instead (`FrontOptions::snap_folds`).
         let mut attempted = self.attempt_unfolded(mesh, ops, picked, None);
-        if let Err((FailReason::Fold, Some(snap))) = attempted {
-            if self.opts.snap_folds {
-                mesh.rollback(cp);
-                ops.counters = counters;
-                cp = mesh.checkpoint();
-                attempted = self.attempt_unfolded(mesh, ops, picked, Some(snap));
-                if attempted.is_ok() {
-                    self.report.fold_snaps += 1;
-                }
+        if let Err((_, Some(snap))) = attempted {
+            mesh.rollback(cp);
+            ops.counters = counters;
+            cp = mesh.checkpoint();
+            attempted = self.attempt_unfolded(mesh, ops, picked, Some(snap));
+            if attempted.is_ok() {
+                self.report.fold_snaps += 1;
             }
         }
         let attempted = attempted.map_err(|(r, _)| r);
@@ -255,8 +253,9 @@ impl Advancer {
     }
 
     /// [`Advancer::attempt`], refused with `FailReason::Fold` where a new face would fold onto a
-    /// live front; then also the base corner and front node to try instead, where the fold's
-    /// node of the new face is a top node edge determination chose.
+    /// live front; then also, on a first try with `FrontOptions::snap_folds`, the base corner and
+    /// front node to try instead, where the fold's node of the new face is a top node edge
+    /// determination chose (the end of one of the proto-hex's new side edges).
     fn attempt_unfolded(
         &self,
         mesh: &mut Mesh,
@@ -272,15 +271,15 @@ impl Advancer {
             crate::fold::folded_onto(mesh, &self.fronts, q, &formed.consumed, self.opts.seam_angle).map(|g| (q, g))
         });
         let Some((q, g)) = fold else { return Ok(formed) };
-        let other = self.fronts.get(g).map(|f| f.quad);
-        let snap = other.and_then(|other| {
+        let snap = || {
+            let other = self.fronts.get(g)?.quad;
             let e = *q.iter().find(|n| !other.contains(n))?;
             let x = *other.iter().find(|n| !q.contains(n))?;
-            let k = (0..4).find(|&k| formed.proto.t(k) == Some(e))?;
-            let b = formed.proto.b(k);
-            formed.proto.new_edges.contains(&[b, e]).then_some((b, x))
-        });
-        Err((FailReason::Fold, if forced.is_none() { snap } else { None }))
+            let &[b, _] = formed.proto.new_edges.iter().find(|edge| edge[1] == e)?;
+            Some((b, x))
+        };
+        let first_try = forced.is_none() && self.opts.snap_folds;
+        Err((FailReason::Fold, if first_try { snap() } else { None }))
     }
 
     /// Runs [`Advancer::step`] until it returns `None`.
