@@ -2,11 +2,10 @@
 //! least hex scaled Jacobian, the time of the front alone, the failures by reason, and whether
 //! the final mesh validates. `cargo run --release -p hmorph-front --example fixture_stats`.
 
+mod common;
+
 use hmorph_front::{advance, FrontOptions};
-use hmorph_recover::tetmesh;
-use hmorph_tetops::TetOps;
 use hmorph_topo::quality::{hex_scaled_jacobian, hex_volume};
-use hmorph_topo::surface::{prepare_surface, CheckOptions};
 use hmorph_topo::validate;
 use std::path::Path;
 use std::time::Instant;
@@ -17,11 +16,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let names: Vec<String> = if names.is_empty() { default.iter().map(|s| s.to_string()).collect() } else { names };
     for name in names {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(&name);
-        let s = hmorph_io::read_surface(&path)?;
-        let p = prepare_surface(s, &CheckOptions::default())?;
-        let mut ops = TetOps::default();
-        let (mut mesh, tm) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops)?;
-        let enclosed = p.report.enclosed_volume + tm.volume_change;
+        let (mut mesh, mut ops, enclosed) = common::tet_mesh_of(&path)?;
         let tets0 = mesh.tet_count();
         let t0 = Instant::now();
         let report = advance(&mut mesh, &mut ops, &FrontOptions::default())?;

@@ -4,18 +4,14 @@
 //! `cargo run --release -p hmorph-front --example holes SURFACE`; `HOLES_V=1` prints each hole
 //! with its centre, `HOLE_DUMP=ID,ID` the nodes of those fronts and of the fronts beside them
 //! (`*`: a fixed node).
+mod common;
+
 use hmorph_front::{Advancer, FrontOptions, Step};
-use hmorph_recover::tetmesh;
-use hmorph_tetops::TetOps;
-use hmorph_topo::surface::{prepare_surface, CheckOptions};
 use std::collections::BTreeMap;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args().nth(1).ok_or("usage: holes SURFACE")?;
-    let s = hmorph_io::read_surface(std::path::Path::new(&path))?;
-    let p = prepare_surface(s, &CheckOptions::default())?;
-    let mut ops = TetOps::default();
-    let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops)?;
+    let (mut mesh, mut ops, _) = common::tet_mesh_of(std::path::Path::new(&path))?;
     let mut adv = Advancer::new(&mesh, &ops, FrontOptions::default())?;
     let mut history: BTreeMap<u32, Vec<String>> = BTreeMap::new();
     while let Some(step) = adv.step(&mut mesh, &mut ops) {

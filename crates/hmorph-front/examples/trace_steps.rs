@@ -3,23 +3,19 @@
 //! 3.5), with the seconds spent in steps that formed a hex, failed, or seamed.
 //! `cargo run --release -p hmorph-front --example trace_steps SURFACE`; `TRACE_V=1` also prints
 //! every failure with the centre of its front, `TRACE_SIZE=1` the mean hex edge per layer, and
-//! `TRACE_FOLDS=1` runs with `FrontOptions::refuse_folds`; `TRACE_DEEP=1` counts the hexes by
+//! `TRACE_NO_FOLDS=1` runs without `FrontOptions::refuse_folds` (the other runs use the default options); `TRACE_DEEP=1` counts the hexes by
 //! band of ten layers and by how many of their faces they share with other hexes.
+mod common;
+
 use hmorph_front::{Advancer, FrontOptions, Step};
-use hmorph_recover::tetmesh;
-use hmorph_tetops::TetOps;
-use hmorph_topo::surface::{prepare_surface, CheckOptions};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args().nth(1).ok_or("usage: trace_steps SURFACE")?;
-    let s = hmorph_io::read_surface(std::path::Path::new(&path))?;
-    let p = prepare_surface(s, &CheckOptions::default())?;
-    let mut ops = TetOps::default();
-    let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops)?;
-    // `TRACE_FOLDS=1`: with `FrontOptions::refuse_folds`.
-    let opts = FrontOptions { refuse_folds: std::env::var("TRACE_FOLDS").is_ok(), ..FrontOptions::default() };
+    let (mut mesh, mut ops, _) = common::tet_mesh_of(std::path::Path::new(&path))?;
+    // `TRACE_NO_FOLDS=1`: without `FrontOptions::refuse_folds` (on by default).
+    let opts = FrontOptions { refuse_folds: std::env::var("TRACE_NO_FOLDS").is_err(), ..FrontOptions::default() };
     let mut adv = Advancer::new(&mesh, &ops, opts)?;
     let mut hexes: BTreeMap<u32, u32> = BTreeMap::new();
     let mut edges: BTreeMap<u32, (f64, u32)> = BTreeMap::new();
