@@ -119,6 +119,12 @@ enum Command {
         /// everywhere, the paper's field; 0.2 to 0.5 for large models).
         #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
         grading: f64,
+        /// Run the pipeline from this many tet meshes (refinement radius factors around the
+        /// default, in parallel) and keep the final mesh with the largest hex share by volume; 1
+        /// runs it once. The front's result depends on the exact tet mesh (docs/pipeline.md).
+        #[arg(long, value_name = "N", default_value_t = hmorph_pipeline::DEFAULT_TRIES as u16,
+              value_parser = clap::value_parser!(u16).range(1..=hmorph_pipeline::MAX_TRIES as i64))]
+        tries: u16,
     },
     /// Mesh the bundled fixtures of the paper's models and print its Table 2 beside hmorph's
     /// figures.
@@ -161,6 +167,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             format,
             jobs,
             grading,
+            tries,
         } => {
             let inputs: Vec<commands::mesh::Input> = match from {
                 Some(snap) => vec![commands::mesh::Input::Snapshot(snap)],
@@ -178,6 +185,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 quiet,
                 format,
                 jobs: jobs.map(usize::from),
+                tries: usize::from(tries),
             };
             commands::mesh::run(&inputs, &output, &args)
         }

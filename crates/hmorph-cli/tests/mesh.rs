@@ -297,3 +297,30 @@ fn a_bad_output_name_fails_before_the_meshing_and_a_failed_report_takes_the_mesh
     assert!(String::from_utf8_lossy(&run.stderr).contains("r.json"));
     assert!(!out.exists(), "no mesh without its report");
 }
+
+/// `--tries N` runs the pipeline from N tet meshes and keeps the best; the report lists every
+/// try. On the cube every try is all-hex, so the first of them (the default tet mesh) is kept.
+#[test]
+fn tries_are_listed_in_the_report_and_the_best_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("cube.vtu"), dir.path().join("cube.json"));
+    let stdout = ok(&hmorph(&["mesh", &fixture("cube.obj"), "-o", s(&out), "--report", s(&report)]));
+    assert!(stdout.contains("tries: 4 tet meshes") && stdout.contains("kept try 1"), "{stdout}");
+    let r = read_json(&report);
+    let tries = r["tries"].as_array().unwrap();
+    assert_eq!(tries.len(), 4, "four by default");
+    assert_eq!(r["chosen_try"], 0);
+    for t in tries {
+        assert_eq!(t["hexes"], 64);
+        assert!(t["error"].is_null());
+    }
+    assert_eq!(r["tet_options"]["refine"]["radius_factor"], tries[0]["radius_factor"]);
+    ok(&hmorph(&["mesh", &fixture("cube.obj"), "-o", s(&out), "--report", s(&report), "--tries", "1"]));
+    let r = read_json(&report);
+    assert_eq!(r["tries"].as_array().unwrap().len(), 1);
+    assert_eq!(r["kinds"]["hex"]["count"], 64);
+    for bad in ["0", "17", "two"] {
+        let run = hmorph(&["mesh", &fixture("cube.obj"), "-o", s(&out), "--tries", bad]);
+        assert_eq!(run.status.code(), Some(2), "{bad}: clap's usage error");
+    }
+}

@@ -316,24 +316,104 @@ impl Default for RunOptions {
 
 /// Runs the stages after `snap`'s up to and including `last` (none if `snap` is already there).
 pub fn run_to(
-    mut snap: Snapshot,
+    snap: Snapshot,
     last: Stage,
     opts: &RunOptions,
     progress: &mut dyn FnMut(FrontProgress),
 ) -> Result<Snapshot, PipelineError> {
-    while snap.stage < last {
-        if snap.stage == Stage::Tetmesh && last >= Stage::Pyramids {
-            snap = front_then_pyramids(snap, opts, progress)?.pyramids;
-            continue;
+    let run = run_stages(snap, last, opts, false, &mut |p| {
+        if let Progress::Front(f) = p {
+            progress(f)
         }
-        snap = match (snap.stage, &opts.global) {
-            (Stage::Tetmesh, _) => front_stage(snap, &opts.front, &opts.limits, progress)?,
-            (Stage::Front, g) => pyramid_stage(snap, g.as_ref())?,
-            (_, Some(g)) => smooth_stage(snap, g)?,
-            (_, None) => break,
-        };
+    })?;
+    Ok(run.snapshots.into_iter().next_back().expect("run_stages hands back at least its result"))
+}
+
+/// What [`run_stages`] reports as it goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Progress {
+    /// This stage starts (the front and the pyramids run together: `Front` starts both).
+    Stage(Stage),
+    /// Where the front is, every few steps and at its end.
+    Front(FrontProgress),
+}
+
+/// Seconds each stage took in one run (0 for a stage not run). The front's and the pyramids'
+/// include their reruns ([`front_then_pyramids`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StageSeconds {
+    /// The tet mesh.
+    pub tetmesh: f64,
+    /// The advancing front.
+    pub front: f64,
+    /// The pyramids (with the global smoothing before them).
+    pub pyramids: f64,
+    /// The last global smoothing.
+    pub smooth: f64,
+}
+
+/// The snapshots and seconds of [`run_stages`].
+#[derive(Clone, Debug)]
+pub struct StagesRun {
+    /// With `keep`, the snapshot after each stage that ran, in order (the front's before the
+    /// pyramids'); without, only the result. The last is always the result, which is the
+    /// snapshot given if no stage ran.
+    pub snapshots: Vec<Snapshot>,
+    /// Seconds per stage.
+    pub seconds: StageSeconds,
+}
+
+/// Runs the stages after `snap`'s up to and including `last` as `hmorph mesh` does: the front
+/// and the pyramids together ([`front_then_pyramids`]) when both run, so that a front whose
+/// mesh the pyramids cannot finish runs again; no smooth stage without `opts.global`. With
+/// `keep`, every stage's snapshot is handed back (for writing them), else only the result.
+pub fn run_stages(
+    snap: Snapshot,
+    last: Stage,
+    opts: &RunOptions,
+    keep: bool,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<StagesRun, PipelineError> {
+    let mut snapshots = Vec::new();
+    let mut seconds = StageSeconds::default();
+    let mut snap = snap;
+    while snap.stage < last {
+        let Some(next) = snap.stage.next() else { break };
+        if next == Stage::Smooth && opts.global.is_none() {
+            break;
+        }
+        progress(Progress::Stage(next));
+        let t = Instant::now();
+        if snap.stage == Stage::Tetmesh && last >= Stage::Pyramids {
+            let both = front_then_pyramids(snap, opts, &mut |p| progress(Progress::Front(p)))?;
+            seconds.front += both.seconds_front;
+            seconds.pyramids += both.seconds_pyramids;
+            if keep {
+                snapshots.push(both.front);
+            }
+            snap = both.pyramids;
+        } else {
+            snap = match (next, &opts.global) {
+                (Stage::Front, _) => {
+                    front_stage(snap, &opts.front, &opts.limits, &mut |p| progress(Progress::Front(p)))?
+                }
+                (Stage::Pyramids, g) => pyramid_stage(snap, g.as_ref())?,
+                (_, Some(g)) => smooth_stage(snap, g)?,
+                (_, None) => break,
+            };
+            let took = t.elapsed().as_secs_f64();
+            match next {
+                Stage::Front => seconds.front += took,
+                Stage::Pyramids => seconds.pyramids += took,
+                _ => seconds.smooth += took,
+            }
+        }
+        if keep && snap.stage < last {
+            snapshots.push(snap.clone());
+        }
     }
-    Ok(snap)
+    snapshots.push(snap);
+    Ok(StagesRun { snapshots, seconds })
 }
 
 /// The front and then the pyramids on a tet-stage snapshot, both meshes handed back, with the

@@ -6,7 +6,7 @@
 use super::quality::KindStats;
 use crate::error::CliError;
 use hmorph_front::{FrontOptions, FrontReport};
-use hmorph_pipeline::{run_to, FrontEnd, FrontLimits, FrontProgress, RunOptions, Snapshot, Stage};
+use hmorph_pipeline::{run_stages, run_tries, FrontEnd, FrontLimits, Progress, RunOptions, Snapshot, Stage};
 use hmorph_pyramid::PyramidReport;
 use hmorph_recover::{TetMeshOptions, TetMeshReport};
 use hmorph_smooth::{GlobalOptions, GlobalReport};
@@ -44,6 +44,8 @@ pub struct MeshArgs {
     pub format: String,
     /// Parallel jobs for several surfaces (`None`: one per core).
     pub jobs: Option<usize>,
+    /// How many tet meshes to run the pipeline from (the best result is kept).
+    pub tries: usize,
 }
 
 /// Seconds per stage (0 for a stage not run here).
@@ -61,6 +63,9 @@ pub struct Seconds {
     pub smooth: f64,
     /// Writing the mesh (and snapshots).
     pub write: f64,
+    /// Wall-clock of all the tries together, from the tet mesh on (they run in parallel; the
+    /// stages' figures above are the kept try's own).
+    pub all_tries: f64,
 }
 
 /// What `mesh` prints, and `--report` writes as one JSON object.
@@ -103,6 +108,11 @@ pub struct MeshSummary {
     pub seconds: Seconds,
     /// Hexes formed per second of the front stage (0 when it did not run here).
     pub hexes_per_second: f64,
+    /// Every try's figures (one entry per tet mesh run from, in try order; none when resumed
+    /// from a snapshot).
+    pub tries: Vec<hmorph_pipeline::TryOutcome>,
+    /// The index of the try kept.
+    pub chosen_try: usize,
 }
 
 /// One input: a surface file or a snapshot to resume from.
@@ -230,17 +240,37 @@ fn mesh_one(
     let start = Instant::now();
     let mut seconds = Seconds::default();
     let deadline = args.time_limit.map(|d| start + d);
-    let mut snap = match input {
+    let opts = RunOptions {
+        front: FrontOptions::default(),
+        limits: FrontLimits { max_hexes: args.max_hexes, deadline, ..FrontLimits::default() },
+        global: args.global_smooth.then(GlobalOptions::default),
+    };
+    let keep = args.snapshot_dir.is_some();
+    let (snap, tries, chosen_try) = match input {
         Input::Surface(path) => {
             bar.set_message(format!("{}: checking the surface", path.display()));
             let surface = hmorph_pipeline::read_surface(path)?;
             seconds.read = start.elapsed().as_secs_f64();
-            bar.set_message(format!("{}: tet mesh", path.display()));
+            let name = path.display().to_string();
+            let n = args.tries;
+            let progress = |i: usize, p: Progress| {
+                let which = if n > 1 { format!("try {}/{n}: ", i + 1) } else { String::new() };
+                bar.set_message(format!("{name}: {which}{}", progress_text(p)));
+            };
             let t = Instant::now();
-            let snap = hmorph_pipeline::tetmesh_stage(&surface, &args.tet)?;
-            seconds.tetmesh = t.elapsed().as_secs_f64();
-            save(&snap, args, &mut seconds)?;
-            snap
+            let tries = run_tries(&surface, &args.tet, &opts, args.stop_after, n, keep, &progress)?;
+            seconds.all_tries = t.elapsed().as_secs_f64();
+            let s = tries.best.seconds;
+            (seconds.tetmesh, seconds.front, seconds.pyramids, seconds.smooth) =
+                (s.tetmesh, s.front, s.pyramids, s.smooth);
+            let mut snapshots = tries.best.snapshots;
+            let last =
+                snapshots.pop().ok_or_else(|| CliError::Output("internal error: a try without its mesh".into()))?;
+            for snap in &snapshots {
+                save(snap, args, &mut seconds)?;
+            }
+            save(&last, args, &mut seconds)?;
+            (last, tries.outcomes, tries.chosen)
         }
         Input::Snapshot(path) => {
             bar.set_message(format!("{}: reading the snapshot", path.display()));
@@ -252,53 +282,26 @@ fn mesh_one(
                     format!("the snapshot is after the {} stage, past --stop-after {}", snap.stage, args.stop_after),
                 ));
             }
-            snap
+            if snap.stage == args.stop_after {
+                (snap, Vec::new(), 0)
+            } else {
+                let name = snap.surface.clone();
+                let run = run_stages(snap, args.stop_after, &opts, keep, &mut |p| {
+                    bar.set_message(format!("{name}: {}", progress_text(p)))
+                })?;
+                let s = run.seconds;
+                (seconds.front, seconds.pyramids, seconds.smooth) = (s.front, s.pyramids, s.smooth);
+                let mut snapshots = run.snapshots;
+                let last =
+                    snapshots.pop().ok_or_else(|| CliError::Output("internal error: a run without its mesh".into()))?;
+                for snap in &snapshots {
+                    save(snap, args, &mut seconds)?;
+                }
+                save(&last, args, &mut seconds)?;
+                (last, Vec::new(), 0)
+            }
         }
     };
-    let opts = RunOptions {
-        front: FrontOptions::default(),
-        limits: FrontLimits { max_hexes: args.max_hexes, deadline, ..FrontLimits::default() },
-        global: args.global_smooth.then(GlobalOptions::default),
-    };
-    while snap.stage < args.stop_after {
-        let name = snap.surface.clone();
-        let next = snap.stage.next().unwrap_or(Stage::Smooth);
-        let t = Instant::now();
-        match next {
-            Stage::Pyramids => bar.set_message(format!("{name}: pyramids")),
-            Stage::Smooth => bar.set_message(format!("{name}: global smoothing")),
-            _ => {}
-        }
-        let mut progress = |p: FrontProgress| {
-            bar.set_message(format!(
-                "{name}: front, level {}: {} hexes, {} tried, {} fronts left",
-                p.level, p.hexes, p.attempts, p.fronts_left
-            ))
-        };
-        if snap.stage == Stage::Tetmesh && args.stop_after >= Stage::Pyramids {
-            // Together, so that a front whose mesh the pyramids cannot finish runs again.
-            let both = hmorph_pipeline::front_then_pyramids(snap, &opts, &mut progress)?;
-            seconds.front = both.seconds_front;
-            seconds.pyramids = both.seconds_pyramids;
-            save(&both.front, args, &mut seconds)?;
-            snap = both.pyramids;
-            save(&snap, args, &mut seconds)?;
-            continue;
-        }
-        let was = snap.stage;
-        snap = run_to(snap, next, &opts, &mut progress)?;
-        if snap.stage == was {
-            // Without global smoothing there is no smooth stage to run.
-            break;
-        }
-        let took = t.elapsed().as_secs_f64();
-        match next {
-            Stage::Front => seconds.front = took,
-            Stage::Pyramids => seconds.pyramids = took,
-            _ => seconds.smooth = took,
-        }
-        save(&snap, args, &mut seconds)?;
-    }
 
     bar.set_message(format!("{}: writing {}", snap.surface, output.display()));
     let t = Instant::now();
@@ -331,6 +334,8 @@ fn mesh_one(
         smoothing: snap.smoothing,
         seconds,
         hexes_per_second,
+        tries,
+        chosen_try,
     };
     if let Some(r) = report {
         // Mesh and report go together: without its report, the mesh is taken back too.
@@ -342,6 +347,19 @@ fn mesh_one(
         }
     }
     Ok(summary)
+}
+
+/// The progress bar's text for a stage starting or the front's counts.
+fn progress_text(p: Progress) -> String {
+    match p {
+        Progress::Stage(Stage::Tetmesh) => "tet mesh".to_string(),
+        Progress::Stage(Stage::Front) => "front".to_string(),
+        Progress::Stage(Stage::Pyramids) => "pyramids".to_string(),
+        Progress::Stage(Stage::Smooth) => "global smoothing".to_string(),
+        Progress::Front(p) => {
+            format!("front, level {}: {} hexes, {} tried, {} fronts left", p.level, p.hexes, p.attempts, p.fronts_left)
+        }
+    }
 }
 
 /// Writes `snap` as `DIR/<stage>.hmorph` when `--snapshot DIR` was given.
@@ -391,8 +409,18 @@ fn one_line(s: &MeshSummary) -> String {
         kind("pyramid").0,
         kind("tet").0,
         s.nodes,
-        s.seconds.read + s.seconds.tetmesh + s.seconds.front + s.seconds.pyramids + s.seconds.smooth + s.seconds.write
+        s.seconds.read + stages_seconds(&s.seconds) + s.seconds.write
     )
+}
+
+/// Seconds from the tet mesh to the last stage: every try's wall-clock where tries ran, else the
+/// stages' own.
+fn stages_seconds(t: &Seconds) -> f64 {
+    if t.all_tries > 0.0 {
+        t.all_tries
+    } else {
+        t.tetmesh + t.front + t.pyramids + t.smooth
+    }
 }
 
 /// The summary as the paper's Table 2 (tets, pyramids, hexes: number, % of elements, % of
@@ -463,6 +491,23 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
                 kind("hexes", &b.hex, &a.hex)
             );
         }
+    }
+    if s.tries.len() > 1 {
+        let shares: Vec<String> = s
+            .tries
+            .iter()
+            .map(|o| match &o.error {
+                None => format!("{:.3}: {} hexes, {:.2}%", o.radius_factor, o.hexes, o.hex_volume_pct),
+                Some(_) => format!("{:.3}: failed", o.radius_factor),
+            })
+            .collect();
+        out!(
+            "  tries: {} tet meshes (refinement radius factor: final mesh) {}; kept try {} ({:.3} s for all, in parallel)",
+            s.tries.len(),
+            shares.join(", "),
+            s.chosen_try + 1,
+            s.seconds.all_tries
+        );
     }
     let t = &s.seconds;
     out!(

@@ -3,7 +3,7 @@
 
 use super::quality::{report, QualityReport};
 use crate::error::CliError;
-use hmorph_pipeline::{check_surface, run_to, tetmesh_stage, Stage};
+use hmorph_pipeline::{check_surface, run_tries, Stage, DEFAULT_TRIES};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::process::ExitCode;
@@ -111,8 +111,17 @@ pub fn run(json: bool) -> Result<ExitCode, CliError> {
             let surface = hmorph_io::read_obj(m.surface.as_bytes())
                 .map_err(|k| hmorph_io::IoError::new(std::path::Path::new(m.fixture), k))?;
             let surface = check_surface(surface, m.fixture)?;
-            let tets = tetmesh_stage(&surface, &Default::default())?;
-            let done = run_to(tets, Stage::Smooth, &Default::default(), &mut |_| {})?;
+            // As `hmorph mesh` runs by default: the best of its tries.
+            let tries = run_tries(
+                &surface,
+                &Default::default(),
+                &Default::default(),
+                Stage::Smooth,
+                DEFAULT_TRIES,
+                false,
+                &|_, _| {},
+            )?;
+            let done = tries.best.result();
             Ok(Row { model: m.name, fixture: m.fixture, paper: m.paper, hmorph: column(&report(&done.to_volume())) })
         })
         .collect();

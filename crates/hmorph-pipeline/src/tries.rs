@@ -1,0 +1,175 @@
+//! Several tries of the whole pipeline on one surface, each from its own tet mesh, and the one
+//! whose final mesh has the largest share of its volume in hexes kept.
+//!
+//! The advancing front is sensitive to the tet mesh it starts from: on the bundled fixtures the
+//! final hex share moves by several points between tet meshes that differ only in the
+//! refinement's radius factor (blocky 89.6 to 98.9 % over factors 0.8 to 1.0, docs/front.md),
+//! with no trend in the factor. So the same H-Morph run on a few tet meshes and the best result
+//! kept gains what no single change of the front did (docs/pipeline.md, "Tries"). The tries run in
+//! parallel (rayon) and each is deterministic, and the choice depends only on their results in
+//! try order, so the output is the same whatever the number of threads.
+
+use crate::error::PipelineError;
+use crate::stages::{run_stages, tetmesh_stage, Progress, RunOptions, StageSeconds, Surface};
+use crate::{Snapshot, Stage};
+use hmorph_recover::TetMeshOptions;
+use hmorph_topo::quality::hex_volume;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Most tries [`run_tries`] takes.
+pub const MAX_TRIES: usize = 16;
+
+/// The tries `hmorph mesh` takes unless told otherwise: on two cores they cost twice the wall
+/// time of one run, and the best of four gains 1.6 to 2.5 points of hex volume on the fixtures
+/// over one run (docs/pipeline.md, "Tries").
+pub const DEFAULT_TRIES: usize = 4;
+
+/// Hex shares (percent) closer than this are equal for the choice: the sums of hex volumes of
+/// two all-hex meshes differ in their last bits, and the earlier try (the default tet mesh
+/// first) should win then.
+pub const SHARE_TIE: f64 = 1e-6;
+
+/// How far the tries' radius factors go from the one asked for, in try order after the first:
+/// the offsets below and above it alternate, the nearest first, spread over `(0, 0.1)`.
+const FACTOR_OFFSETS: [f64; 8] = [0.05, 0.025, 0.075, 0.0125, 0.0375, 0.0625, 0.0875, 0.1];
+
+/// The tet stage's refinement radius factor of try `i` (from 0) around `base`: `base` itself
+/// for try 0 (so one try is the plain pipeline), then `base - 0.05`, `base + 0.05`,
+/// `base - 0.025`, `base + 0.025`, and so on, all different for `i < MAX_TRIES`.
+pub fn try_radius_factor(base: f64, i: usize) -> f64 {
+    if i == 0 {
+        return base;
+    }
+    let offset = FACTOR_OFFSETS[((i - 1) / 2) % FACTOR_OFFSETS.len()];
+    if i % 2 == 1 {
+        base - offset
+    } else {
+        base + offset
+    }
+}
+
+/// One try's figures, for reports.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TryOutcome {
+    /// The tet stage's refinement radius factor it ran with.
+    pub radius_factor: f64,
+    /// Hexes in its final mesh (0 if it failed).
+    pub hexes: usize,
+    /// Percent of the enclosed volume in hexes in its final mesh (0 if it failed).
+    pub hex_volume_pct: f64,
+    /// Why it failed, if it did (one line).
+    pub error: Option<String>,
+    /// Seconds per stage.
+    pub seconds: StageSeconds,
+}
+
+/// One try's meshes.
+#[derive(Clone, Debug)]
+pub struct TryRun {
+    /// The tet stage's refinement radius factor.
+    pub radius_factor: f64,
+    /// With `keep`, the snapshot after every stage from the tet mesh on, in order; else only the
+    /// result. The last is the result.
+    pub snapshots: Vec<Snapshot>,
+    /// Seconds per stage.
+    pub seconds: StageSeconds,
+}
+
+impl TryRun {
+    /// The snapshot after the last stage run.
+    pub fn result(&self) -> &Snapshot {
+        self.snapshots.last().expect("a try holds at least its result")
+    }
+}
+
+/// What [`run_tries`] hands back: the best try's meshes and every try's figures.
+#[derive(Clone, Debug)]
+pub struct Tries {
+    /// The try kept: the largest hex share by volume, the earliest of equal ones (within
+    /// [`SHARE_TIE`]).
+    pub best: TryRun,
+    /// Its index in `outcomes`.
+    pub chosen: usize,
+    /// Every try's figures, in try order.
+    pub outcomes: Vec<TryOutcome>,
+}
+
+/// Percent of the enclosed volume in hexes.
+pub fn hex_volume_pct(snap: &Snapshot) -> f64 {
+    let m = &snap.mesh;
+    let hv: f64 = m.hex_ids().map(|h| hex_volume(&m.hex(h).v.map(|n| m.pos(n)))).sum();
+    if snap.enclosed_volume > 0.0 {
+        100.0 * hv / snap.enclosed_volume
+    } else {
+        0.0
+    }
+}
+
+/// Runs the pipeline `tries` times (1 to [`MAX_TRIES`]) on `surface` up to `last`, try `i` from
+/// the tet mesh of `tet` with the radius factor [`try_radius_factor`]`(tet's, i)`, in parallel,
+/// and keeps the one whose last mesh has the largest hex share by volume (the earliest of those
+/// within [`SHARE_TIE`] of it). A try that fails does not stop the others; if every try fails, the first one's error
+/// is returned. `progress` hears each try's stages and front by try index. With `keep` the kept
+/// try holds every stage's snapshot, else only its result.
+pub fn run_tries(
+    surface: &Surface,
+    tet: &TetMeshOptions,
+    opts: &RunOptions,
+    last: Stage,
+    tries: usize,
+    keep: bool,
+    progress: &(dyn Fn(usize, Progress) + Sync),
+) -> Result<Tries, PipelineError> {
+    let tries = tries.clamp(1, MAX_TRIES);
+    let one = |i: usize| -> Result<TryRun, PipelineError> {
+        let radius_factor = try_radius_factor(tet.refine.radius_factor, i);
+        let mut tet = *tet;
+        tet.refine.radius_factor = radius_factor;
+        progress(i, Progress::Stage(Stage::Tetmesh));
+        let t = Instant::now();
+        let tets = tetmesh_stage(surface, &tet)?;
+        let tet_seconds = t.elapsed().as_secs_f64();
+        let mut snapshots = Vec::new();
+        if keep && last > Stage::Tetmesh {
+            snapshots.push(tets.clone());
+        }
+        let run = run_stages(tets, last, opts, keep, &mut |p| progress(i, p))?;
+        snapshots.extend(run.snapshots);
+        Ok(TryRun { radius_factor, snapshots, seconds: StageSeconds { tetmesh: tet_seconds, ..run.seconds } })
+    };
+    let mut runs: Vec<Result<TryRun, PipelineError>> = (0..tries).into_par_iter().map(one).collect();
+    let outcomes: Vec<TryOutcome> = runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| match r {
+            Ok(run) => TryOutcome {
+                radius_factor: run.radius_factor,
+                hexes: run.result().mesh.hex_count(),
+                hex_volume_pct: hex_volume_pct(run.result()),
+                error: None,
+                seconds: run.seconds,
+            },
+            Err(e) => TryOutcome {
+                radius_factor: try_radius_factor(tet.refine.radius_factor, i),
+                hexes: 0,
+                hex_volume_pct: 0.0,
+                error: Some(e.to_string()),
+                seconds: StageSeconds::default(),
+            },
+        })
+        .collect();
+    let mut chosen: Option<usize> = None;
+    for (i, o) in outcomes.iter().enumerate() {
+        if o.error.is_none() && chosen.is_none_or(|c| o.hex_volume_pct > outcomes[c].hex_volume_pct + SHARE_TIE) {
+            chosen = Some(i);
+        }
+    }
+    // Every try failed: the first one's error (the plain pipeline's).
+    let Some(c) = chosen else {
+        return Err(runs.into_iter().find_map(Result::err).expect("no try succeeded, so the first failed"));
+    };
+    let best = runs.swap_remove(c).expect("the chosen try succeeded");
+    Ok(Tries { best, chosen: c, outcomes })
+}
