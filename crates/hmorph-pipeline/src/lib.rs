@@ -10,6 +10,10 @@
 //! 5. [`smooth_stage`]: global smoothing of every interior node on one measure for every kind
 //!    (3.14, `hmorph_smooth::global`).
 //!
+//! [`run_tries`] runs stages 2-5 from several tet meshes (the refinement's radius factor around
+//! its default) in parallel and keeps the final mesh with the largest hex share: the front's
+//! result depends on the exact tet mesh by a few percent either way.
+//!
 //! Every stage validates the mesh it hands back and fails with a [`PipelineError`] rather than
 //! return an invalid one. A [`Snapshot`] writes to and reads from a file (serde + bincode, with a
 //! header and a checksum), so any stage can run alone, later or elsewhere; the bytes carry no
