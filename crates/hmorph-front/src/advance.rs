@@ -253,7 +253,8 @@ impl Advancer {
     }
 
     /// [`Advancer::attempt`], refused with `FailReason::Fold` where a new face would fold onto a
-    /// live front; then also, on a first try with `FrontOptions::snap_folds`, the base corner and
+    /// live front (over three nodes, or, with four fixed nodes, onto an input quad along an
+    /// edge); then also, on a first try with `FrontOptions::snap_folds`, the base corner and
     /// front node to try instead, where the fold's node of the new face is a top node edge
     /// determination chose (the end of one of the proto-hex's new side edges).
     fn attempt_unfolded(
@@ -270,7 +271,14 @@ impl Advancer {
         let fold = formed.new_faces.iter().find_map(|&(q, _)| {
             crate::fold::folded_onto(mesh, &self.fronts, q, &formed.consumed, self.opts.seam_angle).map(|g| (q, g))
         });
-        let Some((q, g)) = fold else { return Ok(formed) };
+        let Some((q, g)) = fold else {
+            // A face of four fixed nodes folded onto an input quad along an edge: refused too, with
+            // nothing to snap (no node of it may move).
+            let edge_fold = formed.new_faces.iter().any(|&(q, _)| {
+                crate::fold::edge_folded_onto(mesh, &self.fronts, q, &formed.consumed, self.opts.seam_angle).is_some()
+            });
+            return if edge_fold { Err((FailReason::Fold, None)) } else { Ok(formed) };
+        };
         let snap = || {
             let other = self.fronts.get(g)?.quad;
             let e = *q.iter().find(|n| !other.contains(n))?;

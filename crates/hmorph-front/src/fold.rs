@@ -1,4 +1,5 @@
-//! Folded faces: a new hex face that would lie folded onto a live front over three shared nodes.
+//! Folded faces: a new hex face that would lie folded onto a live front over three shared nodes,
+//! or, with four fixed nodes, onto an input quad along a shared edge.
 //!
 //! Two quads that share three nodes and face each other (their normals nearly opposite) enclose
 //! a wedge of tets whose thickness is zero along their two shared edges. No pair of pyramids fits
@@ -8,10 +9,17 @@
 //! an edge or more apart). With `FrontOptions::refuse_folds` the front refuses the hex that
 //! would make the fold (`FailReason::Fold`): its base stays a front, to be tried again or to take
 //! a pyramid (on by default). See docs/front.md, "Folded faces", for what that gains.
+//!
+//! The same goes for a new face whose four nodes are fixed (input or pinned nodes) and that meets
+//! a live input quad across a shared edge at an angle below the seam angle ([`edge_folded_onto`]):
+//! no node of either may ever move, so the wedge of tets between them stays as thin as it is, no
+//! seam can close it, and the pyramids cannot fit in it. On a plate two quads thick the front
+//! builds such hexes out of the surface's own nodes at its rims (docs/front.md).
 
 use crate::front::FrontId;
 use crate::store::Fronts;
-use hmorph_topo::mesh::NodeId;
+use hmorph_topo::geom::front_alpha;
+use hmorph_topo::mesh::{ConstraintKind, NodeId};
 use hmorph_topo::{DVec3, Mesh};
 
 /// The unit normal of quad `q` from its two diagonals (`geom::quad_diagonal_normal`): for a quad
@@ -43,6 +51,41 @@ pub fn folded_onto(
                     && f.quad.iter().filter(|m| quad.contains(m)).count() == 3
                     && n.dot(diagonal_normal(mesh, f.quad)) < -cos
             })
+    })
+}
+
+/// The first live input quad not in `consumed` that runs an edge of quad `quad` (oriented into
+/// its tets) the other way and meets it at an angle alpha (eq. 1, through the tets) below
+/// `angle`, when every node of `quad` is fixed (neither it nor the input quad can move away);
+/// `None` when a node of `quad` may move.
+pub fn edge_folded_onto(
+    mesh: &Mesh,
+    fronts: &Fronts,
+    quad: [NodeId; 4],
+    consumed: &[FrontId],
+    angle: f64,
+) -> Option<FrontId> {
+    if quad.iter().any(|&n| mesh.node(n).tag.is_movable()) {
+        return None;
+    }
+    let n = diagonal_normal(mesh, quad);
+    if n == DVec3::ZERO {
+        return None;
+    }
+    (0..4).find_map(|i| {
+        let (a, b) = (quad[i], quad[(i + 1) % 4]);
+        let e = mesh.pos(b) - mesh.pos(a);
+        fronts.at_node(a).iter().copied().find(|&g| {
+            !consumed.contains(&g)
+                && fronts.get(g).is_some_and(|f| {
+                    let m = diagonal_normal(mesh, f.quad);
+                    f.is_live()
+                        && f.reversed_edge(a, b).is_some()
+                        && mesh.constraint(f.constraint).kind == ConstraintKind::Boundary
+                        && m != DVec3::ZERO
+                        && front_alpha(n, m, e) < angle
+                })
+        })
     })
 }
 
@@ -95,6 +138,53 @@ mod tests {
         let (mut mesh, fronts, _, [a, b, _, _, e]) = square(DVec3::new(0.1, 0.9, 0.05));
         let f = mesh.add_node(DVec3::new(0.9, 0.9, 0.05), NodeTag::Interior);
         assert_eq!(folded_onto(&mesh, &fronts, [b, a, e, f], &[], angle), None);
+    }
+
+    /// An input quad `A B C D` in `z = 0` facing `+z` (its front constrained as `kind`) and the
+    /// quad `B A c d` hinged on its edge `A-B`, leaning over it at `deg` degrees, with its own
+    /// nodes `c`, `d` tagged `tag` (facing the wedge between the two, as a hex face there would).
+    fn hinged(deg: f64, tag: NodeTag, kind: ConstraintKind) -> (Mesh, Fronts, FrontId, [NodeId; 4]) {
+        let mut mesh = Mesh::default();
+        let pts = [DVec3::new(0., 0., 0.), DVec3::new(1., 0., 0.), DVec3::new(1., 1., 0.), DVec3::new(0., 1., 0.)];
+        let ids = pts.map(|p| mesh.add_node(p, NodeTag::Boundary));
+        let constraint = mesh.add_constraint(hmorph_topo::mesh::ConstrainedFace {
+            face: hmorph_topo::Face::Quad(ids),
+            diagonal: hmorph_topo::geom::Diagonal::D02,
+            kind,
+        });
+        let mut fronts = Fronts::default();
+        let g = fronts.insert(Front {
+            quad: ids,
+            constraint,
+            level: 0,
+            state: 0,
+            status: FrontStatus::Active,
+            failures: 0,
+            stamp: 0,
+            size: 1.0,
+        });
+        let t = deg.to_radians();
+        let up = DVec3::new(0.0, t.cos(), t.sin());
+        let c = mesh.add_node(pts[0] + up, tag);
+        let d = mesh.add_node(pts[1] + up, tag);
+        (mesh, fronts, g, [ids[1], ids[0], c, d])
+    }
+
+    #[test]
+    fn a_fixed_quad_hinged_on_an_input_quad_at_a_small_angle_folds_onto_it() {
+        let angle = std::f64::consts::PI / 6.0;
+        let (mesh, fronts, g, q) = hinged(20.0, NodeTag::Boundary, ConstraintKind::Boundary);
+        assert_eq!(edge_folded_onto(&mesh, &fronts, q, &[], angle), Some(g));
+        assert_eq!(edge_folded_onto(&mesh, &fronts, q, &[g], angle), None, "consumed");
+        // Steeper than the angle: not folded.
+        let (mesh, fronts, _, q) = hinged(60.0, NodeTag::Boundary, ConstraintKind::Boundary);
+        assert_eq!(edge_folded_onto(&mesh, &fronts, q, &[], angle), None);
+        // A node that may move, or a front that is not an input quad: a seam or the smoothing can
+        // still open the wedge.
+        let (mesh, fronts, _, q) = hinged(20.0, NodeTag::Interior, ConstraintKind::Boundary);
+        assert_eq!(edge_folded_onto(&mesh, &fronts, q, &[], angle), None);
+        let (mesh, fronts, _, q) = hinged(20.0, NodeTag::Boundary, ConstraintKind::Front);
+        assert_eq!(edge_folded_onto(&mesh, &fronts, q, &[], angle), None);
     }
 
     #[test]

@@ -73,7 +73,9 @@ pub struct FrontOptions {
     /// the fronts it leaves failing can converge into ever smaller hexes: a generated sphere ran
     /// 48 levels instead of 14) the final share over 36 tet meshes each gains 1.9 points on
     /// blocky, 0.7 on cutblock, 1.1 on cube_cyls and 1.6 on the plate, the 8 x 8 x 8 cube the
-    /// same (docs/front.md, "Folded faces").
+    /// same (docs/front.md, "Folded faces"). Also refused: a new face of four fixed nodes within
+    /// `seam_angle` of a live input quad across a shared edge (`fold::edge_folded_onto`), a wedge
+    /// nothing can ever open (the generated plate +3.8 points, the fixtures unchanged).
     pub refuse_folds: bool,
     /// The least `h` of 3.8.1, as a fraction of the size of the surface quad the front's layers
     /// grew from (`Front::size`). Not in the paper, whose `h` is the mean of the proto-hex's
