@@ -561,7 +561,15 @@ impl Advancer {
         proto.top_front = self.matching_front(proto.top_quad().ok_or(FailReason::Topology)?);
         // The hex's own split must be the one its reused faces have (see `proto::side_diagonal`).
         let mut flattened = 0;
-        if !self.split_agrees(mesh, &proto) {
+        let agrees = self.split_agrees(mesh, &proto);
+        if agrees && self.opts.split_by_parity {
+            // Free to take either split: the one the hexes at its nodes agree with.
+            let turned = proto.rotated();
+            if self.split_agrees(mesh, &turned) && parity_score(mesh, &turned) > parity_score(mesh, &proto) {
+                proto = turned;
+            }
+        }
+        if !agrees {
             let turned = proto.rotated();
             if self.split_agrees(mesh, &turned) {
                 proto = turned;
@@ -813,6 +821,27 @@ impl Advancer {
 }
 
 /// From the centre of face `q` towards the centre of the proto-hex.
+/// How many of the hexes at the proto-hex's nodes put each node on the same side of their
+/// five-tet split (the central tet's nodes `1 3 4 6`, or the others) as this numbering does,
+/// less how many put it on the other (`FrontOptions::split_by_parity`). Two hexes that agree at
+/// the four nodes of a face split it on the same diagonal.
+fn parity_score(mesh: &Mesh, proto: &ProtoHex) -> i32 {
+    let mut score = 0;
+    for (i, &n) in proto.nodes.iter().enumerate() {
+        let want = matches!(i, 1 | 3 | 4 | 6);
+        for e in mesh.star(n) {
+            if e.kind() != hmorph_topo::mesh::ElemKind::Hex {
+                continue;
+            }
+            let v = mesh.hex(e.slot()).v;
+            if let Some(j) = v.iter().position(|&x| x == n) {
+                score += if matches!(j, 1 | 3 | 4 | 6) == want { 1 } else { -1 };
+            }
+        }
+    }
+    score
+}
+
 fn inward_of(mesh: &Mesh, proto: &ProtoHex, q: [NodeId; 4]) -> hmorph_topo::DVec3 {
     let centre = proto.nodes.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / 8.0;
     let face = q.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / 4.0;

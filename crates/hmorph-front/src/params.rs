@@ -94,6 +94,16 @@ pub struct FrontOptions {
     /// (-0.2 (0.3)); the generated 7 x 7 x 7 cube becomes all-hex (docs/front.md, "Folds snapped
     /// onto the front").
     pub snap_folds: bool,
+    /// Whether a proto-hex whose reused faces allow both of its five-tet splits (none of them
+    /// has a diagonal that matters) takes the one that puts its nodes on the side of the split
+    /// (the central tet's nodes or the others) that the hexes already at those nodes put them
+    /// on, rather than the one its base's diagonal gives. Two hexes that agree at the nodes of a
+    /// face split it alike, so a later hex between them finds its reused faces' diagonals
+    /// consistent instead of failing with `DiagonalMismatch`. Not in the paper, whose volume is
+    /// not measured on a fixed split. On by default: over 36 tet meshes each the final share
+    /// gains 1.2 points on cutblock, 1.6 on cube_cyls and 1.3 on the plate, blocky -0.2 (4 of 36
+    /// meshes change), the 8-cube the same (docs/front.md, "The split by parity").
+    pub split_by_parity: bool,
 }
 
 impl Default for FrontOptions {
@@ -121,6 +131,7 @@ impl Default for FrontOptions {
             merge_conflicting_tops: true,
             refuse_folds: true,
             snap_folds: true,
+            split_by_parity: true,
             min_projection_ratio: 0.5,
         }
     }

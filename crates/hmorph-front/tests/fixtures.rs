@@ -198,9 +198,10 @@ fn larger_fixtures_end_valid_and_conserve_volume() {
         let (hv, tv) = volumes(&mesh);
         assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
         // Seams between quads split on different diagonals make the merged face planar and pin
-        // it; cutblock has some.
+        // it; cube_cyls has some (cutblock had some before the splits followed the parity of the
+        // hexes around, which left its default tet mesh no such pair).
         shared_faces_agree_or_stay_planar(&mesh, name);
-        if name == "cutblock.obj" {
+        if name == "cube_cyls.obj" {
             assert!(report.seams_planar > 0, "{name}: no seam made planar");
         }
         eprintln!("{name}: {} hexes, {:.2}% by volume", mesh.hex_count(), 100.0 * hv / enclosed);
@@ -320,4 +321,48 @@ fn a_region_kept_free_of_hexes_gets_none() {
         assert!(mesh.hex(h).v.iter().all(|&n| !ball.contains(mesh.pos(n))), "hex {h} reaches into the ball");
     }
     assert!(validate(&mesh).is_empty());
+}
+
+/// The nodes at which two hexes disagree on the side of their five-tet split (central tet
+/// `1 3 4 6`, or the other four) the node is on.
+fn split_side_disagreements(mesh: &Mesh) -> usize {
+    let mut side: std::collections::BTreeMap<u32, (bool, bool)> = std::collections::BTreeMap::new();
+    for h in mesh.hex_ids() {
+        for (i, &n) in mesh.hex(h).v.iter().enumerate() {
+            let e = side.entry(n).or_insert((false, false));
+            if matches!(i, 1 | 3 | 4 | 6) {
+                e.0 = true;
+            } else {
+                e.1 = true;
+            }
+        }
+    }
+    side.values().filter(|&&(a, b)| a && b).count()
+}
+
+/// With `FrontOptions::split_by_parity` (the default), a hex free to take either split takes the
+/// one the hexes at its nodes agree with: at the end of the front fewer nodes have hexes on both
+/// sides of their splits, and fewer proto-hexes fail because their reused faces' diagonals
+/// disagree. The mesh validates and keeps its volume either way.
+#[test]
+fn a_free_split_follows_the_hexes_at_its_nodes() {
+    for name in ["cutblock.obj", "cube_cyls.obj"] {
+        let mut counts = [(0usize, 0u64); 2];
+        for (k, parity) in [true, false].into_iter().enumerate() {
+            let (mut mesh, mut ops, enclosed) = tet_mesh(name);
+            let opts = FrontOptions { split_by_parity: parity, ..FrontOptions::default() };
+            let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+            adv.run(&mut mesh, &mut ops);
+            let v = validate(&mesh);
+            assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(5)]);
+            let (hv, tv) = volumes(&mesh);
+            assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
+            let report = adv.report(&ops);
+            let mismatches = report.failures.get(&hmorph_front::FailReason::DiagonalMismatch).copied().unwrap_or(0);
+            counts[k] = (split_side_disagreements(&mesh), mismatches);
+        }
+        eprintln!("{name}: (disagreeing nodes, DiagonalMismatch) with parity {:?}, without {:?}", counts[0], counts[1]);
+        assert!(counts[0].0 < counts[1].0, "{name}: {counts:?}");
+        assert!(counts[0].1 < counts[1].1, "{name}: {counts:?}");
+    }
 }
