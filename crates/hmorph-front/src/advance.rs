@@ -206,7 +206,7 @@ impl Advancer {
         // 6c: a front that failed before gets the tets near it improved first.
         if self.opts.cleanup && self.fronts.get(picked).is_some_and(|f| f.failures > 0) {
             let nodes = self.fronts.get(picked).map(|f| f.quad).unwrap_or_default();
-            self.report.cleanup_flips += crate::cleanup::improve_near(mesh, ops, &nodes) as u64;
+            self.report.cleanup_flips += crate::cleanup::improve_near(mesh, ops, &nodes, &mut self.unimproved) as u64;
         }
         self.report.attempts += 1;
         let mut cp = mesh.checkpoint();

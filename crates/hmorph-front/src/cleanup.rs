@@ -21,9 +21,11 @@ pub fn improve_tets(mesh: &mut Mesh, ops: &mut TetOps, tets: &[TetId]) -> usize 
 }
 
 /// 6c for a front that failed before: the tets at its nodes and at their edge neighbours.
-pub fn improve_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[NodeId]) -> usize {
+/// `memo` is the one the level cleanups use ([`improve_all`]): a tet no flip improved is skipped
+/// until something near it changes, with the same result as without it.
+pub fn improve_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[NodeId], memo: &mut Unimproved) -> usize {
     let tets = mesh.tets_near(nodes);
-    improve_tets(mesh, ops, &tets)
+    improve_listed(mesh, ops, &tets, CLEANUP_THRESHOLD, false, Some(memo))
 }
 
 /// 6c at the start of a level: every remaining tet, then one sweep of smoothing of the nodes

@@ -58,6 +58,9 @@ pub fn improve_by_flips_with(mesh: &mut Mesh, ops: &mut TetOps, opts: &ImproveOp
     applied
 }
 
+/// Lists of tets at least this long are measured in parallel by [`improve_listed`].
+pub const PARALLEL_MEASURE_FROM: usize = 4096;
+
 /// Offers each tet of `tets` whose scaled Jacobian is below `threshold` (worst first, ties by id,
 /// so the pass is deterministic; a tet is skipped if an earlier flip removed it or lifted it
 /// above the threshold) the flips of [`flips_of`], and applies the one that raises the worst
@@ -73,14 +76,16 @@ pub fn improve_listed(
     mut memo: Option<&mut Unimproved>,
 ) -> usize {
     // Measured on every tet of the list at each sweep: shared among threads (the list is sorted
-    // after, so the order threads finish in does not matter).
+    // after, so the order threads finish in does not matter). A short list (the front's cleanup
+    // near one failed front: a hundred tets or so) is measured here: waking the pool for it
+    // cost more than the measuring (a sixth of cube_cyls_fine's front in `sched_yield`).
     let shared: &Mesh = mesh;
-    let mut bad: Vec<(f64, TetId)> = tets
-        .par_iter()
-        .filter(|&&t| shared.tet_exists(t))
-        .map(|&t| (tet_scaled_jacobian(&shared.tet_points(t)), t))
-        .filter(|&(q, _)| q < threshold)
-        .collect();
+    let measure = |&t: &TetId| (tet_scaled_jacobian(&shared.tet_points(t)), t);
+    let mut bad: Vec<(f64, TetId)> = if tets.len() < PARALLEL_MEASURE_FROM {
+        tets.iter().filter(|&&t| shared.tet_exists(t)).map(measure).filter(|&(q, _)| q < threshold).collect()
+    } else {
+        tets.par_iter().filter(|&&t| shared.tet_exists(t)).map(measure).filter(|&(q, _)| q < threshold).collect()
+    };
     bad.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
     let mut applied = 0;
     for (_, t) in bad {
