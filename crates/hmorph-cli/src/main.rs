@@ -88,7 +88,7 @@ enum Command {
         #[arg(long, value_name = "N")]
         max_hexes: Option<usize>,
         /// Stop the front once the run has taken this many seconds (the pyramids still finish
-        /// the mesh, so the whole run takes longer).
+        /// the mesh, so the whole run takes longer). Tries run at the same time and share it.
         #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
         time_limit: Option<f64>,
         /// The last stage to run: tetmesh, front, pyramids or smooth. From the pyramids on, the
@@ -122,6 +122,8 @@ enum Command {
         /// Run the pipeline from this many tet meshes (refinement radius factors around the
         /// default, in parallel) and keep the final mesh with the largest hex share by volume; 1
         /// runs it once. The front's result depends on the exact tet mesh (docs/pipeline.md).
+        /// Only a run that reaches the pyramids takes several; --snapshot then writes the kept
+        /// try's snapshots once all tries are done.
         #[arg(long, value_name = "N", default_value_t = hmorph_pipeline::DEFAULT_TRIES as u16,
               value_parser = clap::value_parser!(u16).range(1..=hmorph_pipeline::MAX_TRIES as i64))]
         tries: u16,

@@ -1,7 +1,8 @@
 //! `hmorph mesh` as a product: equal runs write equal files (mesh, report, snapshots), the front
-//! stops at --max-hexes and --time-limit with a finished mesh, --stop-after and --from split the
-//! run at any stage without changing the result, several surfaces mesh in one call with one bad
-//! input reported apart, and `table2` prints the paper's figures beside ours.
+//! stops at --max-hexes and --time-limit with a finished mesh, a run resumed with --from from any
+//! snapshot it wrote gives its result (the kept try's, with several tries), --stop-after stops at
+//! any stage, several surfaces mesh in one call with one bad input reported apart, and `table2`
+//! prints the paper's figures beside ours.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -310,6 +311,41 @@ fn tries_are_listed_in_the_report_and_the_best_is_written() {
     let tries = r["tries"].as_array().unwrap();
     assert_eq!(tries.len(), 4, "four by default");
     assert_eq!(r["chosen_try"], 0);
+    // Blocky's second tet mesh gives a better mesh than its first: that try is kept, the report
+    // says so, and its tet snapshot resumes to the same mesh, byte for byte.
+    let (blocky, snap) = (dir.path().join("blocky.vtu"), dir.path().join("snap"));
+    let blocky_report = dir.path().join("blocky.json");
+    ok(&hmorph(&[
+        "mesh",
+        &fixture("blocky.obj"),
+        "-o",
+        s(&blocky),
+        "--report",
+        s(&blocky_report),
+        "--tries",
+        "2",
+        "--snapshot",
+        s(&snap),
+    ]));
+    let b = read_json(&blocky_report);
+    assert_eq!(b["chosen_try"], 1);
+    assert_eq!(b["tet_options"]["refine"]["radius_factor"], b["tries"][1]["radius_factor"]);
+    let resumed = dir.path().join("resumed.vtu");
+    ok(&hmorph(&["mesh", "--from", s(&snap.join("tetmesh.hmorph")), "-o", s(&resumed), "-q"]));
+    assert!(std::fs::read(&resumed).unwrap() == std::fs::read(&blocky).unwrap(), "the kept try resumed differs");
+    // A run that stops before the pyramids takes one try.
+    let tets_report = dir.path().join("tets.json");
+    ok(&hmorph(&[
+        "mesh",
+        &fixture("cube.obj"),
+        "-o",
+        s(&dir.path().join("tets.vtu")),
+        "--report",
+        s(&tets_report),
+        "--stop-after",
+        "front",
+    ]));
+    assert_eq!(read_json(&tets_report)["tries"].as_array().unwrap().len(), 1);
     for t in tries {
         assert_eq!(t["hexes"], 64);
         assert!(t["error"].is_null());

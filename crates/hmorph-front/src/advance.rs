@@ -77,6 +77,9 @@ pub struct Advancer {
     /// The base corner and its two top nodes where the last proto-hex failed step 6b because two
     /// side fronts disagree (for `FrontOptions::merge_conflicting_tops`).
     conflict: std::cell::Cell<Option<(NodeId, NodeId, NodeId)>>,
+    /// Hexes refused because a new face of fixed nodes folds onto an input quad along an edge
+    /// (counted where the refusal is decided, which only reads the mesh).
+    edge_folds: std::cell::Cell<u64>,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -113,6 +116,7 @@ impl Advancer {
             unimproved: Default::default(),
             keep_out: Vec::new(),
             conflict: std::cell::Cell::new(None),
+            edge_folds: std::cell::Cell::new(0),
         })
     }
 
@@ -173,6 +177,7 @@ impl Advancer {
         let mut r = self.report.clone();
         r.transformations = ops.counters.since(&self.start);
         r.fronts_left = self.fronts.all().iter().filter(|f| f.is_live()).count() as u64;
+        r.edge_folds = self.edge_folds.get();
         r
     }
 
@@ -277,7 +282,11 @@ impl Advancer {
             let edge_fold = formed.new_faces.iter().any(|&(q, _)| {
                 crate::fold::edge_folded_onto(mesh, &self.fronts, q, &formed.consumed, self.opts.seam_angle).is_some()
             });
-            return if edge_fold { Err((FailReason::Fold, None)) } else { Ok(formed) };
+            if edge_fold {
+                self.edge_folds.set(self.edge_folds.get() + 1);
+                return Err((FailReason::Fold, None));
+            }
+            return Ok(formed);
         };
         let snap = || {
             let other = self.fronts.get(g)?.quad;
@@ -820,7 +829,6 @@ impl Advancer {
     }
 }
 
-/// From the centre of face `q` towards the centre of the proto-hex.
 /// How many of the hexes at the proto-hex's nodes put each node on the same side of their
 /// five-tet split (the central tet's nodes `1 3 4 6`, or the others) as this numbering does,
 /// less how many put it on the other (`FrontOptions::split_by_parity`). Two hexes that agree at
@@ -842,6 +850,7 @@ fn parity_score(mesh: &Mesh, proto: &ProtoHex) -> i32 {
     score
 }
 
+/// From the centre of face `q` towards the centre of the proto-hex.
 fn inward_of(mesh: &Mesh, proto: &ProtoHex, q: [NodeId; 4]) -> hmorph_topo::DVec3 {
     let centre = proto.nodes.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / 8.0;
     let face = q.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / 4.0;

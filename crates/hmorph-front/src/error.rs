@@ -37,8 +37,9 @@ pub enum FailReason {
     Enclosure,
     /// 3.10: the hex would be inverted or below the quality threshold.
     HexQuality,
-    /// A new face of the hex would lie folded onto a live front over three shared nodes, a
-    /// wedge no pyramid fits in (`crate::fold`, `FrontOptions::refuse_folds`).
+    /// A new face of the hex would lie folded onto a live front over three shared nodes, or,
+    /// with four fixed nodes, onto an input quad along an edge: a wedge no pyramid fits in
+    /// (`crate::fold`, `FrontOptions::refuse_folds`).
     Fold,
     /// The hex would have an edge shorter than `FrontOptions::min_edge_ratio` times the size of
     /// the surface quad its layers grew from: the front is converging into ever smaller hexes.

@@ -75,7 +75,8 @@ pub struct FrontOptions {
     /// blocky, 0.7 on cutblock, 1.1 on cube_cyls and 1.6 on the plate, the 8 x 8 x 8 cube the
     /// same (docs/front.md, "Folded faces"). Also refused: a new face of four fixed nodes within
     /// `seam_angle` of a live input quad across a shared edge (`fold::edge_folded_onto`), a wedge
-    /// nothing can ever open (the generated plate +3.8 points, the fixtures unchanged).
+    /// nothing can ever open (over 36 tet meshes the generated plate +3.8 points; blocky and the
+    /// 8-cube never meet one, cutblock and cube_cyls only on a few meshes).
     pub refuse_folds: bool,
     /// The least `h` of 3.8.1, as a fraction of the size of the surface quad the front's layers
     /// grew from (`Front::size`). Not in the paper, whose `h` is the mean of the proto-hex's

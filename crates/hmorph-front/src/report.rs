@@ -46,6 +46,10 @@ pub struct FrontReport {
     /// (`FrontOptions::snap_folds`).
     #[serde(default)]
     pub fold_snaps: u64,
+    /// Of the `Fold` failures, those of a new face of four fixed nodes folded onto an input
+    /// quad along an edge (`crate::fold::edge_folded_onto`).
+    #[serde(default)]
+    pub edge_folds: u64,
     /// Side fronts of kept hexes left out of their proto-hex because a neighbouring side front
     /// gave their shared corner another top node (`FrontOptions::drop_conflicting_sides`).
     pub dropped_sides: u64,

@@ -366,3 +366,28 @@ fn a_free_split_follows_the_hexes_at_its_nodes() {
         assert!(counts[0].1 < counts[1].1, "{name}: {counts:?}");
     }
 }
+
+/// On the generated plate (two quads thick, so the front builds hexes of its surface nodes at
+/// the rims), some hexes are refused because a new face of four fixed nodes would fold onto an
+/// input quad along an edge; the report counts them among the `Fold` failures, and the mesh
+/// validates and keeps its volume.
+#[test]
+fn faces_of_fixed_nodes_folded_onto_an_input_quad_are_refused_on_the_plate() {
+    use hmorph_topo::surface::generate::{plate_with_holes, Plate};
+    let p = prepare_surface(plate_with_holes(&Plate::default()).unwrap(), &CheckOptions::default()).unwrap();
+    let mut ops = TetOps::default();
+    let (mut mesh, tm) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+    let enclosed = p.report.enclosed_volume + tm.volume_change;
+    let report = hmorph_front::advance(&mut mesh, &mut ops, &FrontOptions::default()).unwrap();
+    let folds = report.failures.get(&hmorph_front::FailReason::Fold).copied().unwrap_or(0);
+    assert!(report.edge_folds > 0 && report.edge_folds <= folds, "{} edge folds of {folds}", report.edge_folds);
+    let v = validate(&mesh);
+    assert!(v.is_empty(), "{:?}", &v[..v.len().min(5)]);
+    let (hv, tv) = volumes(&mesh);
+    assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{hv} + {tv} != {enclosed}");
+    // Without the refusal the same tet mesh gives no such count.
+    let mut ops = TetOps::default();
+    let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+    let off = FrontOptions { refuse_folds: false, ..FrontOptions::default() };
+    assert_eq!(hmorph_front::advance(&mut mesh, &mut ops, &off).unwrap().edge_folds, 0);
+}

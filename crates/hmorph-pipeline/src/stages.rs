@@ -412,6 +412,10 @@ pub fn run_stages(
             snapshots.push(snap.clone());
         }
     }
+    // Kept as the last stage's clone when the loop ended without running the next one.
+    if snapshots.last().is_some_and(|s| s.stage == snap.stage) {
+        snapshots.pop();
+    }
     snapshots.push(snap);
     Ok(StagesRun { snapshots, seconds })
 }

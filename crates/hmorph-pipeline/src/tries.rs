@@ -21,9 +21,9 @@ use std::time::Instant;
 /// Most tries [`run_tries`] takes.
 pub const MAX_TRIES: usize = 16;
 
-/// The tries `hmorph mesh` takes unless told otherwise: on two cores they cost twice the wall
-/// time of one run, and the best of four gains 1.6 to 2.5 points of hex volume on the fixtures
-/// over one run (docs/pipeline.md, "Tries").
+/// The tries `hmorph mesh` takes unless told otherwise: on two cores they cost about twice the
+/// wall time of one run, and the best of four gains 1.3 to 2.5 points of hex volume on the
+/// fixtures over one run, 6 on a generated plate (docs/pipeline.md, "Tries").
 pub const DEFAULT_TRIES: usize = 4;
 
 /// Hex shares (percent) closer than this are equal for the choice: the sums of hex volumes of
@@ -32,12 +32,13 @@ pub const DEFAULT_TRIES: usize = 4;
 pub const SHARE_TIE: f64 = 1e-6;
 
 /// How far the tries' radius factors go from the one asked for, in try order after the first:
-/// the offsets below and above it alternate, the nearest first, spread over `(0, 0.1)`.
+/// each offset below and then above it, in this order, all within `(0, 0.1]`.
 const FACTOR_OFFSETS: [f64; 8] = [0.05, 0.025, 0.075, 0.0125, 0.0375, 0.0625, 0.0875, 0.1];
 
 /// The tet stage's refinement radius factor of try `i` (from 0) around `base`: `base` itself
 /// for try 0 (so one try is the plain pipeline), then `base - 0.05`, `base + 0.05`,
-/// `base - 0.025`, `base + 0.025`, and so on, all different for `i < MAX_TRIES`.
+/// `base - 0.025`, `base + 0.025`, `base - 0.075`, and so on, all different for
+/// `i < MAX_TRIES`.
 pub fn try_radius_factor(base: f64, i: usize) -> f64 {
     if i == 0 {
         return base;
@@ -87,8 +88,7 @@ impl TryRun {
 /// What [`run_tries`] hands back: the best try's meshes and every try's figures.
 #[derive(Clone, Debug)]
 pub struct Tries {
-    /// The try kept: the largest hex share by volume, the earliest of equal ones (within
-    /// [`SHARE_TIE`]).
+    /// The try kept (see [`run_tries`] for the choice).
     pub best: TryRun,
     /// Its index in `outcomes`.
     pub chosen: usize,
@@ -109,8 +109,9 @@ pub fn hex_volume_pct(snap: &Snapshot) -> f64 {
 
 /// Runs the pipeline `tries` times (1 to [`MAX_TRIES`]) on `surface` up to `last`, try `i` from
 /// the tet mesh of `tet` with the radius factor [`try_radius_factor`]`(tet's, i)`, in parallel,
-/// and keeps the one whose last mesh has the largest hex share by volume (the earliest of those
-/// within [`SHARE_TIE`] of it). A try that fails does not stop the others; if every try fails, the first one's error
+/// and keeps the one whose last mesh has the largest hex share by volume: the tries are read in
+/// order, and a later one replaces the one kept only if its share is higher by more than
+/// [`SHARE_TIE`] (so of equal shares the earliest stays). A try that fails does not stop the others; if every try fails, the first one's error
 /// is returned. `progress` hears each try's stages and front by try index. With `keep` the kept
 /// try holds every stage's snapshot, else only its result.
 pub fn run_tries(

@@ -4,8 +4,8 @@
 //! threads the tries run on.
 
 use hmorph_pipeline::{
-    check_surface, hex_volume_pct, read_surface, run_to, run_tries, tetmesh_stage, try_radius_factor, RunOptions,
-    Stage, Surface, MAX_TRIES,
+    hex_volume_pct, read_surface, run_to, run_tries, tetmesh_stage, try_radius_factor, RunOptions, Stage, Surface,
+    MAX_TRIES,
 };
 use hmorph_recover::TetMeshOptions;
 use hmorph_topo::{validate_with, ValidateOptions};
@@ -55,21 +55,27 @@ fn the_try_kept_has_the_largest_hex_share_and_try_0_is_the_plain_pipeline() {
         .unwrap();
     assert_eq!(tries.outcomes[0].hexes, plain.mesh.hex_count());
     assert_eq!(tries.outcomes[0].hex_volume_pct.to_bits(), hex_volume_pct(&plain).to_bits());
+    // One try is the plain pipeline, mesh for mesh.
+    let one = run_tries(&surface, &TetMeshOptions::default(), &opts, Stage::Smooth, 1, false, &|_, _| {}).unwrap();
+    assert!(one.best.result().mesh == plain.mesh, "one try differs from the plain pipeline");
 }
 
-/// The tries run in parallel; one thread gives the same choice and the same mesh. With `keep`,
-/// the kept try holds every stage's snapshot in order.
+/// The tries run in parallel; one thread gives the same choice and the same mesh (on blocky,
+/// whose second try is kept: its share beats the first's). With `keep`, the kept try holds every
+/// stage's snapshot in order, the first being its own tet mesh.
 #[test]
 fn one_thread_or_many_the_same_try_is_kept() {
-    let surface = check_surface(hmorph_topo::surface::generate::cube(4, 1.0), "cube").unwrap();
+    let surface = fixture("blocky.obj");
     let run = || {
-        run_tries(&surface, &TetMeshOptions::default(), &RunOptions::default(), Stage::Smooth, 3, true, &|_, _| {})
+        run_tries(&surface, &TetMeshOptions::default(), &RunOptions::default(), Stage::Smooth, 2, true, &|_, _| {})
             .unwrap()
     };
     let many = run();
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
+    assert_eq!(many.chosen, 1, "{:?}", many.outcomes);
     assert_eq!(many.chosen, one.chosen);
-    assert_eq!(many.outcomes.len(), 3);
+    assert_eq!(many.outcomes.len(), 2);
+    assert_eq!(many.best.snapshots[0].tet_options.refine.radius_factor, many.outcomes[1].radius_factor);
     for (a, b) in many.outcomes.iter().zip(&one.outcomes) {
         assert_eq!((a.hexes, a.hex_volume_pct.to_bits()), (b.hexes, b.hex_volume_pct.to_bits()));
     }

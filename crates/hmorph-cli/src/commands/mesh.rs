@@ -111,8 +111,8 @@ pub struct MeshSummary {
     /// Every try's figures (one entry per tet mesh run from, in try order; none when resumed
     /// from a snapshot).
     pub tries: Vec<hmorph_pipeline::TryOutcome>,
-    /// The index of the try kept.
-    pub chosen_try: usize,
+    /// The index (from 0) of the try kept; none when resumed from a snapshot.
+    pub chosen_try: Option<usize>,
 }
 
 /// One input: a surface file or a snapshot to resume from.
@@ -252,7 +252,9 @@ fn mesh_one(
             let surface = hmorph_pipeline::read_surface(path)?;
             seconds.read = start.elapsed().as_secs_f64();
             let name = path.display().to_string();
-            let n = args.tries;
+            // The tries are judged on the finished mesh: a run that stops before the pyramids
+            // takes one (its snapshot then resumes to what one try gives).
+            let n = if args.stop_after >= Stage::Pyramids { args.tries } else { 1 };
             let progress = |i: usize, p: Progress| {
                 let which = if n > 1 { format!("try {}/{n}: ", i + 1) } else { String::new() };
                 bar.set_message(format!("{name}: {which}{}", progress_text(p)));
@@ -270,7 +272,7 @@ fn mesh_one(
                 save(snap, args, &mut seconds)?;
             }
             save(&last, args, &mut seconds)?;
-            (last, tries.outcomes, tries.chosen)
+            (last, tries.outcomes, Some(tries.chosen))
         }
         Input::Snapshot(path) => {
             bar.set_message(format!("{}: reading the snapshot", path.display()));
@@ -283,7 +285,7 @@ fn mesh_one(
                 ));
             }
             if snap.stage == args.stop_after {
-                (snap, Vec::new(), 0)
+                (snap, Vec::new(), None)
             } else {
                 let name = snap.surface.clone();
                 let run = run_stages(snap, args.stop_after, &opts, keep, &mut |p| {
@@ -298,7 +300,7 @@ fn mesh_one(
                     save(snap, args, &mut seconds)?;
                 }
                 save(&last, args, &mut seconds)?;
-                (last, Vec::new(), 0)
+                (last, Vec::new(), None)
             }
         }
     };
@@ -505,7 +507,7 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             "  tries: {} tet meshes (refinement radius factor: final mesh) {}; kept try {} ({:.3} s for all, in parallel)",
             s.tries.len(),
             shares.join(", "),
-            s.chosen_try + 1,
+            s.chosen_try.map_or(0, |c| c + 1),
             s.seconds.all_tries
         );
     }
