@@ -78,12 +78,13 @@ pub fn edge_folded_onto(
         fronts.at_node(a).iter().copied().find(|&g| {
             !consumed.contains(&g)
                 && fronts.get(g).is_some_and(|f| {
-                    let m = diagonal_normal(mesh, f.quad);
                     f.is_live()
                         && f.reversed_edge(a, b).is_some()
                         && mesh.constraint(f.constraint).kind == ConstraintKind::Boundary
-                        && m != DVec3::ZERO
-                        && front_alpha(n, m, e) < angle
+                        && {
+                            let m = diagonal_normal(mesh, f.quad);
+                            m != DVec3::ZERO && front_alpha(n, m, e) < angle
+                        }
                 })
         })
     })
