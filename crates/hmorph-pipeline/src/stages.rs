@@ -326,7 +326,7 @@ pub fn run_to(
             progress(f)
         }
     })?;
-    Ok(run.snapshots.into_iter().next_back().expect("run_stages hands back at least its result"))
+    Ok(run.result)
 }
 
 /// What [`run_stages`] reports as it goes.
@@ -355,10 +355,11 @@ pub struct StageSeconds {
 /// The snapshots and seconds of [`run_stages`].
 #[derive(Clone, Debug)]
 pub struct StagesRun {
-    /// With `keep`, the snapshot after each stage that ran, in order (the front's before the
-    /// pyramids'); without, only the result. The last is always the result, which is the
-    /// snapshot given if no stage ran.
-    pub snapshots: Vec<Snapshot>,
+    /// With `keep`, the snapshot after each stage that ran before the last, in order (the
+    /// front's before the pyramids'); without, none.
+    pub earlier: Vec<Snapshot>,
+    /// The snapshot after the last stage run (the one given if no stage ran).
+    pub result: Snapshot,
     /// Seconds per stage.
     pub seconds: StageSeconds,
 }
@@ -374,7 +375,7 @@ pub fn run_stages(
     keep: bool,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<StagesRun, PipelineError> {
-    let mut snapshots = Vec::new();
+    let mut earlier = Vec::new();
     let mut seconds = StageSeconds::default();
     let mut snap = snap;
     while snap.stage < last {
@@ -389,7 +390,7 @@ pub fn run_stages(
             seconds.front += both.seconds_front;
             seconds.pyramids += both.seconds_pyramids;
             if keep {
-                snapshots.push(both.front);
+                earlier.push(both.front);
             }
             snap = both.pyramids;
         } else {
@@ -409,15 +410,14 @@ pub fn run_stages(
             }
         }
         if keep && snap.stage < last {
-            snapshots.push(snap.clone());
+            earlier.push(snap.clone());
         }
     }
     // Kept as the last stage's clone when the loop ended without running the next one.
-    if snapshots.last().is_some_and(|s| s.stage == snap.stage) {
-        snapshots.pop();
+    if earlier.last().is_some_and(|s| s.stage == snap.stage) {
+        earlier.pop();
     }
-    snapshots.push(snap);
-    Ok(StagesRun { snapshots, seconds })
+    Ok(StagesRun { earlier, result: snap, seconds })
 }
 
 /// The front and then the pyramids on a tet-stage snapshot, both meshes handed back, with the

@@ -71,18 +71,13 @@ pub struct TryOutcome {
 pub struct TryRun {
     /// The tet stage's refinement radius factor.
     pub radius_factor: f64,
-    /// With `keep`, the snapshot after every stage from the tet mesh on, in order; else only the
-    /// result. The last is the result.
-    pub snapshots: Vec<Snapshot>,
+    /// With `keep`, the snapshot after every stage before the last, from the tet mesh on, in
+    /// order; without, none.
+    pub earlier: Vec<Snapshot>,
+    /// The snapshot after the last stage run.
+    pub result: Snapshot,
     /// Seconds per stage.
     pub seconds: StageSeconds,
-}
-
-impl TryRun {
-    /// The snapshot after the last stage run.
-    pub fn result(&self) -> &Snapshot {
-        self.snapshots.last().expect("a try holds at least its result")
-    }
 }
 
 /// What [`run_tries`] hands back: the best try's meshes and every try's figures.
@@ -132,45 +127,44 @@ pub fn run_tries(
         let t = Instant::now();
         let tets = tetmesh_stage(surface, &tet)?;
         let tet_seconds = t.elapsed().as_secs_f64();
-        let mut snapshots = Vec::new();
+        let mut earlier = Vec::new();
         if keep && last > Stage::Tetmesh {
-            snapshots.push(tets.clone());
+            earlier.push(tets.clone());
         }
         let run = run_stages(tets, last, opts, keep, &mut |p| progress(i, p))?;
-        snapshots.extend(run.snapshots);
-        Ok(TryRun { radius_factor, snapshots, seconds: StageSeconds { tetmesh: tet_seconds, ..run.seconds } })
+        earlier.extend(run.earlier);
+        let seconds = StageSeconds { tetmesh: tet_seconds, ..run.seconds };
+        Ok(TryRun { radius_factor, earlier, result: run.result, seconds })
     };
-    let mut runs: Vec<Result<TryRun, PipelineError>> = (0..tries).into_par_iter().map(one).collect();
-    let outcomes: Vec<TryOutcome> = runs
-        .iter()
-        .enumerate()
-        .map(|(i, r)| match r {
-            Ok(run) => TryOutcome {
-                radius_factor: run.radius_factor,
-                hexes: run.result().mesh.hex_count(),
-                hex_volume_pct: hex_volume_pct(run.result()),
-                error: None,
-                seconds: run.seconds,
-            },
-            Err(e) => TryOutcome {
-                radius_factor: try_radius_factor(tet.refine.radius_factor, i),
-                hexes: 0,
-                hex_volume_pct: 0.0,
-                error: Some(e.to_string()),
-                seconds: StageSeconds::default(),
-            },
-        })
-        .collect();
-    let mut chosen: Option<usize> = None;
-    for (i, o) in outcomes.iter().enumerate() {
-        if o.error.is_none() && chosen.is_none_or(|c| o.hex_volume_pct > outcomes[c].hex_volume_pct + SHARE_TIE) {
-            chosen = Some(i);
+    // Try 0 apart, so that there is always a first error to return if every try fails.
+    let (first, rest) = rayon::join(|| one(0), || (1..tries).into_par_iter().map(one).collect::<Vec<_>>());
+    let outcome_of = |i: usize, r: Result<&TryRun, &PipelineError>| match r {
+        Ok(run) => TryOutcome {
+            radius_factor: run.radius_factor,
+            hexes: run.result.mesh.hex_count(),
+            hex_volume_pct: hex_volume_pct(&run.result),
+            error: None,
+            seconds: run.seconds,
+        },
+        Err(e) => TryOutcome {
+            radius_factor: try_radius_factor(tet.refine.radius_factor, i),
+            hexes: 0,
+            hex_volume_pct: 0.0,
+            error: Some(e.to_string()),
+            seconds: StageSeconds::default(),
+        },
+    };
+    let mut outcomes = vec![outcome_of(0, first.as_ref())];
+    // The try kept so far (with its index), or try 0's error while none has succeeded.
+    let mut kept: Result<(usize, TryRun), PipelineError> = first.map(|run| (0, run));
+    for (i, r) in (1..).zip(rest) {
+        outcomes.push(outcome_of(i, r.as_ref()));
+        let Ok(run) = r else { continue };
+        let share = outcomes[i].hex_volume_pct;
+        if kept.as_ref().map_or(true, |&(c, _)| share > outcomes[c].hex_volume_pct + SHARE_TIE) {
+            kept = Ok((i, run));
         }
     }
-    // Every try failed: the first one's error (the plain pipeline's).
-    let Some(c) = chosen else {
-        return Err(runs.into_iter().find_map(Result::err).expect("no try succeeded, so the first failed"));
-    };
-    let best = runs.swap_remove(c).expect("the chosen try succeeded");
+    let (c, best) = kept?;
     Ok(Tries { best, chosen: c, outcomes })
 }

@@ -40,9 +40,9 @@ fn the_try_kept_has_the_largest_hex_share_and_try_0_is_the_plain_pipeline() {
     let best = tries.outcomes.iter().map(|o| o.hex_volume_pct).fold(f64::NEG_INFINITY, f64::max);
     let kept_share = tries.outcomes[tries.chosen].hex_volume_pct;
     assert!(kept_share >= best - hmorph_pipeline::tries::SHARE_TIE, "{:?}", tries.outcomes);
-    let kept = tries.best.result();
+    let kept = &tries.best.result;
     assert_eq!(kept.stage, Stage::Smooth);
-    assert_eq!(tries.best.snapshots.len(), 1, "without keep, the result only");
+    assert!(tries.best.earlier.is_empty(), "without keep, the result only");
     assert_eq!(hex_volume_pct(kept), kept_share);
     assert_eq!(kept.mesh.hex_count(), tries.outcomes[tries.chosen].hexes);
     assert_eq!(kept.tet_options.refine.radius_factor, tries.outcomes[tries.chosen].radius_factor);
@@ -57,7 +57,7 @@ fn the_try_kept_has_the_largest_hex_share_and_try_0_is_the_plain_pipeline() {
     assert_eq!(tries.outcomes[0].hex_volume_pct.to_bits(), hex_volume_pct(&plain).to_bits());
     // One try is the plain pipeline, mesh for mesh.
     let one = run_tries(&surface, &TetMeshOptions::default(), &opts, Stage::Smooth, 1, false, &|_, _| {}).unwrap();
-    assert!(one.best.result().mesh == plain.mesh, "one try differs from the plain pipeline");
+    assert!(one.best.result.mesh == plain.mesh, "one try differs from the plain pipeline");
 }
 
 /// The tries run in parallel; one thread gives the same choice and the same mesh (on blocky,
@@ -75,12 +75,12 @@ fn one_thread_or_many_the_same_try_is_kept() {
     assert_eq!(many.chosen, 1, "{:?}", many.outcomes);
     assert_eq!(many.chosen, one.chosen);
     assert_eq!(many.outcomes.len(), 2);
-    assert_eq!(many.best.snapshots[0].tet_options.refine.radius_factor, many.outcomes[1].radius_factor);
+    assert_eq!(many.best.earlier[0].tet_options.refine.radius_factor, many.outcomes[1].radius_factor);
     for (a, b) in many.outcomes.iter().zip(&one.outcomes) {
         assert_eq!((a.hexes, a.hex_volume_pct.to_bits()), (b.hexes, b.hex_volume_pct.to_bits()));
     }
-    assert!(many.best.result().mesh == one.best.result().mesh);
-    let stages: Vec<Stage> = many.best.snapshots.iter().map(|s| s.stage).collect();
+    assert!(many.best.result.mesh == one.best.result.mesh);
+    let stages: Vec<Stage> = many.best.earlier.iter().chain([&many.best.result]).map(|s| s.stage).collect();
     assert_eq!(stages, Stage::ALL.to_vec());
 }
 

@@ -265,9 +265,7 @@ fn mesh_one(
             let s = tries.best.seconds;
             (seconds.tetmesh, seconds.front, seconds.pyramids, seconds.smooth) =
                 (s.tetmesh, s.front, s.pyramids, s.smooth);
-            let mut snapshots = tries.best.snapshots;
-            let last =
-                snapshots.pop().ok_or_else(|| CliError::Output("internal error: a try without its mesh".into()))?;
+            let (snapshots, last) = (tries.best.earlier, tries.best.result);
             for snap in &snapshots {
                 save(snap, args, &mut seconds)?;
             }
@@ -293,9 +291,7 @@ fn mesh_one(
                 })?;
                 let s = run.seconds;
                 (seconds.front, seconds.pyramids, seconds.smooth) = (s.front, s.pyramids, s.smooth);
-                let mut snapshots = run.snapshots;
-                let last =
-                    snapshots.pop().ok_or_else(|| CliError::Output("internal error: a run without its mesh".into()))?;
+                let (snapshots, last) = (run.earlier, run.result);
                 for snap in &snapshots {
                     save(snap, args, &mut seconds)?;
                 }

@@ -121,7 +121,7 @@ pub fn run(json: bool) -> Result<ExitCode, CliError> {
                 false,
                 &|_, _| {},
             )?;
-            let done = tries.best.result();
+            let done = &tries.best.result;
             Ok(Row { model: m.name, fixture: m.fixture, paper: m.paper, hmorph: column(&report(&done.to_volume())) })
         })
         .collect();
