@@ -211,6 +211,10 @@ pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, me
     let mut star: Vec<TetId> = Vec::new();
     let mut nb: Vec<NodeId> = Vec::new();
     let mut next: Vec<NodeId> = Vec::new();
+    // The visit that last listed each node as a neighbour: a star names each neighbour five or
+    // six times, and sorting only the distinct ones costs a fraction of sorting every mention.
+    let mut listed: Vec<u32> = vec![0; mesh.node_slots()];
+    let mut visit = 0u32;
     for _ in 0..sweeps {
         let mut this_sweep = 0;
         next.clear();
@@ -220,10 +224,15 @@ pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, me
             }
             star.clear();
             star.extend(mesh.tets_around(n));
+            visit += 1;
             nb.clear();
-            nb.extend(star.iter().flat_map(|&t| mesh.tet(t).v).filter(|&m| m != n));
+            for m in star.iter().flat_map(|&t| mesh.tet(t).v) {
+                if m != n && listed[m as usize] != visit {
+                    listed[m as usize] = visit;
+                    nb.push(m);
+                }
+            }
             nb.sort_unstable();
-            nb.dedup();
             if nb.is_empty() {
                 continue;
             }
@@ -380,6 +389,28 @@ fn min_dihedral_cos(p: &[hmorph_topo::DVec3; 4]) -> f64 {
     worst
 }
 
+/// Whether tet `p` may have a dihedral angle below `degrees`: a filter without the inverse
+/// trigonometry of [`hmorph_topo::quality::tet_dihedral_angles`], true for every tet that has one
+/// (its margin of half a degree is far beyond the rounding of either measure, and a face of zero
+/// area passes), so filtering by it first and by the exact angle after keeps the same tets.
+fn may_have_angle_below(p: &[hmorph_topo::DVec3; 4], degrees: f64) -> bool {
+    let n = TET_FACES.map(|[a, b, c]| (p[b] - p[a]).cross(p[c] - p[a]));
+    let l = n.map(|v| v.length_squared());
+    if l.contains(&0.0) {
+        return true;
+    }
+    // The dihedral angle at the edge of faces i and j is below the bar where the cosine
+    // `-n_i . n_j / (|n_i| |n_j|)` is above the bar's: squared, without a root.
+    let c = (degrees + 0.5).to_radians().cos();
+    let c2 = c * c;
+    (0..4).any(|i| {
+        (i + 1..4).any(|j| {
+            let d = n[i].dot(n[j]);
+            d < 0.0 && d * d > c2 * l[i] * l[j]
+        })
+    })
+}
+
 /// The cosine of the smallest dihedral angle of the tets `star` at node `n` with `n` at `p` (see
 /// [`min_dihedral_cos`]; smaller is better), with their worst scaled Jacobian; `None` if a tet
 /// would not be positive by the exact predicate.
@@ -431,6 +462,7 @@ fn star_angles_within(
 pub fn polish_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_floor: f64) -> usize {
     let mut nodes: Vec<NodeId> = mesh
         .tet_ids()
+        .filter(|&t| may_have_angle_below(&mesh.tet_points(t), min_angle))
         .filter(|&t| hmorph_topo::quality::tet_dihedral_angles(&mesh.tet_points(t)).0 < min_angle)
         .flat_map(|t| mesh.tet(t).v)
         .filter(|&n| movable(mesh, n))

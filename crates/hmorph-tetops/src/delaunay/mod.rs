@@ -293,22 +293,27 @@ impl Inserter {
     /// of the cavity contains, if there is one.
     fn tet_hiding_constrained_edge(&mut self, mesh: &Mesh, t0: TetId) -> Option<TetId> {
         // The boundary's edges once, sorted, instead of a scan of the boundary per constrained
-        // edge: a cavity at the surface has hundreds of each.
-        self.boundary_edges.clear();
-        for (f, _) in &self.boundary {
-            for k in 0..3 {
-                let (a, b) = (f[k], f[(k + 1) % 3]);
-                self.boundary_edges.push((a.min(b), a.max(b)));
-            }
-        }
-        self.boundary_edges.sort_unstable();
-        self.boundary_edges.dedup();
+        // edge: a cavity at the surface has hundreds of each. Sorted only once a constrained
+        // edge turns up: most cavities (those away from the surface) have none.
+        let mut sorted = false;
         for &t in &self.cavity {
             let v = mesh.tet(t).v;
             for [i, j] in TET_EDGES {
                 let (a, b) = (v[i], v[j]);
                 if !mesh.is_constrained_edge(a, b) {
                     continue;
+                }
+                if !sorted {
+                    self.boundary_edges.clear();
+                    for (f, _) in &self.boundary {
+                        for k in 0..3 {
+                            let (a, b) = (f[k], f[(k + 1) % 3]);
+                            self.boundary_edges.push((a.min(b), a.max(b)));
+                        }
+                    }
+                    self.boundary_edges.sort_unstable();
+                    self.boundary_edges.dedup();
+                    sorted = true;
                 }
                 let kept = self.boundary_edges.binary_search(&(a.min(b), a.max(b))).is_ok();
                 if !kept {
