@@ -11,7 +11,8 @@
 //! them afterwards and the face stays planar for good.
 
 use hmorph_tetops::{Hold, TetOps};
-use hmorph_topo::mesh::NodeId;
+use hmorph_topo::mesh::{ElemKind, NodeId, HEX_FACES};
+use hmorph_topo::NodeTag;
 use hmorph_topo::{DVec3, Mesh};
 
 /// Largest move of a node onto the plane, as a share of the face's mean edge: a face warped more
@@ -38,22 +39,17 @@ fn mean_edge(p: &[DVec3; 4]) -> f64 {
 /// is: the sliver between its splits is below the tolerance, far under the validator's.
 pub fn flatten_and_pin(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64) -> bool {
     if !is_planar(mesh, q) {
-        let p = q.map(|n| mesh.pos(n));
-        let Some((origin, normal)) = plane(mesh, q, &p) else { return false };
-        let limit = MAX_FLATTEN_MOVE * mean_edge(&p);
-        for (i, &n) in q.iter().enumerate() {
-            if !mesh.node(n).tag.is_movable() {
-                continue;
-            }
-            let target = p[i] - normal * (p[i] - origin).dot(normal);
-            // The face's own hexes hold their floor; the front has no pyramids yet.
-            let hold = Hold { whole: true, hex_floor, pyramid_floor: 0.0 };
-            if target.distance(p[i]) > limit || !ops.relocate_holding(mesh, n, target, hold) {
+        let cp = mesh.checkpoint();
+        if flatten(mesh, ops, q, hex_floor, Pins::Fixed) {
+            mesh.commit(cp);
+        } else {
+            mesh.rollback(cp);
+            // Pinned nodes held as fixed leave no plane (four fixed nodes off one plane) or one
+            // too far: once more with them moving within the planes they are pinned for.
+            let pinned = q.iter().any(|&n| mesh.node(n).tag == NodeTag::Pinned);
+            if !pinned || !flatten(mesh, ops, q, hex_floor, Pins::InTheirPlanes) {
                 return false;
             }
-        }
-        if !is_planar(mesh, q) {
-            return false;
         }
     }
     for n in q {
@@ -62,15 +58,135 @@ pub fn flatten_and_pin(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_fl
     true
 }
 
-/// The plane through the fixed nodes of `q` nearest its mean plane (Newell's normal through the
-/// centroid): `None` when it is not defined.
-fn plane(mesh: &Mesh, q: [NodeId; 4], p: &[DVec3; 4]) -> Option<(DVec3, DVec3)> {
-    let mut newell = DVec3::ZERO;
+/// How [`flatten`] treats the pinned nodes of a face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Pins {
+    /// As fixed: they stay where they are.
+    Fixed,
+    /// Free within every planar hex face at them (the faces they were pinned for are among
+    /// those, so those stay planar); fixed where those faces leave them no freedom.
+    InTheirPlanes,
+}
+
+/// One flattening of `q` (see [`flatten_and_pin`]), inside the caller's checkpoint; `false` where
+/// it cannot be done.
+fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pins: Pins) -> bool {
+    let p = q.map(|n| mesh.pos(n));
+    // Each node's freedom: none (fixed), all (movable), or the directions orthogonal to the
+    // planes of the planar hex faces at a pinned node (an orthonormal basis of their normals).
+    let mut held: [Option<Vec<DVec3>>; 4] = Default::default();
+    let mut fixed = [false; 4];
+    let mut faces: Vec<[NodeId; 4]> = Vec::new();
     for i in 0..4 {
-        newell += p[i].cross(p[(i + 1) % 4]);
+        let tag = mesh.node(q[i]).tag;
+        if tag.is_movable() {
+            continue;
+        }
+        if pins == Pins::InTheirPlanes && tag == NodeTag::Pinned {
+            let (normals, at) = held_planes(mesh, q[i], q);
+            if normals.len() < 3 {
+                held[i] = Some(normals);
+                faces.extend(at);
+                continue;
+            }
+        }
+        fixed[i] = true;
     }
-    let newell = newell.try_normalize()?;
-    let fixed: Vec<DVec3> = (0..4).filter(|&i| !mesh.node(q[i]).tag.is_movable()).map(|i| p[i]).collect();
+    let Some((origin, normal)) = plane(&p, fixed) else { return false };
+    let limit = MAX_FLATTEN_MOVE * mean_edge(&p);
+    for (i, &n) in q.iter().enumerate() {
+        if fixed[i] {
+            continue;
+        }
+        let off = (p[i] - origin).dot(normal);
+        let target = match &held[i] {
+            None => p[i] - normal * off,
+            Some(basis) => {
+                // The shortest move onto the plane that stays within the held planes: along
+                // the part of the normal orthogonal to them.
+                let free = basis.iter().fold(normal, |v, b| v - *b * v.dot(*b));
+                let along = free.length_squared();
+                if along < 1e-12 {
+                    return false;
+                }
+                p[i] - free * (off / along)
+            }
+        };
+        // The face's own hexes hold their floor; the front has no pyramids yet.
+        let hold = Hold { whole: true, hex_floor, pyramid_floor: 0.0 };
+        if target.distance(p[i]) > limit {
+            return false;
+        }
+        let pinned = held[i].is_some();
+        if pinned {
+            mesh.unpin_node(n);
+        }
+        let moved = ops.relocate_holding(mesh, n, target, hold);
+        if pinned {
+            mesh.pin_node(n);
+        }
+        if !moved {
+            return false;
+        }
+    }
+    is_planar(mesh, q) && faces.iter().all(|&f| is_planar(mesh, f))
+}
+
+/// The planar hex faces at pinned node `n` other than `q`, and an orthonormal basis of their
+/// normals (at most three; three means the node has no freedom left).
+fn held_planes(mesh: &Mesh, n: NodeId, q: [NodeId; 4]) -> (Vec<DVec3>, Vec<[NodeId; 4]>) {
+    let mut faces: Vec<[NodeId; 4]> = Vec::new();
+    for e in mesh.star(n) {
+        if e.kind() != ElemKind::Hex {
+            continue;
+        }
+        let v = mesh.hex(e.slot()).v;
+        for f in HEX_FACES {
+            let face = f.map(|i| v[i]);
+            if !face.contains(&n) || !is_planar(mesh, face) {
+                continue;
+            }
+            let mut key = face;
+            key.sort_unstable();
+            let mut mine = q;
+            mine.sort_unstable();
+            if key != mine
+                && !faces.iter().any(|g| {
+                    let mut k = *g;
+                    k.sort_unstable();
+                    k == key
+                })
+            {
+                faces.push(face);
+            }
+        }
+    }
+    let mut basis: Vec<DVec3> = Vec::with_capacity(3);
+    for &f in &faces {
+        let Some(n) = newell(&f.map(|m| mesh.pos(m))) else { continue };
+        let v = basis.iter().fold(n, |v, b| v - *b * v.dot(*b));
+        if basis.len() < 3 && v.length_squared() > 1e-12 {
+            basis.push(v.normalize());
+        }
+    }
+    (basis, faces)
+}
+
+/// The unit Newell normal of a quad, if defined.
+fn newell(p: &[DVec3; 4]) -> Option<DVec3> {
+    let mut n = DVec3::ZERO;
+    for i in 0..4 {
+        n += p[i].cross(p[(i + 1) % 4]);
+    }
+    n.try_normalize()
+}
+
+/// The plane through the nodes of `p` marked `fixed` nearest the quad's mean plane (Newell's
+/// normal through the centroid): `None` when it is not defined (four fixed nodes, or fixed ones
+/// that leave no plane).
+fn plane(p: &[DVec3; 4], fixed: [bool; 4]) -> Option<(DVec3, DVec3)> {
+    let newell = newell(p)?;
+    let fixed: Vec<DVec3> = (0..4).filter(|&i| fixed[i]).map(|i| p[i]).collect();
     match fixed.len() {
         0 => Some(((p[0] + p[1] + p[2] + p[3]) / 4.0, newell)),
         1 => Some((fixed[0], newell)),
@@ -90,7 +206,8 @@ fn plane(mesh: &Mesh, q: [NodeId; 4], p: &[DVec3; 4]) -> Option<(DVec3, DVec3)> 
 mod tests {
     use super::*;
     use hmorph_topo::mesh::build::kuhn_grid;
-    use hmorph_topo::{validate, NodeTag};
+    use hmorph_topo::mesh::NONE;
+    use hmorph_topo::validate;
 
     fn node_at(mesh: &Mesh, p: [f64; 3]) -> NodeId {
         mesh.node_ids().find(|&n| mesh.pos(n) == DVec3::from(p)).unwrap()
@@ -127,6 +244,67 @@ mod tests {
         assert_eq!(mesh.node(q[0]).tag, NodeTag::Boundary);
         assert_eq!(mesh.node(q[1]).tag, NodeTag::Pinned);
         assert!(validate(&mesh).is_empty());
+    }
+
+    /// Cell `(1, 1, 1)` of `kuhn_grid(3)` as a hex (its six tets removed), and its corners in the
+    /// order `x + 2y + 4z`.
+    fn grid_with_a_hex() -> (Mesh, [NodeId; 8]) {
+        let mut mesh = kuhn_grid(3);
+        let c: [NodeId; 8] = std::array::from_fn(|i| {
+            node_at(&mesh, [1.0 + (i & 1) as f64, 1.0 + ((i >> 1) & 1) as f64, 1.0 + ((i >> 2) & 1) as f64])
+        });
+        let inside: Vec<_> = mesh.tet_ids().filter(|&t| mesh.tet(t).v.iter().all(|n| c.contains(n))).collect();
+        assert_eq!(inside.len(), 6);
+        for t in inside {
+            mesh.remove_tet(t).unwrap();
+        }
+        mesh.add_hex([c[0], c[1], c[3], c[2], c[4], c[5], c[7], c[6]], 1).unwrap();
+        assert!(validate(&mesh).is_empty(), "{:?}", validate(&mesh));
+        (mesh, c)
+    }
+
+    #[test]
+    fn pinned_nodes_move_within_the_planes_they_are_pinned_for() {
+        let (mut mesh, c) = grid_with_a_hex();
+        // The hex's top face, planar and pinned as an earlier flattening leaves it. c[7] moves
+        // along x: the top and the side y = 2 stay planar, and the side x = 2 it warps is split
+        // alike by the hex and by the tets beside it (the volumes still add up).
+        let top = [c[4], c[5], c[7], c[6]];
+        mesh.set_pos(c[7], mesh.pos(c[7]) + DVec3::X * 0.05);
+        for n in top {
+            mesh.pin_node(n);
+        }
+        // The face above the side x = 2: two input nodes and the two pinned c[5], c[7].
+        let above = [c[5], c[7], node_at(&mesh, [2., 2., 3.]), node_at(&mesh, [2., 1., 3.])];
+        assert!(is_planar(&mesh, top) && !is_planar(&mesh, above));
+        assert!(validate(&mesh).is_empty(), "{:?}", validate(&mesh));
+        let input = [above[2], above[3]].map(|n| mesh.pos(n));
+        let mut ops = TetOps::default();
+        // Held fixed, the four nodes leave no plane; moving along x, the only direction the
+        // planar hex faces at them leave (the top and y = 2 at c[7], the top and y = 1 at
+        // c[5]), the two pinned ones reach one.
+        assert!(flatten_and_pin(&mut mesh, &mut ops, above, 0.2));
+        assert!(is_planar(&mesh, above), "the face is made planar");
+        assert!(is_planar(&mesh, top), "the face the nodes were pinned for stays planar");
+        assert!(is_planar(&mesh, [c[2], c[3], c[7], c[6]]), "so does the hex's side y = 2");
+        assert!(is_planar(&mesh, [c[0], c[1], c[5], c[4]]), "and its side y = 1");
+        assert_eq!([above[2], above[3]].map(|n| mesh.pos(n)), input, "input nodes never move");
+        assert!(mesh.pos(c[7]).x < 2.05 && mesh.pos(c[5]).x > 2.0, "both pinned nodes moved along x");
+        assert!(above.iter().all(|&n| !mesh.node(n).tag.is_movable()));
+        assert!(validate(&mesh).is_empty(), "{:?}", validate(&mesh));
+    }
+
+    #[test]
+    fn a_pinned_node_with_no_freedom_left_stays() {
+        let (mut mesh, c) = grid_with_a_hex();
+        // c[7] is on three planar hex faces (top, x = 2, y = 2): fixed even in its planes.
+        for n in [c[4], c[5], c[6], c[7]] {
+            mesh.pin_node(n);
+        }
+        let (basis, faces) = held_planes(&mesh, c[7], [NONE; 4]);
+        assert_eq!((basis.len(), faces.len()), (3, 3));
+        let (basis, _) = held_planes(&mesh, c[4], [c[4], c[5], c[7], c[6]]);
+        assert_eq!(basis.len(), 2, "the top face itself is the one being flattened, not held");
     }
 
     #[test]

@@ -172,6 +172,19 @@ impl Mesh {
         self.touch(n);
     }
 
+    /// Unpins pinned node `n` (back to [`NodeTag::Interior`]), so that a caller that keeps the
+    /// faces it was pinned for planar may move it and pin it again; any other node is left as it
+    /// is. Undone by a rollback like every other change.
+    pub fn unpin_node(&mut self, n: NodeId) {
+        let old = self.nodes[n as usize].tag;
+        if old != NodeTag::Pinned {
+            return;
+        }
+        self.record(|| journal::Undo::Retagged { n, old });
+        self.nodes[n as usize].tag = NodeTag::Interior;
+        self.touch(n);
+    }
+
     /// Number of node slots (live or free); node ids are below this.
     #[inline]
     pub fn node_slots(&self) -> usize {
