@@ -11,7 +11,7 @@
 //! them afterwards and the face stays planar for good.
 
 use hmorph_tetops::{Hold, TetOps};
-use hmorph_topo::mesh::{ElemKind, NodeId, HEX_FACES};
+use hmorph_topo::mesh::{HeldPlanes, NodeId};
 use hmorph_topo::NodeTag;
 use hmorph_topo::{DVec3, Mesh};
 
@@ -72,21 +72,19 @@ enum Pins {
 /// it cannot be done.
 fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pins: Pins) -> bool {
     let p = q.map(|n| mesh.pos(n));
-    // Each node's freedom: none (fixed), all (movable), or the directions orthogonal to the
-    // planes of the planar hex faces at a pinned node (an orthonormal basis of their normals).
-    let mut held: [Option<Vec<DVec3>>; 4] = Default::default();
+    // Each node is fixed, movable, or (a pinned node with `Pins::InTheirPlanes`) held to the
+    // planes of the planar hex faces at it.
+    let mut held: [Option<HeldPlanes>; 4] = Default::default();
     let mut fixed = [false; 4];
-    let mut faces: Vec<[NodeId; 4]> = Vec::new();
     for i in 0..4 {
         let tag = mesh.node(q[i]).tag;
         if tag.is_movable() {
             continue;
         }
         if pins == Pins::InTheirPlanes && tag == NodeTag::Pinned {
-            let (normals, at) = held_planes(mesh, q[i], q);
-            if normals.len() < 3 {
-                held[i] = Some(normals);
-                faces.extend(at);
+            let planes = HeldPlanes::at(mesh, q[i], &[q]);
+            if planes.rank() < 3 {
+                held[i] = Some(planes);
                 continue;
             }
         }
@@ -98,18 +96,14 @@ fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pi
         if fixed[i] {
             continue;
         }
-        let off = (p[i] - origin).dot(normal);
         let target = match &held[i] {
-            None => p[i] - normal * off,
-            Some(basis) => {
-                // The shortest move onto the plane that stays within the held planes: along
-                // the part of the normal orthogonal to them.
-                let free = basis.iter().fold(normal, |v, b| v - *b * v.dot(*b));
-                let along = free.length_squared();
-                if along < 1e-12 {
-                    return false;
+            None => p[i] - normal * (p[i] - origin).dot(normal),
+            Some(planes) => {
+                // The nearest point on the new plane that stays on the held ones.
+                match planes.nearest(p[i], Some((normal, normal.dot(origin))), 1e-12 * limit) {
+                    Some(t) => t,
+                    None => return false,
                 }
-                p[i] - free * (off / along)
             }
         };
         // The face's own hexes hold their floor; the front has no pyramids yet.
@@ -129,47 +123,7 @@ fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pi
             return false;
         }
     }
-    is_planar(mesh, q) && faces.iter().all(|&f| is_planar(mesh, f))
-}
-
-/// The planar hex faces at pinned node `n` other than `q`, and an orthonormal basis of their
-/// normals (at most three; three means the node has no freedom left).
-fn held_planes(mesh: &Mesh, n: NodeId, q: [NodeId; 4]) -> (Vec<DVec3>, Vec<[NodeId; 4]>) {
-    let mut faces: Vec<[NodeId; 4]> = Vec::new();
-    for e in mesh.star(n) {
-        if e.kind() != ElemKind::Hex {
-            continue;
-        }
-        let v = mesh.hex(e.slot()).v;
-        for f in HEX_FACES {
-            let face = f.map(|i| v[i]);
-            if !face.contains(&n) || !is_planar(mesh, face) {
-                continue;
-            }
-            let mut key = face;
-            key.sort_unstable();
-            let mut mine = q;
-            mine.sort_unstable();
-            if key != mine
-                && !faces.iter().any(|g| {
-                    let mut k = *g;
-                    k.sort_unstable();
-                    k == key
-                })
-            {
-                faces.push(face);
-            }
-        }
-    }
-    let mut basis: Vec<DVec3> = Vec::with_capacity(3);
-    for &f in &faces {
-        let Some(n) = newell(&f.map(|m| mesh.pos(m))) else { continue };
-        let v = basis.iter().fold(n, |v, b| v - *b * v.dot(*b));
-        if basis.len() < 3 && v.length_squared() > 1e-12 {
-            basis.push(v.normalize());
-        }
-    }
-    (basis, faces)
+    is_planar(mesh, q) && held.iter().flatten().all(|h| h.hold(mesh))
 }
 
 /// The unit Newell normal of a quad, if defined.
@@ -206,7 +160,6 @@ fn plane(p: &[DVec3; 4], fixed: [bool; 4]) -> Option<(DVec3, DVec3)> {
 mod tests {
     use super::*;
     use hmorph_topo::mesh::build::kuhn_grid;
-    use hmorph_topo::mesh::NONE;
     use hmorph_topo::validate;
 
     fn node_at(mesh: &Mesh, p: [f64; 3]) -> NodeId {
@@ -301,10 +254,10 @@ mod tests {
         for n in [c[4], c[5], c[6], c[7]] {
             mesh.pin_node(n);
         }
-        let (basis, faces) = held_planes(&mesh, c[7], [NONE; 4]);
-        assert_eq!((basis.len(), faces.len()), (3, 3));
-        let (basis, _) = held_planes(&mesh, c[4], [c[4], c[5], c[7], c[6]]);
-        assert_eq!(basis.len(), 2, "the top face itself is the one being flattened, not held");
+        let at7 = HeldPlanes::at(&mesh, c[7], &[]);
+        assert_eq!((at7.rank(), at7.faces.len()), (3, 3));
+        let at4 = HeldPlanes::at(&mesh, c[4], &[[c[4], c[5], c[7], c[6]]]);
+        assert_eq!(at4.rank(), 2, "the top face itself is the one being flattened, not held");
     }
 
     #[test]

@@ -145,11 +145,13 @@ fn the_twisted_prism_gets_its_pyramids_with_the_smoothing_before_them() {
         assert!(s.mesh.pyramid_count() > 0);
     }
 
-    // Where it works (cube_cyls: 80 hexes back against 108, cutblock 51 against 58; on blocky's
-    // default tet mesh, since folds snap onto the front, as many either way), the smoothed mesh
-    // is kept and fewer hexes go back to tets.
-    let cube_cyls = fixture("cube_cyls.obj");
-    let tets = tetmesh_stage(&cube_cyls, &Default::default()).unwrap();
+    // Where it works (cube_cyls_fine: 229 hexes back against 275; on the default tet meshes of
+    // cutblock and blocky as many either way), the smoothed mesh is kept and fewer hexes go back
+    // to tets. (cube_cyls was the case here until pinned nodes moved within their planes: on its
+    // default tet mesh the stage without the smoothing now leaves one input quad open, which the
+    // pipeline's rerun of the front closes, see `front_then_pyramids`.)
+    let fine = fixture("cube_cyls_fine.obj");
+    let tets = tetmesh_stage(&fine, &Default::default()).unwrap();
     let front = front_stage(tets, &Default::default(), &FrontLimits::default(), &mut |_| {}).unwrap();
     let plain = pyramid_stage(front.clone(), None).unwrap();
     let done = pyramid_stage(front, Some(&Default::default())).unwrap();

@@ -76,7 +76,10 @@ pub fn surroundings(mesh: &Mesh, n: NodeId) -> Result<Surroundings, SmoothError>
         }
     }
     let all_hex_edges = all_hex_edges(mesh, n, &hexes, &tets);
-    let kind = if !mesh.node(n).tag.is_movable() {
+    // A pinned node is classified as its elements place it: it moves within the planes it is
+    // held to (see `smooth_with`).
+    let tag = mesh.node(n).tag;
+    let kind = if !tag.is_movable() && tag != hmorph_topo::NodeTag::Pinned {
         NodeKind::Fixed
     } else if hexes.is_empty() {
         NodeKind::TetLaplacian

@@ -4,7 +4,8 @@
 //! The crate knows hexes, tets and which edges the current proto-hex made, but no front types, so
 //! the front calls it and other tools can use it alone.
 //!
-//! - [`classify`] / [`surroundings`]: a node is [`NodeKind::Fixed`], surrounded by tets only or by
+//! - [`classify`] / [`surroundings`]: a node is [`NodeKind::Fixed`] (an input node; a pinned one is
+//!   classified by its elements and moves only within the planes it is held to), surrounded by tets only or by
 //!   hexes only (Laplacian), or a front node: a *row* node if some edge at it is surrounded by
 //!   hexes only, else a *corner* node.
 //! - Corner nodes: eq. 5-7 ([`corner`]), with `c_k = 0` on the edges the current proto-hex made

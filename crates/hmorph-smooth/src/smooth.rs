@@ -8,9 +8,9 @@ use crate::frame::hex_frame;
 use crate::row::{edge_contribution, EdgeFan};
 use glam::DVec3;
 use hmorph_tetops::{plan_relocate, Refusal};
-use hmorph_topo::mesh::{edge_key, ElemKind, NodeId};
+use hmorph_topo::mesh::{edge_key, ElemKind, HeldPlanes, NodeId};
 use hmorph_topo::quality::{hex_scaled_jacobian, is_verdict_undefined};
-use hmorph_topo::Mesh;
+use hmorph_topo::{Mesh, NodeTag};
 
 /// How many times a move that would lower the worst hex scaled Jacobian is halved before it is
 /// refused (the last fraction tried is `2^-QUALITY_BACKOFFS` of the first).
@@ -55,7 +55,7 @@ pub enum Outcome {
 /// Why no move was made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Refused {
-    /// The node may not move (an input or pinned node).
+    /// The node may not move (an input node, or a pinned one held to three planes).
     FixedNode,
     /// The equations give no position (every term degenerate, e.g. a corner hex whose three
     /// directions all consist of new edges).
@@ -64,6 +64,9 @@ pub enum Refused {
     WouldInvert,
     /// Every fraction tried lowers the worst hex scaled Jacobian at the node.
     QualityWouldFall,
+    /// The move of a pinned node would leave one of the planar hex faces it is held to off
+    /// its plane.
+    PlaneWouldWarp,
 }
 
 /// What [`smooth_node`] did with one node.
@@ -210,7 +213,9 @@ pub fn target(mesh: &Mesh, s: &Surroundings, proto: Option<&ProtoHex>) -> Option
 /// Smooths node `n` once (paper 3.11): classifies it, computes its target, and moves it through
 /// node relocation. The move backs off where a tet or hex corner would invert, then is halved
 /// until the worst hex scaled Jacobian at the node does not fall; if none of that works it is
-/// refused. A fixed node never moves. `proto` gives the new-edge flags of eq. 7 (none: all
+/// refused. A fixed node never moves; a pinned one only within the planes of the planar hex faces
+/// at it ([`HeldPlanes`]: those it was pinned for are among them), and only where they all stay
+/// planar. `proto` gives the new-edge flags of eq. 7 (none: all
 /// `c_k = 1`). On an error the mesh is unchanged.
 pub fn smooth_node(mesh: &mut Mesh, n: NodeId, proto: Option<&ProtoHex>) -> Result<SmoothMove, SmoothError> {
     let s = surroundings(mesh, n)?;
@@ -229,7 +234,7 @@ pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) 
     }
     let from = mesh.pos(n);
     let before = worst_hex_sj_at(mesh, n, from);
-    let mut mv = SmoothMove {
+    let mv = SmoothMove {
         node: n,
         kind: s.kind,
         from,
@@ -240,10 +245,50 @@ pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) 
         worst_sj_before: before,
         worst_sj_after: before,
     };
-    if s.kind == NodeKind::Fixed || !mesh.node(n).tag.is_movable() {
+    if s.kind == NodeKind::Fixed {
         return Ok(mv);
     }
-    let Some(goal) = target(mesh, s, proto).filter(|t| t.is_finite()) else {
+    if mesh.node(n).tag == NodeTag::Pinned {
+        // A pinned node moves only within the planes of the planar hex faces at it (those it
+        // was pinned for among them), and only if they all stay planar.
+        let held = HeldPlanes::at(mesh, n, &[]);
+        if held.rank() == 3 {
+            return Ok(mv);
+        }
+        mesh.unpin_node(n);
+        let moved = move_towards_target(mesh, s, proto, mv, Some(&held));
+        mesh.pin_node(n);
+        let mut moved = moved?;
+        if moved.to != from && !held.hold(mesh) {
+            mesh.set_pos(n, from);
+            moved.to = from;
+            moved.fraction = 0.0;
+            moved.worst_sj_after = before;
+            moved.outcome = Outcome::Refused(Refused::PlaneWouldWarp);
+        }
+        return Ok(moved);
+    }
+    if !mesh.node(n).tag.is_movable() {
+        return Ok(mv);
+    }
+    move_towards_target(mesh, s, proto, mv, None)
+}
+
+/// The move of [`smooth_with`] of a movable node, its target first taken onto `held`'s planes
+/// if given.
+fn move_towards_target(
+    mesh: &mut Mesh,
+    s: &Surroundings,
+    proto: Option<&ProtoHex>,
+    mut mv: SmoothMove,
+    held: Option<&HeldPlanes>,
+) -> Result<SmoothMove, SmoothError> {
+    let (n, from, before) = (s.node, mv.from, mv.worst_sj_before);
+    let onto_planes = |t: DVec3| match held {
+        Some(h) => h.nearest(t, None, 1e-9 * (1.0 + from.length())),
+        None => Some(t),
+    };
+    let Some(goal) = target(mesh, s, proto).and_then(onto_planes).filter(|t| t.is_finite()) else {
         mv.outcome = Outcome::Refused(Refused::NoTarget);
         return Ok(mv);
     };

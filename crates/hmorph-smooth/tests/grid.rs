@@ -218,3 +218,38 @@ fn a_move_that_would_invert_a_tet_backs_off() {
     assert_eq!(violations(&m), vec![]);
     assert!(mv.worst_sj_after >= mv.worst_sj_before);
 }
+
+#[test]
+fn a_pinned_node_moves_only_within_the_planes_of_its_planar_hex_faces() {
+    // The corner node (2,1,2) on the block's convex edge, moved along y: its hex faces on x = 2
+    // and z = 2 stay planar (those it is held to), the ones on y = 1 warp.
+    let n = id(2, 1, 2);
+    let mut m = hex_front_grid();
+    m.set_pos(n, grid_pos(n) + DVec3::new(0.0, 0.2, 0.0));
+    m.pin_node(n);
+    assert_eq!(violations(&m), vec![]);
+    let held = hmorph_topo::mesh::HeldPlanes::at(&m, n, &[]);
+    assert_eq!(held.rank(), 2, "held to x = 2 and z = 2");
+    let mut moved = 0;
+    for _ in 0..20 {
+        let mv = smooth_node(&mut m, n, None).unwrap();
+        assert_eq!(mv.kind, NodeKind::Corner, "a pinned node takes the kind its elements give it");
+        if mv.to == mv.from {
+            break;
+        }
+        moved += 1;
+        let p = m.pos(n);
+        assert!((p.x - 2.0).abs() < 1e-12 && (p.z - 2.0).abs() < 1e-12, "off its planes: {p}");
+        assert!(held.hold(&m));
+        assert_eq!(m.node(n).tag, hmorph_topo::NodeTag::Pinned, "pinned again after the move");
+        assert_eq!(violations(&m), vec![]);
+    }
+    assert!(moved > 0);
+    assert!((m.pos(n).y - 1.0).abs() < 0.05, "back towards its grid position: {}", m.pos(n));
+    // Held to three planes (back on the grid, y = 1 planar again too), it does not move.
+    let mut m = hex_front_grid();
+    m.pin_node(n);
+    let mv = smooth_node(&mut m, n, None).unwrap();
+    assert_eq!(mv.to, mv.from);
+    assert_eq!(mv.outcome, Outcome::Refused(Refused::FixedNode));
+}

@@ -10,12 +10,14 @@ pub mod build;
 mod changes;
 mod constraint;
 mod elements;
+mod held;
 mod journal;
 mod shell;
 
 pub use changes::Epoch;
 pub use constraint::{ConstrainedFace, ConstraintId, ConstraintKind};
 pub use elements::*;
+pub use held::HeldPlanes;
 pub use journal::Checkpoint;
 pub use shell::Shell;
 
