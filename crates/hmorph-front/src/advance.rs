@@ -97,6 +97,8 @@ struct Formed {
     removed_nodes: u64,
     /// Reused faces made planar for the hex's split.
     flattened: u64,
+    /// Whether they were those of the numbering with more of them (the other's could not be).
+    other_numbering: bool,
 }
 
 impl Advancer {
@@ -570,6 +572,7 @@ impl Advancer {
         proto.top_front = self.matching_front(proto.top_quad().ok_or(FailReason::Topology)?);
         // The hex's own split must be the one its reused faces have (see `proto::side_diagonal`).
         let mut flattened = 0;
+        let mut other_numbering = false;
         let agrees = self.split_agrees(mesh, &proto);
         if agrees && self.opts.split_by_parity {
             // Free to take either split: the one the hexes at its nodes agree with.
@@ -584,18 +587,29 @@ impl Advancer {
                 proto = turned;
             } else if self.opts.flatten_mismatched {
                 // The numbering with fewer faces to flatten; those then made planar (`planar`).
+                // Where they cannot be (a warped input quad among them, say), the other
+                // numbering's faces, in a checkpoint of their own.
                 let (a, b) = (self.disagreeing(mesh, &proto), self.disagreeing(mesh, &turned));
-                let faces = if b.len() < a.len() {
-                    proto = turned;
-                    b
-                } else {
-                    a
-                };
-                for q in faces {
-                    if !planar::flatten_and_pin(mesh, ops, q, self.opts.min_hex_quality) {
-                        return Err(FailReason::DiagonalMismatch);
+                let mut order = [(proto.clone(), a), (turned, b)];
+                if order[1].1.len() < order[0].1.len() {
+                    order.swap(0, 1);
+                }
+                let mut done = false;
+                let tries = if self.opts.flatten_either_numbering { 2 } else { 1 };
+                for (k, (numbered, faces)) in order.into_iter().enumerate().take(tries) {
+                    let cp = mesh.checkpoint();
+                    if faces.iter().all(|&q| planar::flatten_and_pin(mesh, ops, q, self.opts.min_hex_quality)) {
+                        mesh.commit(cp);
+                        flattened = faces.len() as u64;
+                        other_numbering = k == 1;
+                        proto = numbered;
+                        done = true;
+                        break;
                     }
-                    flattened += 1;
+                    mesh.rollback(cp);
+                }
+                if !done {
+                    return Err(FailReason::DiagonalMismatch);
                 }
             } else {
                 return Err(FailReason::DiagonalMismatch);
@@ -683,7 +697,7 @@ impl Advancer {
                 }
             }
         }
-        Ok(Formed { hex, proto, layer, new_faces, consumed, work, recovery, removed_nodes, flattened })
+        Ok(Formed { hex, proto, layer, new_faces, consumed, work, recovery, removed_nodes, flattened, other_numbering })
     }
 
     /// Whether every reused face of the proto-hex (base, side and top fronts) whose diagonal
@@ -727,9 +741,12 @@ impl Advancer {
     /// After a committed hex: retire the consumed fronts, add the new ones, smooth (3.11) and
     /// reclassify (3.13).
     fn finish(&mut self, mesh: &mut Mesh, ops: &mut TetOps, formed: Formed) {
-        let Formed { proto, layer, new_faces, consumed, work, recovery, removed_nodes, flattened, .. } = formed;
+        let Formed {
+            proto, layer, new_faces, consumed, work, recovery, removed_nodes, flattened, other_numbering, ..
+        } = formed;
         self.report.hexes += 1;
         self.report.flattened_faces += flattened;
+        self.report.flattened_other_numbering += u64::from(other_numbering);
         self.report.dropped_sides += u64::from(proto.dropped_sides);
         self.report.closures += u64::from(work.closures);
         self.report.relocations += u64::from(work.relocations);

@@ -105,6 +105,14 @@ pub struct FrontOptions {
     /// gains 1.2 points on cutblock, 1.6 on cube_cyls and 1.3 on the plate, blocky -0.2 (4 of 36
     /// meshes change), the 8-cube the same (docs/front.md, "The split by parity").
     pub split_by_parity: bool,
+    /// Whether, where the faces `flatten_mismatched` would make planar for the numbering with
+    /// fewer of them cannot be (a warped input quad among them, whose diagonal is the surface's),
+    /// the other numbering's faces are tried, in a checkpoint of their own, before the
+    /// proto-hex fails with `DiagonalMismatch`. On by default: on a sphere most such failures
+    /// had a warped input quad as the face to flatten, and the final share over 8 tet meshes
+    /// rises from 65.4 to 76.6 % (the star 63.6 to 76.5 %, the torus +4.4 over 24), blocky,
+    /// cutblock and cube_cyls +0.4 to +0.5 over 72 (docs/front.md, "Either numbering").
+    pub flatten_either_numbering: bool,
 }
 
 impl Default for FrontOptions {
@@ -133,6 +141,7 @@ impl Default for FrontOptions {
             refuse_folds: true,
             snap_folds: true,
             split_by_parity: true,
+            flatten_either_numbering: true,
             min_projection_ratio: 0.5,
         }
     }

@@ -35,6 +35,11 @@ pub struct FrontReport {
     /// hex splits them on the other diagonal than the element beyond
     /// (`FrontOptions::flatten_mismatched`).
     pub flattened_faces: u64,
+    /// Of the kept hexes with faces made planar, those on the numbering with more faces to
+    /// flatten, because the faces of the one with fewer could not be (a warped input quad among
+    /// them, say).
+    #[serde(default)]
+    pub flattened_other_numbering: u64,
     /// Base corners to which two side fronts gave different top nodes, merged into one
     /// (`FrontOptions::merge_conflicting_tops`, `seam::merge_tops`).
     #[serde(default)]

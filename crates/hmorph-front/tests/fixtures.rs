@@ -367,6 +367,33 @@ fn a_free_split_follows_the_hexes_at_its_nodes() {
     }
 }
 
+/// With `FrontOptions::flatten_either_numbering` (the default), a proto-hex whose faces to make
+/// planar cannot be (on cube_cyls mostly warped input quads on the cylinders, whose diagonal is
+/// the surface's) takes the other numbering's faces instead: the report counts those hexes, fewer
+/// proto-hexes fail with `DiagonalMismatch`, and the mesh validates and keeps its volume either
+/// way.
+#[test]
+fn faces_that_cannot_be_made_planar_give_way_to_the_other_numbering() {
+    let name = "cube_cyls.obj";
+    let mut runs = Vec::new();
+    for either in [true, false] {
+        let (mut mesh, mut ops, enclosed) = tet_mesh(name);
+        let opts = FrontOptions { flatten_either_numbering: either, ..FrontOptions::default() };
+        let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+        adv.run(&mut mesh, &mut ops);
+        let v = validate(&mesh);
+        assert!(v.is_empty(), "{:?}", &v[..v.len().min(5)]);
+        let (hv, tv) = volumes(&mesh);
+        assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{hv} + {tv} != {enclosed}");
+        let report = adv.report(&ops);
+        let mismatches = report.failures.get(&hmorph_front::FailReason::DiagonalMismatch).copied().unwrap_or(0);
+        runs.push((report.flattened_other_numbering, mismatches, report.hexes));
+    }
+    eprintln!("{name}: (other numbering, DiagonalMismatch, hexes) on {:?}, off {:?}", runs[0], runs[1]);
+    assert!(runs[0].0 > 0 && runs[1].0 == 0, "{runs:?}");
+    assert!(runs[0].1 < runs[1].1, "{runs:?}");
+}
+
 /// On the generated plate (two quads thick, so the front builds hexes of its surface nodes at
 /// the rims), some hexes are refused because a new face of four fixed nodes would fold onto an
 /// input quad along an edge; the report counts them among the `Fold` failures, and the mesh

@@ -443,7 +443,7 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
         };
         out!(
             "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams ({} made planar), {} corners merged, \
-             {} faces made planar, {dropped}{} fronts left, {} levels{end}",
+             {} faces made planar ({} hexes on their other numbering), {dropped}{} fronts left, {} levels{end}",
             f.hexes,
             f.attempts,
             f.total_failures(),
@@ -451,6 +451,7 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             f.seams_planar,
             f.top_merges,
             f.flattened_faces,
+            f.flattened_other_numbering,
             f.fronts_left,
             f.max_level
         );
