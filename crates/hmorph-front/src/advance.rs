@@ -598,7 +598,11 @@ impl Advancer {
                 let tries = if self.opts.flatten_either_numbering { 2 } else { 1 };
                 for (k, (numbered, faces)) in order.into_iter().enumerate().take(tries) {
                     let cp = mesh.checkpoint();
-                    if faces.iter().all(|&q| planar::flatten_and_pin(mesh, ops, q, self.opts.min_hex_quality)) {
+                    let most = if k == 0 { planar::MAX_FLATTEN_MOVE } else { planar::MAX_FLATTEN_MOVE_OTHER_NUMBERING };
+                    if faces
+                        .iter()
+                        .all(|&q| planar::flatten_and_pin_within(mesh, ops, q, self.opts.min_hex_quality, most))
+                    {
                         mesh.commit(cp);
                         flattened = faces.len() as u64;
                         other_numbering = k == 1;

@@ -19,6 +19,13 @@ use hmorph_topo::{DVec3, Mesh};
 /// than that is not bent flat (its hexes would change shape too much).
 pub const MAX_FLATTEN_MOVE: f64 = 0.15;
 
+/// [`MAX_FLATTEN_MOVE`] for the faces of a proto-hex's other numbering, tried only where those
+/// of the first could not be made planar (`FrontOptions::flatten_either_numbering`): the proto-hex
+/// fails otherwise, so a larger move is worth it there. 0.3 against 0.15, final share over 72 tet
+/// meshes: blocky +0.14 (0.06), cutblock -0.06 (0.10), cube_cyls +0.36 (0.23), plate +0.07
+/// (0.03); 0.5 over 36 was no better (docs/front.md).
+pub const MAX_FLATTEN_MOVE_OTHER_NUMBERING: f64 = 0.3;
+
 /// Whether the four nodes of `q` are coplanar ([`hmorph_topo::geom::quad_is_planar`]).
 pub fn is_planar(mesh: &Mesh, q: [NodeId; 4]) -> bool {
     hmorph_topo::geom::quad_is_planar(q.map(|n| mesh.pos(n)))
@@ -38,16 +45,27 @@ fn mean_edge(p: &[DVec3; 4]) -> f64 {
 /// exactly (where `faces::diagonal_matters` still says its diagonal matters) is accepted as it
 /// is: the sliver between its splits is below the tolerance, far under the validator's.
 pub fn flatten_and_pin(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64) -> bool {
+    flatten_and_pin_within(mesh, ops, q, hex_floor, MAX_FLATTEN_MOVE)
+}
+
+/// [`flatten_and_pin`] with `max_move` in place of [`MAX_FLATTEN_MOVE`].
+pub fn flatten_and_pin_within(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    q: [NodeId; 4],
+    hex_floor: f64,
+    max_move: f64,
+) -> bool {
     if !is_planar(mesh, q) {
         let cp = mesh.checkpoint();
-        if flatten(mesh, ops, q, hex_floor, Pins::Fixed) {
+        if flatten(mesh, ops, q, hex_floor, Pins::Fixed, max_move) {
             mesh.commit(cp);
         } else {
             mesh.rollback(cp);
             // Pinned nodes held as fixed leave no plane (four fixed nodes off one plane) or one
             // too far: once more with them moving within the planes they are pinned for.
             let pinned = q.iter().any(|&n| mesh.node(n).tag == NodeTag::Pinned);
-            if !pinned || !flatten(mesh, ops, q, hex_floor, Pins::InTheirPlanes) {
+            if !pinned || !flatten(mesh, ops, q, hex_floor, Pins::InTheirPlanes, max_move) {
                 return false;
             }
         }
@@ -70,7 +88,7 @@ enum Pins {
 
 /// One flattening of `q` (see [`flatten_and_pin`]), inside the caller's checkpoint; `false` where
 /// it cannot be done.
-fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pins: Pins) -> bool {
+fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pins: Pins, max_move: f64) -> bool {
     let p = q.map(|n| mesh.pos(n));
     // Each node is fixed, movable, or (a pinned node with `Pins::InTheirPlanes`) held to the
     // planes of the planar hex faces at it.
@@ -91,7 +109,7 @@ fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pi
         fixed[i] = true;
     }
     let Some((origin, normal)) = plane(&p, fixed) else { return false };
-    let limit = MAX_FLATTEN_MOVE * mean_edge(&p);
+    let limit = max_move * mean_edge(&p);
     for (i, &n) in q.iter().enumerate() {
         if fixed[i] {
             continue;
