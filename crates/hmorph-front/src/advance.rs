@@ -598,6 +598,7 @@ impl Advancer {
                 let tries = if self.opts.flatten_either_numbering { 2 } else { 1 };
                 for (k, (numbered, faces)) in order.into_iter().enumerate().take(tries) {
                     let cp = mesh.checkpoint();
+                    let counters = ops.counters;
                     let most = if k == 0 { planar::MAX_FLATTEN_MOVE } else { planar::MAX_FLATTEN_MOVE_OTHER_NUMBERING };
                     if faces
                         .iter()
@@ -611,6 +612,7 @@ impl Advancer {
                         break;
                     }
                     mesh.rollback(cp);
+                    ops.counters = counters;
                 }
                 if !done {
                     return Err(FailReason::DiagonalMismatch);

@@ -58,10 +58,12 @@ pub fn flatten_and_pin_within(
 ) -> bool {
     if !is_planar(mesh, q) {
         let cp = mesh.checkpoint();
+        let counters = ops.counters;
         if flatten(mesh, ops, q, hex_floor, Pins::Fixed, max_move) {
             mesh.commit(cp);
         } else {
             mesh.rollback(cp);
+            ops.counters = counters;
             // Pinned nodes held as fixed leave no plane (four fixed nodes off one plane) or one
             // too far: once more with them moving within the planes they are pinned for.
             let pinned = q.iter().any(|&n| mesh.node(n).tag == NodeTag::Pinned);
@@ -110,25 +112,27 @@ fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pi
     }
     let Some((origin, normal)) = plane(&p, fixed) else { return false };
     let limit = max_move * mean_edge(&p);
-    for (i, &n) in q.iter().enumerate() {
-        if fixed[i] {
-            continue;
-        }
+    // Every target first (each from the positions before any move), so that a node that would
+    // go too far refuses the face before any other has moved.
+    let mut targets = [None; 4];
+    for i in (0..4).filter(|&i| !fixed[i]) {
         let target = match &held[i] {
             None => p[i] - normal * (p[i] - origin).dot(normal),
-            Some(planes) => {
-                // The nearest point on the new plane that stays on the held ones.
-                match planes.nearest(p[i], Some((normal, normal.dot(origin))), 1e-12 * limit) {
-                    Some(t) => t,
-                    None => return false,
-                }
-            }
+            // The nearest point on the new plane that stays on the held ones.
+            Some(planes) => match planes.nearest(p[i], Some((normal, normal.dot(origin))), 1e-12 * limit) {
+                Some(t) => t,
+                None => return false,
+            },
         };
-        // The face's own hexes hold their floor; the front has no pyramids yet.
-        let hold = Hold { whole: true, hex_floor, pyramid_floor: 0.0 };
         if target.distance(p[i]) > limit {
             return false;
         }
+        targets[i] = Some(target);
+    }
+    // The face's own hexes hold their floor; the front has no pyramids yet.
+    let hold = Hold { whole: true, hex_floor, pyramid_floor: 0.0 };
+    for (i, &n) in q.iter().enumerate() {
+        let Some(target) = targets[i] else { continue };
         let pinned = held[i].is_some();
         if pinned {
             mesh.unpin_node(n);
