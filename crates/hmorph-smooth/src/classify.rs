@@ -8,7 +8,8 @@ use hmorph_topo::Mesh;
 /// How a node is smoothed (paper 3.11).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum NodeKind {
-    /// A node that never moves: of the input surface, or pinned (`NodeTag::Pinned`).
+    /// A node that never moves: of the input surface (a pinned one, `NodeTag::Pinned`, is
+    /// classified by its elements and moves only within the planes it is held to).
     Fixed,
     /// Surrounded by tets only: Laplacian smoothing.
     TetLaplacian,

@@ -24,9 +24,12 @@ pub enum NodeTag {
     Boundary,
     /// A node strictly inside the volume: transformations and smoothing may move or remove it.
     Interior,
-    /// A node inside the volume held where it is from now on ([`crate::Mesh::pin_node`]): it is a
-    /// corner of a hex face that was made planar because the elements on its two sides split it
-    /// on different diagonals, which conserves the volume only while the face stays planar.
+    /// A node inside the volume held to the planes of the planar hex faces at it
+    /// ([`crate::Mesh::pin_node`], [`crate::mesh::HeldPlanes`]): it is a corner of a hex face
+    /// that was made planar because the elements on its two sides split it on different
+    /// diagonals, which conserves the volume only while the face stays planar. Transformations
+    /// never move it (it is not [`NodeTag::is_movable`]); only the front's flattening and local
+    /// smoothing move it, within those planes, unpinning it for the move and pinning it again.
     Pinned,
 }
 

@@ -161,9 +161,10 @@ impl Mesh {
         self.touch(n);
     }
 
-    /// Pins interior node `n` (tag [`NodeTag::Pinned`]): from now on every transformation and
-    /// smoothing leaves it where it is. A boundary node stays a boundary node. Undone by a
-    /// rollback like every other change.
+    /// Pins interior node `n` (tag [`NodeTag::Pinned`]): from now on every transformation
+    /// leaves it where it is (only the front's flattening and local smoothing move it, within
+    /// the planes of the planar hex faces at it, see [`HeldPlanes`]). A boundary node stays a
+    /// boundary node. Undone by a rollback like every other change.
     pub fn pin_node(&mut self, n: NodeId) {
         let old = self.nodes[n as usize].tag;
         if old != NodeTag::Interior {
