@@ -7,8 +7,10 @@
 //! differently from its two sides, off by the sliver between the two splits (`|orient3d| / 6`),
 //! unless its four nodes are coplanar: then both splits cover the same plane region and the
 //! volumes add up. So such a face is flattened once (each movable node projected onto one
-//! plane), and its nodes are pinned ([`hmorph_topo::NodeTag::Pinned`]) so that nothing moves
-//! them afterwards and the face stays planar for good.
+//! plane), and its nodes are pinned ([`hmorph_topo::NodeTag::Pinned`]) so that no
+//! transformation moves them afterwards and the face stays planar for good. A pinned node may
+//! still move within the planes of every planar hex face at it ([`HeldPlanes`]): here, where a
+//! later face cannot be flattened with it held fixed, and in the local smoothing.
 
 use hmorph_tetops::{Hold, TetOps};
 use hmorph_topo::mesh::{HeldPlanes, NodeId};
@@ -43,7 +45,10 @@ fn mean_edge(p: &[DVec3; 4]) -> f64 {
 /// node would move more than [`MAX_FLATTEN_MOVE`] or a move is refused. A quad already planar to
 /// the tolerance is only pinned; one of four input nodes that is planar to the tolerance but not
 /// exactly (where `faces::diagonal_matters` still says its diagonal matters) is accepted as it
-/// is: the sliver between its splits is below the tolerance, far under the validator's.
+/// is: the sliver between its splits is below the tolerance, far under the validator's. Where the
+/// flattening with pinned nodes held fixed fails (for any reason), it is tried once more, from the
+/// mesh as it was, with each pinned node free to move within the planes of the planar hex faces
+/// at it ([`HeldPlanes`]), and kept only if those faces are all still planar.
 pub fn flatten_and_pin(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64) -> bool {
     flatten_and_pin_within(mesh, ops, q, hex_floor, MAX_FLATTEN_MOVE)
 }
@@ -64,8 +69,8 @@ pub fn flatten_and_pin_within(
         } else {
             mesh.rollback(cp);
             ops.counters = counters;
-            // Pinned nodes held as fixed leave no plane (four fixed nodes off one plane) or one
-            // too far: once more with them moving within the planes they are pinned for.
+            // Whatever stopped it (most often pinned nodes held as fixed leave no plane, or one too
+            // far), once more with them moving within the planes they are pinned for.
             let pinned = q.iter().any(|&n| mesh.node(n).tag == NodeTag::Pinned);
             if !pinned || !flatten(mesh, ops, q, hex_floor, Pins::InTheirPlanes, max_move) {
                 return false;
@@ -119,7 +124,7 @@ fn flatten(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64, pi
         let target = match &held[i] {
             None => p[i] - normal * (p[i] - origin).dot(normal),
             // The nearest point on the new plane that stays on the held ones.
-            Some(planes) => match planes.nearest(p[i], Some((normal, normal.dot(origin))), 1e-12 * limit) {
+            Some(planes) => match planes.nearest(p[i], Some((normal, origin)), 1e-12 * limit) {
                 Some(t) => t,
                 None => return false,
             },
@@ -280,6 +285,19 @@ mod tests {
         assert_eq!((at7.rank(), at7.faces.len()), (3, 3));
         let at4 = HeldPlanes::at(&mesh, c[4], &[[c[4], c[5], c[7], c[6]]]);
         assert_eq!(at4.rank(), 2, "the top face itself is the one being flattened, not held");
+        // The face above the hex's side x = 2, warped by moving its node c[5] (unpinned for
+        // that) along x: flattened, the face goes onto a plane through c[7], which stays.
+        let above = [c[5], c[7], node_at(&mesh, [2., 2., 3.]), node_at(&mesh, [2., 1., 3.])];
+        mesh.unpin_node(c[5]);
+        mesh.set_pos(c[5], mesh.pos(c[5]) + DVec3::X * 0.05);
+        assert!(validate(&mesh).is_empty(), "{:?}", validate(&mesh));
+        assert!(!is_planar(&mesh, above));
+        let at7 = mesh.pos(c[7]);
+        let mut ops = TetOps::default();
+        assert!(flatten_and_pin(&mut mesh, &mut ops, above, 0.2));
+        assert!(is_planar(&mesh, above));
+        assert_eq!(mesh.pos(c[7]), at7, "held to three planes, c[7] does not move");
+        assert!(validate(&mesh).is_empty(), "{:?}", validate(&mesh));
     }
 
     #[test]

@@ -13,7 +13,7 @@
 //!   the same way; the fronts then share two edges and case 2 finishes the seam. Where that
 //!   fails, the whole seam is tried again from the other end.
 //!
-//! Input and pinned nodes never move, so a merge whose two nodes are both such is refused. A seam is
+//! No transformation moves input and pinned nodes, so a merge whose two nodes are both such is refused. A seam is
 //! all or nothing: the caller runs it in a mesh checkpoint and rolls back on any refusal, and the
 //! front store is only changed from the returned [`SeamDone`]. Recovery here adds no Steiner point
 //! (one would sit in the region that collapses).
@@ -42,7 +42,7 @@ use serde::{Deserialize, Serialize};
 pub enum SeamRefusal {
     /// The fronts do not share the edges either case needs.
     Shape,
-    /// Both nodes to merge are fixed (input or pinned nodes), which never move.
+    /// Both nodes to merge are fixed (input or pinned nodes), which no merge may move.
     FixedNodes,
     /// The quads split on diagonals that would differ once merged, so the hexes on the two sides
     /// of the merged face would measure it differently, and the face could not be made planar

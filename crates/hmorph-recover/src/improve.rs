@@ -401,6 +401,10 @@ fn may_have_angle_below(p: &[hmorph_topo::DVec3; 4], degrees: f64) -> bool {
     }
     // The dihedral angle at the edge of faces i and j is below the bar where the cosine
     // `-n_i . n_j / (|n_i| |n_j|)` is above the bar's: squared, without a root.
+    if degrees + 0.5 >= 90.0 {
+        // The squared test below reads only acute angles.
+        return true;
+    }
     let c = (degrees + 0.5).to_radians().cos();
     let c2 = c * c;
     (0..4).any(|i| {

@@ -286,6 +286,21 @@ mod tests {
     }
 
     #[test]
+    fn a_rolled_back_unpin_leaves_the_node_pinned() {
+        let mut m = kuhn_grid(2);
+        let inner = m.node_ids().find(|&n| m.node(n).tag == NodeTag::Interior).unwrap();
+        let outer = m.node_ids().find(|&n| m.node(n).tag == NodeTag::Boundary).unwrap();
+        m.pin_node(inner);
+        let cp = m.checkpoint();
+        m.unpin_node(inner);
+        m.unpin_node(outer);
+        assert_eq!(m.node(inner).tag, NodeTag::Interior);
+        assert_eq!(m.node(outer).tag, NodeTag::Boundary, "only a pinned node is unpinned");
+        m.rollback(cp);
+        assert_eq!(m.node(inner).tag, NodeTag::Pinned);
+    }
+
+    #[test]
     fn pinning_holds_interior_nodes_only() {
         let mut m = kuhn_grid(2);
         let inner = m.node_ids().find(|&n| m.node(n).tag == NodeTag::Interior).unwrap();
