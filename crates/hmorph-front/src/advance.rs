@@ -80,6 +80,8 @@ pub struct Advancer {
     /// Hexes refused because a new face of fixed nodes folds onto an input quad along an edge
     /// (counted where the refusal is decided, which only reads the mesh).
     edge_folds: std::cell::Cell<u64>,
+    /// Set while a proto-hex is tried on the picked front itself rather than on 3.6's base.
+    own_base: std::cell::Cell<bool>,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -119,6 +121,7 @@ impl Advancer {
             keep_out: Vec::new(),
             conflict: std::cell::Cell::new(None),
             edge_folds: std::cell::Cell::new(0),
+            own_base: std::cell::Cell::new(false),
         })
     }
 
@@ -232,7 +235,21 @@ impl Advancer {
                 self.report.fold_snaps += 1;
             }
         }
-        let attempted = attempted.map_err(|(r, _)| r);
+        let mut attempted = attempted.map_err(|(r, _)| r);
+        if attempted.is_err() && self.opts.own_base_on_failure && self.choose_base(mesh, picked) != picked {
+            // 3.6 takes the largest front of the proto-hex as its base; where the proto-hex on
+            // that base fails, the one on the picked front itself, from the mesh as it was.
+            mesh.rollback(cp);
+            ops.counters = counters;
+            cp = mesh.checkpoint();
+            self.own_base.set(true);
+            let again = self.attempt_unfolded(mesh, ops, picked, None).map_err(|(r, _)| r);
+            self.own_base.set(false);
+            if again.is_ok() {
+                self.report.own_base_hexes += 1;
+                attempted = again;
+            }
+        }
         match attempted {
             Ok(formed) => {
                 mesh.commit(cp);
@@ -531,7 +548,7 @@ impl Advancer {
         picked: FrontId,
         forced: Option<(NodeId, NodeId)>,
     ) -> Result<Formed, FailReason> {
-        let base = self.choose_base(mesh, picked);
+        let base = if self.own_base.get() { picked } else { self.choose_base(mesh, picked) };
         let mut proto = self.proto_on(mesh, base)?;
         if proto.nodes.iter().any(|&n| n != hmorph_topo::mesh::NONE && self.kept_out(mesh, n)) {
             return Err(FailReason::KeptOut);

@@ -113,6 +113,13 @@ pub struct FrontOptions {
     /// rises from 65.4 to 76.6 % (the star 63.6 to 76.5 %, the torus +4.4 over 24), blocky,
     /// cutblock and cube_cyls +0.4 to +0.5 over 72 (docs/front.md, "Either numbering").
     pub flatten_either_numbering: bool,
+    /// Whether a front whose proto-hex fails on 3.6's base (the largest front of the proto-hex,
+    /// when that is not the picked front) gets a second proto-hex on itself as the base, from
+    /// the mesh as it was. Not in the paper, which builds on the largest front only. On by
+    /// default: over 36 tet meshes the final share rises on blocky by 1.6 points (the default
+    /// CLI all-hex, 750 hexes), cutblock 5.0, cube_cyls 4.7, the plate 17.5, the 8-cube 1.7
+    /// (docs/front.md, "The picked front as the base").
+    pub own_base_on_failure: bool,
 }
 
 impl Default for FrontOptions {
@@ -142,6 +149,7 @@ impl Default for FrontOptions {
             snap_folds: true,
             split_by_parity: true,
             flatten_either_numbering: true,
+            own_base_on_failure: true,
             min_projection_ratio: 0.5,
         }
     }

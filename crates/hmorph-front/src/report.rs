@@ -40,6 +40,10 @@ pub struct FrontReport {
     /// them, say).
     #[serde(default)]
     pub flattened_other_numbering: u64,
+    /// Hexes formed on the picked front as their base after the proto-hex on the largest front
+    /// of the proto-hex (3.6's base) failed (`FrontOptions::own_base_on_failure`).
+    #[serde(default)]
+    pub own_base_hexes: u64,
     /// Base corners to which two side fronts gave different top nodes, merged into one
     /// (`FrontOptions::merge_conflicting_tops`, `seam::merge_tops`).
     #[serde(default)]

@@ -394,6 +394,30 @@ fn faces_that_cannot_be_made_planar_give_way_to_the_other_numbering() {
     assert!(runs[0].1 < runs[1].1, "{runs:?}");
 }
 
+/// With `FrontOptions::own_base_on_failure` (the default), a front whose proto-hex fails on the
+/// largest front of the proto-hex (3.6's base) gets one on itself: the report counts the hexes
+/// made so, the front makes more hexes, and the mesh validates and keeps its volume either way.
+#[test]
+fn a_front_whose_proto_hex_fails_on_the_larger_base_tries_its_own() {
+    let name = "cutblock.obj";
+    let mut runs = Vec::new();
+    for own in [true, false] {
+        let (mut mesh, mut ops, enclosed) = tet_mesh(name);
+        let opts = FrontOptions { own_base_on_failure: own, ..FrontOptions::default() };
+        let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+        adv.run(&mut mesh, &mut ops);
+        let v = validate(&mesh);
+        assert!(v.is_empty(), "{:?}", &v[..v.len().min(5)]);
+        let (hv, tv) = volumes(&mesh);
+        assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{hv} + {tv} != {enclosed}");
+        let report = adv.report(&ops);
+        runs.push((report.own_base_hexes, report.hexes, hv / enclosed));
+    }
+    eprintln!("{name}: (own-base hexes, hexes, hex share) on {:?}, off {:?}", runs[0], runs[1]);
+    assert!(runs[0].0 > 0 && runs[1].0 == 0, "{runs:?}");
+    assert!(runs[0].2 > runs[1].2, "{runs:?}");
+}
+
 /// On the generated plate (two quads thick, so the front builds hexes of its surface nodes at
 /// the rims), some hexes are refused because a new face of four fixed nodes would fold onto an
 /// input quad along an edge; the report counts them among the `Fold` failures, and the mesh

@@ -443,7 +443,8 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
         };
         out!(
             "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams ({} made planar), {} corners merged, \
-             {} faces made planar ({} hexes on their other numbering), {dropped}{} fronts left, {} levels{end}",
+             {} faces made planar ({} hexes on their other numbering), {} hexes on the picked front where 3.6's base \
+             failed, {dropped}{} fronts left, {} levels{end}",
             f.hexes,
             f.attempts,
             f.total_failures(),
@@ -452,6 +453,7 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             f.top_merges,
             f.flattened_faces,
             f.flattened_other_numbering,
+            f.own_base_hexes,
             f.fronts_left,
             f.max_level
         );
