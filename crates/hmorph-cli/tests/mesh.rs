@@ -243,7 +243,7 @@ fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
     let p = |n: &str| dir.path().join(n);
     let run = |name: &str, extra: &[&str]| {
         let (out, report) = (p(&format!("{name}.vtu")), p(&format!("{name}.json")));
-        let args = ["mesh", &fixture("blocky.obj"), "-o", s(&out), "--report", s(&report)];
+        let args = ["mesh", &fixture("cutblock.obj"), "-o", s(&out), "--report", s(&report), "--tries", "1"];
         ok(&hmorph(&[&args[..], extra].concat()));
         read_json(&report)
     };
@@ -311,13 +311,13 @@ fn tries_are_listed_in_the_report_and_the_best_is_written() {
     let tries = r["tries"].as_array().unwrap();
     assert_eq!(tries.len(), 4, "four by default");
     assert_eq!(r["chosen_try"], 0);
-    // Blocky's second tet mesh gives a better mesh than its first: that try is kept, the report
+    // Cutblock's second tet mesh gives a better mesh than its first: that try is kept, the report
     // says so, and its tet snapshot resumes to the same mesh, byte for byte.
-    let (blocky, snap) = (dir.path().join("blocky.vtu"), dir.path().join("snap"));
-    let blocky_report = dir.path().join("blocky.json");
+    let (blocky, snap) = (dir.path().join("cutblock.vtu"), dir.path().join("snap"));
+    let blocky_report = dir.path().join("cutblock.json");
     ok(&hmorph(&[
         "mesh",
-        &fixture("blocky.obj"),
+        &fixture("cutblock.obj"),
         "-o",
         s(&blocky),
         "--report",

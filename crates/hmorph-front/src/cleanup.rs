@@ -54,8 +54,9 @@ mod tests {
         let p = prepare_surface(generate::blocky(), &CheckOptions::default()).unwrap();
         let mut ops = TetOps::default();
         let (mut mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
-        // After the front, the tets it left include bad ones no flip helps.
-        let opts = FrontOptions::default();
+        // After the front, the tets it left include bad ones no flip helps. (Without the second
+        // proto-hex on the picked front, which leaves blocky too few tets to test with.)
+        let opts = FrontOptions { own_base_on_failure: false, ..FrontOptions::default() };
         advance(&mut mesh, &mut ops, &opts).unwrap();
         let mut memo = Unimproved::default();
         improve_all(&mut mesh, &mut ops, &mut memo);

@@ -429,7 +429,10 @@ fn faces_of_fixed_nodes_folded_onto_an_input_quad_are_refused_on_the_plate() {
     let mut ops = TetOps::default();
     let (mut mesh, tm) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
     let enclosed = p.report.enclosed_volume + tm.volume_change;
-    let report = hmorph_front::advance(&mut mesh, &mut ops, &FrontOptions::default()).unwrap();
+    // Without the second proto-hex on the picked front, which on this tet mesh builds around
+    // the folds instead.
+    let on = FrontOptions { own_base_on_failure: false, ..FrontOptions::default() };
+    let report = hmorph_front::advance(&mut mesh, &mut ops, &on).unwrap();
     let folds = report.failures.get(&hmorph_front::FailReason::Fold).copied().unwrap_or(0);
     assert!(report.edge_folds > 0 && report.edge_folds <= folds, "{} edge folds of {folds}", report.edge_folds);
     let v = validate(&mesh);

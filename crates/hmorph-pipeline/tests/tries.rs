@@ -66,10 +66,13 @@ fn the_try_kept_has_the_largest_hex_share_and_try_0_is_the_plain_pipeline() {
 #[test]
 fn one_thread_or_many_the_same_try_is_kept() {
     let surface = fixture("blocky.obj");
-    let run = || {
-        run_tries(&surface, &TetMeshOptions::default(), &RunOptions::default(), Stage::Smooth, 2, true, &|_, _| {})
-            .unwrap()
+    // (Without the front's second proto-hex on the picked front, with which blocky's first try
+    // is all-hex already and is kept.)
+    let opts = RunOptions {
+        front: hmorph_front::FrontOptions { own_base_on_failure: false, ..Default::default() },
+        ..RunOptions::default()
     };
+    let run = || run_tries(&surface, &TetMeshOptions::default(), &opts, Stage::Smooth, 2, true, &|_, _| {}).unwrap();
     let many = run();
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
     assert_eq!(many.chosen, 1, "{:?}", many.outcomes);

@@ -213,7 +213,10 @@ fn every_pyramid_goes_back_to_tets_and_comes_again() {
 /// works at first.
 #[test]
 fn a_pushed_quad_gets_its_pyramid_or_the_mesh_is_as_it_was() {
-    let mut mesh = after_front("blocky.obj");
+    // Without the front's second proto-hex on the picked front, whose front leaves blocky all
+    // but hex, so that quads needing a push are there.
+    let opts = FrontOptions { own_base_on_failure: false, ..FrontOptions::default() };
+    let mut mesh = after_front_with("blocky.obj", &opts);
     let mut ops = TetOps::default();
     let (mut formed, mut refused) = (0, 0);
     for id in quads_facing_tets(&mesh) {
