@@ -80,8 +80,6 @@ pub struct Advancer {
     /// Hexes refused because a new face of fixed nodes folds onto an input quad along an edge
     /// (counted where the refusal is decided, which only reads the mesh).
     edge_folds: std::cell::Cell<u64>,
-    /// Set while a proto-hex is tried on the picked front itself rather than on 3.6's base.
-    own_base: std::cell::Cell<bool>,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -121,7 +119,6 @@ impl Advancer {
             keep_out: Vec::new(),
             conflict: std::cell::Cell::new(None),
             edge_folds: std::cell::Cell::new(0),
-            own_base: std::cell::Cell::new(false),
         })
     }
 
@@ -225,29 +222,30 @@ impl Advancer {
         // A hex one of whose new faces folds onto a live front is refused (`crate::fold`); where
         // the fold's node of the new face is one edge determination chose, the proto-hex is
         // tried once more with the front's node there instead (`FrontOptions::snap_folds`).
-        let mut attempted = self.attempt_unfolded(mesh, ops, picked, None);
+        let mut attempted = self.attempt_unfolded(mesh, ops, picked, None, None);
         if let Err((_, Some(snap))) = attempted {
             mesh.rollback(cp);
             ops.counters = counters;
             cp = mesh.checkpoint();
-            attempted = self.attempt_unfolded(mesh, ops, picked, Some(snap));
+            attempted = self.attempt_unfolded(mesh, ops, picked, None, Some(snap));
             if attempted.is_ok() {
                 self.report.fold_snaps += 1;
             }
         }
         let mut attempted = attempted.map_err(|(r, _)| r);
-        if attempted.is_err() && self.opts.own_base_on_failure && self.choose_base(mesh, picked) != picked {
+        if attempted.is_err() && self.opts.own_base_on_failure {
             // 3.6 takes the largest front of the proto-hex as its base; where the proto-hex on
-            // that base fails, the one on the picked front itself, from the mesh as it was.
+            // that base fails, the one on the picked front itself, from the mesh as it was (and
+            // the base judged on that mesh, not on what the failed attempt left).
             mesh.rollback(cp);
             ops.counters = counters;
             cp = mesh.checkpoint();
-            self.own_base.set(true);
-            let again = self.attempt_unfolded(mesh, ops, picked, None).map_err(|(r, _)| r);
-            self.own_base.set(false);
-            if again.is_ok() {
-                self.report.own_base_hexes += 1;
-                attempted = again;
+            if self.choose_base(mesh, picked) != picked {
+                let again = self.attempt_unfolded(mesh, ops, picked, Some(picked), None).map_err(|(r, _)| r);
+                if again.is_ok() {
+                    self.report.own_base_hexes += 1;
+                    attempted = again;
+                }
             }
         }
         match attempted {
@@ -286,9 +284,10 @@ impl Advancer {
         mesh: &mut Mesh,
         ops: &mut TetOps,
         picked: FrontId,
+        base: Option<FrontId>,
         forced: Option<(NodeId, NodeId)>,
     ) -> Result<Formed, (FailReason, Option<(NodeId, NodeId)>)> {
-        let formed = self.attempt(mesh, ops, picked, forced).map_err(|r| (r, None))?;
+        let formed = self.attempt(mesh, ops, picked, base, forced).map_err(|r| (r, None))?;
         if !self.opts.refuse_folds {
             return Ok(formed);
         }
@@ -540,15 +539,17 @@ impl Advancer {
         Ok(proto)
     }
 
-    /// One proto-hex, inside the caller's checkpoint.
+    /// One proto-hex, inside the caller's checkpoint, on `base` if given, else on 3.6's base for
+    /// the picked front.
     fn attempt(
         &self,
         mesh: &mut Mesh,
         ops: &mut TetOps,
         picked: FrontId,
+        base: Option<FrontId>,
         forced: Option<(NodeId, NodeId)>,
     ) -> Result<Formed, FailReason> {
-        let base = if self.own_base.get() { picked } else { self.choose_base(mesh, picked) };
+        let base = base.unwrap_or_else(|| self.choose_base(mesh, picked));
         let mut proto = self.proto_on(mesh, base)?;
         if proto.nodes.iter().any(|&n| n != hmorph_topo::mesh::NONE && self.kept_out(mesh, n)) {
             return Err(FailReason::KeptOut);

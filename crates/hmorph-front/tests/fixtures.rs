@@ -19,6 +19,26 @@ fn tet_mesh(name: &str) -> (Mesh, TetOps, f64) {
 }
 
 /// Volumes of hexes and of tets, summed independently of the validator.
+/// The front with `opts` on the default tet mesh of fixture `name`, run to its end; the final
+/// mesh validates and keeps the enclosed volume (asserted). Returns the mesh, the report and the
+/// share of the volume in hexes.
+fn front_checked(name: &str, opts: FrontOptions) -> (Mesh, hmorph_front::FrontReport, f64) {
+    let (mut mesh, mut ops, enclosed) = tet_mesh(name);
+    let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+    adv.run(&mut mesh, &mut ops);
+    let v = validate(&mesh);
+    assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(5)]);
+    let (hv, tv) = volumes(&mesh);
+    assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
+    let report = adv.report(&ops);
+    (mesh, report, hv / enclosed)
+}
+
+/// How many proto-hexes of `report` failed with `DiagonalMismatch`.
+fn mismatches(report: &hmorph_front::FrontReport) -> u64 {
+    report.failures.get(&hmorph_front::FailReason::DiagonalMismatch).copied().unwrap_or(0)
+}
+
 fn volumes(mesh: &Mesh) -> (f64, f64) {
     let hex: f64 = mesh.hex_ids().map(|h| hex_volume(&mesh.hex(h).v.map(|n| mesh.pos(n)))).sum();
     let tet: f64 = mesh.tet_ids().map(|t| tet_volume(&mesh.tet_points(t))).sum();
@@ -349,17 +369,9 @@ fn a_free_split_follows_the_hexes_at_its_nodes() {
     for name in ["cutblock.obj", "cube_cyls.obj"] {
         let mut counts = [(0usize, 0u64); 2];
         for (k, parity) in [true, false].into_iter().enumerate() {
-            let (mut mesh, mut ops, enclosed) = tet_mesh(name);
-            let opts = FrontOptions { split_by_parity: parity, ..FrontOptions::default() };
-            let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
-            adv.run(&mut mesh, &mut ops);
-            let v = validate(&mesh);
-            assert!(v.is_empty(), "{name}: {:?}", &v[..v.len().min(5)]);
-            let (hv, tv) = volumes(&mesh);
-            assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{name}: {hv} + {tv} != {enclosed}");
-            let report = adv.report(&ops);
-            let mismatches = report.failures.get(&hmorph_front::FailReason::DiagonalMismatch).copied().unwrap_or(0);
-            counts[k] = (split_side_disagreements(&mesh), mismatches);
+            let (mesh, report, _) =
+                front_checked(name, FrontOptions { split_by_parity: parity, ..FrontOptions::default() });
+            counts[k] = (split_side_disagreements(&mesh), mismatches(&report));
         }
         eprintln!("{name}: (disagreeing nodes, DiagonalMismatch) with parity {:?}, without {:?}", counts[0], counts[1]);
         assert!(counts[0].0 < counts[1].0, "{name}: {counts:?}");
@@ -377,17 +389,9 @@ fn faces_that_cannot_be_made_planar_give_way_to_the_other_numbering() {
     let name = "cube_cyls.obj";
     let mut runs = Vec::new();
     for either in [true, false] {
-        let (mut mesh, mut ops, enclosed) = tet_mesh(name);
         let opts = FrontOptions { flatten_either_numbering: either, ..FrontOptions::default() };
-        let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
-        adv.run(&mut mesh, &mut ops);
-        let v = validate(&mesh);
-        assert!(v.is_empty(), "{:?}", &v[..v.len().min(5)]);
-        let (hv, tv) = volumes(&mesh);
-        assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{hv} + {tv} != {enclosed}");
-        let report = adv.report(&ops);
-        let mismatches = report.failures.get(&hmorph_front::FailReason::DiagonalMismatch).copied().unwrap_or(0);
-        runs.push((report.flattened_other_numbering, mismatches, report.hexes));
+        let (_, report, _) = front_checked(name, opts);
+        runs.push((report.flattened_other_numbering, mismatches(&report), report.hexes));
     }
     eprintln!("{name}: (other numbering, DiagonalMismatch, hexes) on {:?}, off {:?}", runs[0], runs[1]);
     assert!(runs[0].0 > 0 && runs[1].0 == 0, "{runs:?}");
@@ -402,16 +406,9 @@ fn a_front_whose_proto_hex_fails_on_the_larger_base_tries_its_own() {
     let name = "cutblock.obj";
     let mut runs = Vec::new();
     for own in [true, false] {
-        let (mut mesh, mut ops, enclosed) = tet_mesh(name);
-        let opts = FrontOptions { own_base_on_failure: own, ..FrontOptions::default() };
-        let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
-        adv.run(&mut mesh, &mut ops);
-        let v = validate(&mesh);
-        assert!(v.is_empty(), "{:?}", &v[..v.len().min(5)]);
-        let (hv, tv) = volumes(&mesh);
-        assert!(((hv + tv) - enclosed).abs() <= 1e-9 * enclosed, "{hv} + {tv} != {enclosed}");
-        let report = adv.report(&ops);
-        runs.push((report.own_base_hexes, report.hexes, hv / enclosed));
+        let (_, report, share) =
+            front_checked(name, FrontOptions { own_base_on_failure: own, ..FrontOptions::default() });
+        runs.push((report.own_base_hexes, report.hexes, share));
     }
     eprintln!("{name}: (own-base hexes, hexes, hex share) on {:?}, off {:?}", runs[0], runs[1]);
     assert!(runs[0].0 > 0 && runs[1].0 == 0, "{runs:?}");

@@ -260,11 +260,7 @@ pub fn smooth_with(mesh: &mut Mesh, s: &Surroundings, proto: Option<&ProtoHex>) 
         mesh.pin_node(n);
         let mut moved = moved?;
         if moved.to != from && !held.hold(mesh) {
-            mesh.set_pos(n, from);
-            moved.to = from;
-            moved.fraction = 0.0;
-            moved.worst_sj_after = before;
-            moved.outcome = Outcome::Refused(Refused::PlaneWouldWarp);
+            put_back(mesh, &mut moved, Refused::PlaneWouldWarp);
         }
         return Ok(moved);
     }
@@ -329,11 +325,7 @@ fn move_towards_target(
     mv.worst_sj_after = if mv.to == at(fraction) { worst_there } else { worst_hex_sj_at(mesh, n, mv.to) };
     if mv.worst_sj_after < before {
         // Only reachable if the relocation shortened the move below the checked fraction.
-        mesh.set_pos(n, from);
-        mv.to = from;
-        mv.fraction = 0.0;
-        mv.worst_sj_after = before;
-        mv.outcome = Outcome::Refused(Refused::QualityWouldFall);
+        put_back(mesh, &mut mv, Refused::QualityWouldFall);
         return Ok(mv);
     }
     mv.outcome = if mv.fraction >= 1.0 {
@@ -344,6 +336,15 @@ fn move_towards_target(
         Outcome::BackedOffQuality
     };
     Ok(mv)
+}
+
+/// Undoes a move already made: the node back where it was, the move recorded as refused for `why`.
+fn put_back(mesh: &mut Mesh, mv: &mut SmoothMove, why: Refused) {
+    mesh.set_pos(mv.node, mv.from);
+    mv.to = mv.from;
+    mv.fraction = 0.0;
+    mv.worst_sj_after = mv.worst_sj_before;
+    mv.outcome = Outcome::Refused(why);
 }
 
 /// Whether every element the surroundings name is in the node's star, so reading them is safe.
