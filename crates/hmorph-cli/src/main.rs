@@ -127,6 +127,11 @@ enum Command {
         #[arg(long, value_name = "N", default_value_t = hmorph_pipeline::DEFAULT_TRIES as u16,
               value_parser = clap::value_parser!(u16).range(1..=hmorph_pipeline::MAX_TRIES as i64))]
         tries: u16,
+        /// Resume the front at most this many times where the pyramid stage gave hexes back
+        /// (those hexes go back to tets and the front goes on from there; a pass is kept only if
+        /// the hexes then hold more of the volume); 0 never resumes.
+        #[arg(long, value_name = "N", default_value_t = hmorph_pipeline::RESUME_PASSES)]
+        resume_passes: usize,
     },
     /// Mesh the bundled fixtures of the paper's models and print its Table 2 beside hmorph's
     /// figures.
@@ -170,6 +175,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             jobs,
             grading,
             tries,
+            resume_passes,
         } => {
             let inputs: Vec<commands::mesh::Input> = match from {
                 Some(snap) => vec![commands::mesh::Input::Snapshot(snap)],
@@ -188,6 +194,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 format,
                 jobs: jobs.map(usize::from),
                 tries: usize::from(tries),
+                resume_passes,
             };
             commands::mesh::run(&inputs, &output, &args)
         }

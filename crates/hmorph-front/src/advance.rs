@@ -80,6 +80,8 @@ pub struct Advancer {
     /// Hexes refused because a new face of fixed nodes folds onto an input quad along an edge
     /// (counted where the refusal is decided, which only reads the mesh).
     edge_folds: std::cell::Cell<u64>,
+    /// Hexes not to be formed again (sorted node lists, [`Advancer::forbid`]).
+    forbidden: rustc_hash::FxHashSet<[NodeId; 8]>,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -105,9 +107,30 @@ impl Advancer {
     /// The initial front (3.4) of a boundary-constrained tet mesh, classified (3.5). The mesh is
     /// not changed.
     pub fn new(mesh: &Mesh, ops: &TetOps, opts: FrontOptions) -> Result<Advancer, FrontError> {
-        let mut fronts = Fronts::from_boundary(mesh)?;
+        Ok(Self::with_fronts(mesh, ops, opts, Fronts::from_boundary(mesh)?))
+    }
+
+    /// An advancer that goes on from a mixed mesh the front has already worked on (and perhaps
+    /// another stage after it: hexes split back into tets, say): its fronts are every quad that
+    /// faces tets ([`Fronts::from_mesh`]), at the level above the hex behind it, all queued
+    /// again (the failed ones too: the level cleanups of the new run change the tets they failed
+    /// on; queueing only those at the hexes split back was measured, docs/pipeline.md).
+    pub fn resume(mesh: &Mesh, ops: &TetOps, opts: FrontOptions) -> Result<Advancer, FrontError> {
+        Ok(Self::with_fronts(mesh, ops, opts, Fronts::from_mesh(mesh)?))
+    }
+
+    /// From now on, no hex on exactly these eight nodes is formed (its proto-hex fails with
+    /// `FailReason::KeptOut`): a hex another stage gave back is not built again as it was.
+    pub fn forbid(&mut self, hexes: impl IntoIterator<Item = [NodeId; 8]>) {
+        for mut v in hexes {
+            v.sort_unstable();
+            self.forbidden.insert(v);
+        }
+    }
+
+    fn with_fronts(mesh: &Mesh, ops: &TetOps, opts: FrontOptions, mut fronts: Fronts) -> Advancer {
         classify_all(mesh, &mut fronts);
-        Ok(Advancer {
+        Advancer {
             fronts,
             opts,
             report: FrontReport::default(),
@@ -119,7 +142,8 @@ impl Advancer {
             keep_out: Vec::new(),
             conflict: std::cell::Cell::new(None),
             edge_folds: std::cell::Cell::new(0),
-        })
+            forbidden: Default::default(),
+        }
     }
 
     /// From now on, no hex is formed with a node in any of `regions` (its proto-hex fails with
@@ -576,6 +600,13 @@ impl Advancer {
         }
         if !proto.nodes_distinct() {
             return Err(FailReason::Topology);
+        }
+        if !self.forbidden.is_empty() {
+            let mut v = proto.nodes;
+            v.sort_unstable();
+            if self.forbidden.contains(&v) {
+                return Err(FailReason::KeptOut);
+            }
         }
         if proto.nodes.iter().any(|&n| self.kept_out(mesh, n)) {
             return Err(FailReason::KeptOut);

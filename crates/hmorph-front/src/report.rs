@@ -90,6 +90,15 @@ pub struct FrontReport {
     pub max_level: u32,
 }
 
+/// Two counts by key, summed.
+fn maps<K: Ord + Copy>(a: &BTreeMap<K, u64>, b: &BTreeMap<K, u64>) -> BTreeMap<K, u64> {
+    let mut m = a.clone();
+    for (k, v) in b {
+        *m.entry(*k).or_insert(0) += v;
+    }
+    m
+}
+
 impl FrontReport {
     /// Counts one failure for `reason`.
     pub fn fail(&mut self, reason: FailReason) {
@@ -99,5 +108,46 @@ impl FrontReport {
     /// Total failures over all reasons.
     pub fn total_failures(&self) -> u64 {
         self.failures.values().sum()
+    }
+
+    /// The counters of this run followed by `later`, a run resumed on its mesh
+    /// ([`crate::Advancer::resume`]): every count summed, the fronts left and the highest level
+    /// as the later run ends.
+    pub fn then(&self, later: &FrontReport) -> FrontReport {
+        let mut recovery = self.recovery;
+        recovery += later.recovery;
+        FrontReport {
+            hexes: self.hexes + later.hexes,
+            attempts: self.attempts + later.attempts,
+            failures: maps(&self.failures, &later.failures),
+            seams: self.seams + later.seams,
+            seams_case1: self.seams_case1 + later.seams_case1,
+            seams_planar: self.seams_planar + later.seams_planar,
+            seam_refusals: maps(&self.seam_refusals, &later.seam_refusals),
+            closures: self.closures + later.closures,
+            reused_faces: self.reused_faces + later.reused_faces,
+            recovered_faces: self.recovered_faces + later.recovered_faces,
+            flattened_faces: self.flattened_faces + later.flattened_faces,
+            flattened_other_numbering: self.flattened_other_numbering + later.flattened_other_numbering,
+            own_base_hexes: self.own_base_hexes + later.own_base_hexes,
+            top_merges: self.top_merges + later.top_merges,
+            top_merge_refusals: maps(&self.top_merge_refusals, &later.top_merge_refusals),
+            fold_snaps: self.fold_snaps + later.fold_snaps,
+            edge_folds: self.edge_folds + later.edge_folds,
+            dropped_sides: self.dropped_sides + later.dropped_sides,
+            relocations: self.relocations + later.relocations,
+            nodes_added: self.nodes_added + later.nodes_added,
+            nodes_removed: self.nodes_removed + later.nodes_removed,
+            recovery,
+            smoothing_moves: self.smoothing_moves + later.smoothing_moves,
+            reclassified: self.reclassified + later.reclassified,
+            cleanup_flips: self.cleanup_flips + later.cleanup_flips,
+            cleanup_moves: self.cleanup_moves + later.cleanup_moves,
+            retried: self.retried + later.retried,
+            levels_started: self.levels_started + later.levels_started,
+            transformations: self.transformations.plus(&later.transformations),
+            fronts_left: later.fronts_left,
+            max_level: self.max_level.max(later.max_level),
+        }
     }
 }

@@ -4,7 +4,7 @@
 use crate::error::FrontError;
 use crate::front::{Front, FrontId, FrontStatus};
 use hmorph_topo::geom::Diagonal;
-use hmorph_topo::mesh::{ConstrainedFace, ConstraintId, ConstraintKind, NodeId};
+use hmorph_topo::mesh::{ConstrainedFace, ConstraintId, ConstraintKind, ElemKind, NodeId};
 use hmorph_topo::surface::Face;
 use hmorph_topo::Mesh;
 use rustc_hash::FxHashMap;
@@ -96,6 +96,66 @@ impl Fronts {
         }
         if fronts.fronts.is_empty() {
             return Err(FrontError::NoFront);
+        }
+        Ok(fronts)
+    }
+
+    /// The fronts of a mixed mesh the front has already worked on: one per quad constraint that
+    /// faces tets, an input quad (reversed, into the volume) at level 0, a hex's face (as it is
+    /// constrained, towards the tets) one level above its hex. An input quad's size is its mean
+    /// edge, as in [`Fronts::from_boundary`]; a hex face's is the mean edge of the input quads
+    /// (the surface quad its layers grew from is not recorded in the mesh, and the face's own edge
+    /// would lower the floor of `FrontOptions::min_edge_ratio` with every resumed run: on
+    /// cube_cyls a third run built 1,900 hexes of ever smaller size). States are not classified
+    /// yet. `Ok` with no fronts where no quad faces tets.
+    pub fn from_mesh(mesh: &Mesh) -> Result<Fronts, FrontError> {
+        let mut fronts = Fronts::default();
+        let mean_edge = |q: [NodeId; 4]| {
+            let p = q.map(|n| mesh.pos(n));
+            (0..4).map(|i| p[i].distance(p[(i + 1) % 4])).sum::<f64>() / 4.0
+        };
+        let (mut sum, mut count) = (0.0, 0usize);
+        for c in mesh.constraint_ids() {
+            if let (ConstraintKind::Boundary, Face::Quad(q)) = (mesh.constraint(c).kind, mesh.constraint(c).face) {
+                sum += mean_edge(q);
+                count += 1;
+            }
+        }
+        let surface_size = sum / count.max(1) as f64;
+        for c in mesh.constraint_ids() {
+            let cf = mesh.constraint(c);
+            let Face::Quad(q) = cf.face else {
+                if cf.kind == ConstraintKind::Boundary {
+                    return Err(FrontError::NotAQuad(c));
+                }
+                continue;
+            };
+            let (quad, level) = match cf.kind {
+                ConstraintKind::Boundary => ([q[0], q[3], q[2], q[1]], 0),
+                ConstraintKind::Front => {
+                    let behind = mesh.star(q[0]).iter().filter(|e| e.kind() == ElemKind::Hex).find_map(|e| {
+                        let h = mesh.hex(e.slot());
+                        q.iter().all(|n| h.v.contains(n)).then_some(h.level)
+                    });
+                    (q, behind.map_or(1, |l| l + 1))
+                }
+            };
+            let size = if cf.kind == ConstraintKind::Boundary { mean_edge(quad) } else { surface_size };
+            let front = Front {
+                quad,
+                constraint: c,
+                level,
+                state: 0,
+                status: FrontStatus::Active,
+                failures: 0,
+                stamp: 0,
+                size,
+            };
+            let Some(tris) = front.triangles(mesh) else { continue };
+            if tris.iter().any(|&t| mesh.tet_in_front_of(t).is_none()) {
+                continue;
+            }
+            fronts.insert(front);
         }
         Ok(fronts)
     }

@@ -133,3 +133,42 @@ fn a_left_out_side_front_stays_a_live_front() {
     eprintln!("blocky: {checked} hexes with a side front left out, checked");
     assert!(checked > 0, "blocky has hexes that left a side out (else this test checks nothing)");
 }
+
+/// The live fronts as (quad rotated to its least node, level).
+fn live_quads(fronts: &hmorph_front::Fronts) -> Vec<([u32; 4], u32)> {
+    let mut out: Vec<([u32; 4], u32)> = fronts
+        .all()
+        .iter()
+        .filter(|f| f.is_live())
+        .map(|f| {
+            let i = (0..4).min_by_key(|&i| f.quad[i]).unwrap();
+            ([0, 1, 2, 3].map(|k| f.quad[(i + k) % 4]), f.level)
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+#[test]
+fn the_fronts_read_off_a_mesh_are_the_live_fronts_the_advancer_has() {
+    let (mut mesh, mut ops) = tet_mesh("blocky.obj");
+    // On the tet mesh: the input quads, as `from_boundary` makes them, sizes included.
+    let from_boundary = hmorph_front::Fronts::from_boundary(&mesh).unwrap();
+    let from_mesh = hmorph_front::Fronts::from_mesh(&mesh).unwrap();
+    assert_eq!(live_quads(&from_boundary), live_quads(&from_mesh));
+    let sizes = |f: &hmorph_front::Fronts| f.all().iter().map(|f| f.size).collect::<Vec<_>>();
+    assert_eq!(sizes(&from_boundary), sizes(&from_mesh));
+    // Part way through the front, and at its end: the same quads, oriented into the tets, at the
+    // levels the advancer gave them.
+    let opts = FrontOptions { max_hexes: 60, ..FrontOptions::default() };
+    let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
+    adv.run(&mut mesh, &mut ops);
+    assert_eq!(mesh.hex_count(), 60);
+    assert_eq!(live_quads(adv.fronts()), live_quads(&hmorph_front::Fronts::from_mesh(&mesh).unwrap()));
+    // Resumed from there, the front goes on as a valid mixed mesh to its end.
+    let mut resumed = Advancer::resume(&mesh, &ops, FrontOptions::default()).unwrap();
+    resumed.run(&mut mesh, &mut ops);
+    assert!(mesh.hex_count() > 60);
+    assert!(validate(&mesh).is_empty());
+    assert_eq!(live_quads(resumed.fronts()), live_quads(&hmorph_front::Fronts::from_mesh(&mesh).unwrap()));
+}

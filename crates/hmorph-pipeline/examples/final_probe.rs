@@ -31,6 +31,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // The runs are independent: `PROBE_THREADS` (default 2) of them at a time.
         let threads: usize = std::env::var("PROBE_THREADS").ok().and_then(|v| v.parse().ok()).unwrap_or(2).max(1);
         let run = |rf: f64| -> Run {
+            let t0 = std::time::Instant::now();
+            struct Done(f64, std::time::Instant);
+            impl Drop for Done {
+                fn drop(&mut self) {
+                    if std::env::var_os("PROBE_LOG").is_some() {
+                        eprintln!("rf {:.4} took {:.1} s", self.0, self.1.elapsed().as_secs_f64());
+                    }
+                }
+            }
+            let _done = Done(rf, t0);
             let refine = RefineOptions { radius_factor: rf, ..RefineOptions::default() };
             let tets = tetmesh_stage(&surface, &TetMeshOptions { refine }).map_err(|e| e.to_string())?;
             let done = run_to(tets, Stage::Smooth, &RunOptions::default(), &mut |_| {}).map_err(|e| e.to_string())?;

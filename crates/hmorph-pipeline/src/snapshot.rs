@@ -22,7 +22,7 @@ pub const MAGIC: &[u8; 8] = b"HMORPHSN";
 
 /// The snapshot format this build reads and writes; bumped whenever [`Snapshot`] or a type in it
 /// changes shape.
-pub const FORMAT_VERSION: u32 = 12;
+pub const FORMAT_VERSION: u32 = 13;
 
 /// Why the front stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -61,6 +61,9 @@ pub struct Snapshot {
     /// Times the front was run again with fewer hexes because the pyramids could not finish the
     /// mesh it left (see `front_then_pyramids`; 0 almost always).
     pub front_retries: usize,
+    /// Times the front was resumed where the pyramid stage had given hexes back, each kept
+    /// (see `front_then_pyramids`): its report counts every pass's work.
+    pub front_resumes: usize,
     /// The global smoothing the pyramid stage ran first, if it did.
     pub smoothing_before_pyramids: Option<PreSmoothing>,
     /// The smooth stage's report, once it ran.
@@ -80,6 +83,7 @@ struct Saved<'a> {
     front_end: Option<FrontEnd>,
     pyramids: Option<&'a PyramidReport>,
     front_retries: usize,
+    front_resumes: usize,
     smoothing_before_pyramids: Option<&'a PreSmoothing>,
     smoothing: Option<&'a GlobalReport>,
 }
@@ -111,6 +115,7 @@ impl Snapshot {
             front_end: self.front_end,
             pyramids: self.pyramids.as_ref(),
             front_retries: self.front_retries,
+            front_resumes: self.front_resumes,
             smoothing_before_pyramids: self.smoothing_before_pyramids.as_ref(),
             smoothing: self.smoothing.as_ref(),
         };

@@ -103,6 +103,7 @@ pub fn tetmesh_stage(surface: &Surface, opts: &TetMeshOptions) -> Result<Snapsho
         front_end: None,
         pyramids: None,
         front_retries: 0,
+        front_resumes: 0,
         smoothing_before_pyramids: None,
         smoothing: None,
     };
@@ -302,7 +303,15 @@ pub struct RunOptions {
     /// The global smoothing's settings, before the pyramids and in the smooth stage; `None`:
     /// no global smoothing at all (and [`run_to`] ends at the pyramids).
     pub global: Option<GlobalOptions>,
+    /// How many times at most the front is resumed where the pyramid stage gave hexes back
+    /// (each time kept only if the hexes then hold more of the volume; see
+    /// [`front_then_pyramids`]). 0: never. Default [`RESUME_PASSES`].
+    pub resume_passes: usize,
 }
+
+/// The default of [`RunOptions::resume_passes`]. Over 36 tet meshes each (docs/pipeline.md),
+/// one pass gains most of it, three nearly all of what eight do.
+pub const RESUME_PASSES: usize = 3;
 
 impl Default for RunOptions {
     fn default() -> Self {
@@ -310,6 +319,7 @@ impl Default for RunOptions {
             front: FrontOptions::default(),
             limits: FrontLimits::default(),
             global: Some(GlobalOptions::default()),
+            resume_passes: RESUME_PASSES,
         }
     }
 }
@@ -451,6 +461,14 @@ pub const KEEP_OUT_GROWTH: f64 = 2.0;
 /// mesh takes its pyramids). `front_retries` in the front report's snapshot counts these runs. So the pipeline hands back a
 /// finished mesh wherever the tet mesh takes pyramids, and one quad left open costs the hexes
 /// round it, not half of them.
+///
+/// Where the pyramid stage finishes the mesh but gives hexes back (faces no pyramid fits, mostly
+/// thin wedges between two of the front's faces), the front is resumed up to
+/// [`RunOptions::resume_passes`] times: those hexes go back to tets in the front's mesh, the
+/// front goes on from there (without building them again as they were; a neighbouring front
+/// can now take the wedge into its own hex), and the pyramids run on the result, which is kept
+/// only if its hexes hold more of the volume (`front_resumes` counts the kept passes). So a
+/// pass never makes the result worse.
 pub fn front_then_pyramids(
     tets: Snapshot,
     opts: &RunOptions,
@@ -480,7 +498,27 @@ fn rerun_until_finished(
         let done = pyramids(front.clone());
         seconds_pyramids += t.elapsed().as_secs_f64();
         match done {
-            Ok(pyramids) => return Ok(FrontThenPyramids { front, pyramids, seconds_front, seconds_pyramids }),
+            Ok(finished) => {
+                let (mut front, mut finished) = (front, finished);
+                let mut given_back = Vec::new();
+                for _ in 0..opts.resume_passes {
+                    let mut times = (0.0, 0.0);
+                    let again = resume_where_given_back(
+                        &front,
+                        &finished,
+                        opts,
+                        &limits,
+                        &mut given_back,
+                        &mut times,
+                        pyramids,
+                    );
+                    seconds_front += times.0;
+                    seconds_pyramids += times.1;
+                    let Some(better) = again else { break };
+                    (front, finished) = better;
+                }
+                return Ok(FrontThenPyramids { front, pyramids: finished, seconds_front, seconds_pyramids });
+            }
             Err(PipelineError::Invalid { open_quads, .. }) if front.mesh.hex_count() > 0 => {
                 // The open quads' nodes are the front's (the pyramid stage adds apexes only).
                 let open: Vec<[NodeId; 4]> =
@@ -499,6 +537,75 @@ fn rerun_until_finished(
             Err(e) => return Err(e),
         }
     }
+}
+
+/// The hexes of `mesh` that `finished` (a later stage's mesh) no longer has, by their nodes.
+fn hexes_given_back(mesh: &hmorph_topo::Mesh, finished: &hmorph_topo::Mesh) -> Vec<u32> {
+    let sorted = |mut v: [NodeId; 8]| {
+        v.sort_unstable();
+        v
+    };
+    let kept: std::collections::HashSet<[NodeId; 8]> = finished.hex_ids().map(|h| sorted(finished.hex(h).v)).collect();
+    mesh.hex_ids().filter(|&h| !kept.contains(&sorted(mesh.hex(h).v))).collect()
+}
+
+/// The volume of the hexes of `mesh`.
+fn hex_volume_of(mesh: &hmorph_topo::Mesh) -> f64 {
+    mesh.hex_ids().map(|h| hmorph_topo::quality::hex_volume(&mesh.hex(h).v.map(|n| mesh.pos(n)))).sum()
+}
+
+/// One resumed pass of the front where the pyramid stage gave hexes back
+/// ([`RunOptions::resume_passes`]): in the front's mesh, the hexes `finished` no longer has go
+/// back to tets as the pyramid stage splits them ([`hmorph_pyramid::dissolve_hex`]); the front
+/// goes on from that mesh ([`Advancer::resume`]), never building one of the hexes given back so
+/// far (`given_back`, which this extends) on the same eight nodes again; then the pyramids again.
+/// The pair (resumed front's snapshot, finished mesh) is returned only if its hexes hold more
+/// volume than `finished`'s; `None` otherwise, or where nothing was given back, the front did not
+/// run to its end (a hex or time limit) or a stage fails. `times` gets the seconds of the front
+/// and of the pyramids.
+fn resume_where_given_back(
+    front: &Snapshot,
+    finished: &Snapshot,
+    opts: &RunOptions,
+    limits: &FrontLimits,
+    given_back: &mut Vec<[NodeId; 8]>,
+    times: &mut (f64, f64),
+    pyramids: &mut dyn FnMut(Snapshot) -> Result<Snapshot, PipelineError>,
+) -> Option<(Snapshot, Snapshot)> {
+    if front.front_end != Some(FrontEnd::Finished) || limits.max_hexes.is_some() {
+        return None;
+    }
+    if limits.deadline.is_some_and(|d| Instant::now() >= d) {
+        return None;
+    }
+    let t = Instant::now();
+    let mut mesh = front.mesh.clone();
+    let gone = hexes_given_back(&mesh, &finished.mesh);
+    if gone.is_empty() {
+        return None;
+    }
+    given_back.extend(gone.iter().map(|&h| mesh.hex(h).v));
+    for h in gone {
+        // A hex the pyramid stage could split can be split here too (the same faces, fewer
+        // pyramids); one that cannot simply stays.
+        let _ = hmorph_pyramid::dissolve_hex(&mut mesh, h);
+    }
+    let mut ops = TetOps::default();
+    let mut adv = Advancer::resume(&mesh, &ops, opts.front).ok()?;
+    adv.keep_out(&limits.keep_out);
+    adv.forbid(given_back.iter().copied());
+    adv.run(&mut mesh, &mut ops);
+    let mut resumed = front.clone();
+    resumed.mesh = mesh;
+    resumed.front = front.front.as_ref().map(|r| r.then(&adv.report(&ops)));
+    resumed.front_resumes += 1;
+    let resumed = checked(resumed).ok()?;
+    times.0 += t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let done = pyramids(resumed.clone());
+    times.1 += t.elapsed().as_secs_f64();
+    let done = done.ok()?;
+    (hex_volume_of(&done.mesh) > hex_volume_of(&finished.mesh)).then_some((resumed, done))
 }
 
 /// `snap` if it is at `wanted`, the stage before `running`; else an error naming the stages.

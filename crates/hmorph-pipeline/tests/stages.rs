@@ -180,3 +180,54 @@ fn the_star_whose_front_once_needed_a_rerun_is_finished() {
     assert_eq!(both.pyramids.pyramids.as_ref().unwrap().quads_left, 0);
     assert!(both.pyramids.mesh.hex_count() > 0);
 }
+
+/// Volume of the hexes.
+fn hex_volume(mesh: &hmorph_topo::Mesh) -> f64 {
+    mesh.hex_ids().map(|h| hmorph_topo::quality::hex_volume(&mesh.hex(h).v.map(|n| mesh.pos(n)))).sum()
+}
+
+/// The hexes by their sorted nodes.
+fn hex_keys(mesh: &hmorph_topo::Mesh) -> std::collections::BTreeSet<[u32; 8]> {
+    mesh.hex_ids()
+        .map(|h| {
+            let mut v = mesh.hex(h).v;
+            v.sort_unstable();
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn the_front_resumed_where_the_pyramids_gave_hexes_back_holds_more_volume_in_hexes() {
+    // Blocky's default tet mesh: its pyramid stage gives hexes back (snapshot `blocky_obj`).
+    let tets = tetmesh_stage(&fixture("blocky.obj"), &Default::default()).unwrap();
+    let run = |resume_passes| {
+        let opts = RunOptions { resume_passes, ..RunOptions::default() };
+        front_then_pyramids(tets.clone(), &opts, &mut |_| {}).unwrap()
+    };
+    let (plain, resumed) = (run(0), run(3));
+    assert_eq!(plain.front.front_resumes, 0);
+    assert!(resumed.front.front_resumes >= 1, "no pass kept");
+    // The hexes the plain run's pyramids gave back...
+    let given_back: Vec<[u32; 8]> =
+        hex_keys(&plain.front.mesh).difference(&hex_keys(&plain.pyramids.mesh)).copied().collect();
+    assert!(!given_back.is_empty());
+    // ... are not built again on the same nodes by the resumed front (which starts from the plain
+    // front's mesh, so the node ids are the same ones).
+    let rebuilt = hex_keys(&resumed.front.mesh);
+    assert!(given_back.iter().all(|v| !rebuilt.contains(v)), "a hex given back was built again");
+    // More of the volume in hexes, and both meshes finished, valid and of the enclosed volume.
+    assert!(hex_volume(&resumed.pyramids.mesh) > hex_volume(&plain.pyramids.mesh));
+    for done in [&plain.pyramids, &resumed.pyramids] {
+        let opts = hmorph_topo::ValidateOptions { finished: true, ..Default::default() };
+        assert!(hmorph_topo::validate_with(&done.mesh, &opts).is_empty());
+        assert!((volume(done) - done.enclosed_volume).abs() < 1e-9 * done.enclosed_volume);
+    }
+    // The resumed run's report counts the first pass's hexes and its own.
+    let (first, both) = (plain.front.front.as_ref().unwrap(), resumed.front.front.as_ref().unwrap());
+    assert!(both.hexes > first.hexes && both.attempts > first.attempts);
+    // And the resumed front's snapshot takes the pyramids to the same mesh again (what
+    // `--from DIR/front.hmorph` runs).
+    let again = pyramid_stage(resumed.front.clone(), Some(&Default::default())).unwrap();
+    assert!(again.to_bytes().unwrap() == resumed.pyramids.to_bytes().unwrap());
+}

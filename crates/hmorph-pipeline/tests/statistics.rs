@@ -103,12 +103,15 @@ fn pin_every_stage(name: &str) {
     let mut stages = BTreeMap::new();
     stages.insert("1_tetmesh", stage_stats(&tets, pinned(&tets.tetmesh), name));
     // The front and the pyramids as the pipeline runs them: where the pyramids leave a quad
-    // open, the front runs again with that quad kept free of hexes (`front_retries`).
+    // open, the front runs again with that quad kept free of hexes (`front_retries`); where they
+    // give hexes back, it is resumed from its mesh with those hexes back in tets
+    // (`front_resumes`, the passes kept).
     let FrontThenPyramids { front, pyramids, .. } =
         front_then_pyramids(tets, &RunOptions::default(), &mut |_| {}).unwrap();
     let mut front_report = pinned(&front.front);
     if let Value::Object(m) = &mut front_report {
         m.insert("front_retries".into(), Value::from(front.front_retries));
+        m.insert("front_resumes".into(), Value::from(front.front_resumes));
     }
     stages.insert("2_front", stage_stats(&front, front_report, name));
     stages.insert("3_pyramids", stage_stats(&pyramids, pinned(&pyramids.pyramids), name));

@@ -125,6 +125,23 @@ impl Counters {
         }
     }
 
+    /// `self + other`, field by field: the transformations of two runs together.
+    pub fn plus(&self, other: &Counters) -> Counters {
+        Counters {
+            swap23: self.swap23 + other.swap23,
+            swap32: self.swap32 + other.swap32,
+            swap44: self.swap44 + other.swap44,
+            swap22: self.swap22 + other.swap22,
+            face_split: self.face_split + other.face_split,
+            edge_split: self.edge_split + other.edge_split,
+            tet_split: self.tet_split + other.tet_split,
+            edge_collapse: self.edge_collapse + other.edge_collapse,
+            edge_suppress: self.edge_suppress + other.edge_suppress,
+            relocate: self.relocate + other.relocate,
+            insert: self.insert + other.insert,
+        }
+    }
+
     /// Counts one application of `kind`.
     pub fn record(&mut self, kind: OpKind) {
         let c = match kind {

@@ -46,6 +46,8 @@ pub struct MeshArgs {
     pub jobs: Option<usize>,
     /// How many tet meshes to run the pipeline from (the best result is kept).
     pub tries: usize,
+    /// Most times the front is resumed where the pyramids gave hexes back.
+    pub resume_passes: usize,
 }
 
 /// Seconds per stage (0 for a stage not run here).
@@ -81,6 +83,8 @@ pub struct MeshSummary {
     pub front_end: Option<&'static str>,
     /// Times the front ran again with fewer hexes because the pyramids could not finish its mesh.
     pub front_retries: usize,
+    /// Times the front was resumed where the pyramids had given hexes back (each pass kept).
+    pub front_resumes: usize,
     /// Nodes of the mesh written.
     pub nodes: usize,
     /// Elements of all kinds.
@@ -244,6 +248,7 @@ fn mesh_one(
         front: FrontOptions::default(),
         limits: FrontLimits { max_hexes: args.max_hexes, deadline, ..FrontLimits::default() },
         global: args.global_smooth.then(GlobalOptions::default),
+        resume_passes: args.resume_passes,
     };
     let keep = args.snapshot_dir.is_some();
     let (snap, tries, chosen_try) = match input {
@@ -319,6 +324,7 @@ fn mesh_one(
             FrontEnd::TimeLimit => "time_limit",
         }),
         front_retries: snap.front_retries,
+        front_resumes: snap.front_resumes,
         nodes: stats.nodes,
         elements: stats.elements,
         kinds: stats.kinds,
@@ -440,6 +446,11 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             Some("time_limit") => ", stopped at --time-limit",
             _ if s.front_retries > 0 => ", rerun with the quads the pyramids left open kept free of hexes",
             _ => "",
+        };
+        let end = match s.front_resumes {
+            0 => end.to_string(),
+            1 => format!("{end}, resumed once where the pyramids gave hexes back"),
+            n => format!("{end}, resumed {n} times where the pyramids gave hexes back"),
         };
         out!(
             "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams ({} made planar), {} corners merged, \
