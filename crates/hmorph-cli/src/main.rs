@@ -128,8 +128,8 @@ enum Command {
               value_parser = clap::value_parser!(u16).range(1..=hmorph_pipeline::MAX_TRIES as i64))]
         tries: u16,
         /// Resume the front at most this many times where the pyramid stage gave hexes back
-        /// (those hexes go back to tets and the front goes on from there; a pass is kept only if
-        /// the hexes then hold more of the volume); 0 never resumes.
+        /// (those hexes go back to tets and the front goes on from there, each pass from the one
+        /// before; the result with the most volume in hexes is kept); 0 never resumes.
         #[arg(long, value_name = "N", default_value_t = hmorph_pipeline::RESUME_PASSES)]
         resume_passes: usize,
     },

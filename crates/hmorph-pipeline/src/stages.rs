@@ -304,8 +304,8 @@ pub struct RunOptions {
     /// no global smoothing at all (and [`run_to`] ends at the pyramids).
     pub global: Option<GlobalOptions>,
     /// How many times at most the front is resumed where the pyramid stage gave hexes back
-    /// (each time kept only if the hexes then hold more of the volume; see
-    /// [`front_then_pyramids`]). 0: never. Default [`RESUME_PASSES`].
+    /// (each pass from the one before; the result with the most volume in hexes is handed
+    /// back, see [`front_then_pyramids`]). 0: never. Default [`RESUME_PASSES`].
     pub resume_passes: usize,
 }
 
@@ -466,9 +466,10 @@ pub const KEEP_OUT_GROWTH: f64 = 2.0;
 /// thin wedges between two of the front's faces), the front is resumed up to
 /// [`RunOptions::resume_passes`] times: those hexes go back to tets in the front's mesh, the
 /// front goes on from there (without building them again as they were; a neighbouring front
-/// can now take the wedge into its own hex), and the pyramids run on the result, which is kept
-/// only if its hexes hold more of the volume (`front_resumes` counts the kept passes). So a
-/// pass never makes the result worse.
+/// can now take the wedge into its own hex), and the pyramids run on the result. Each pass goes
+/// on from the one before, and the result whose hexes hold the most of the volume, the first
+/// one included, is handed back (`front_resumes` counts the passes that led to it). So the
+/// passes never make the result worse.
 pub fn front_then_pyramids(
     tets: Snapshot,
     opts: &RunOptions,
@@ -499,25 +500,29 @@ fn rerun_until_finished(
         seconds_pyramids += t.elapsed().as_secs_f64();
         match done {
             Ok(finished) => {
-                let (mut front, mut finished) = (front, finished);
+                // Each pass goes on from the one before, also where that one held less of the
+                // volume in hexes (the next may gain more from it: 36-mesh means +0.1 to +0.3
+                // against stopping there), and the best of them all is handed back.
+                let mut best_volume = hex_volume_of(&finished.mesh);
+                let mut best = (front, finished);
+                let mut latest: Option<(Snapshot, Snapshot)> = None;
                 let mut given_back = Vec::new();
                 for _ in 0..opts.resume_passes {
+                    let (f, p) = latest.as_ref().unwrap_or(&best);
                     let mut times = (0.0, 0.0);
-                    let again = resume_where_given_back(
-                        &front,
-                        &finished,
-                        opts,
-                        &limits,
-                        &mut given_back,
-                        &mut times,
-                        pyramids,
-                    );
+                    let again = resume_where_given_back(f, p, opts, &limits, &mut given_back, &mut times, pyramids);
                     seconds_front += times.0;
                     seconds_pyramids += times.1;
-                    let Some(better) = again else { break };
-                    (front, finished) = better;
+                    let Some(next) = again else { break };
+                    let volume = hex_volume_of(&next.1.mesh);
+                    if volume > best_volume {
+                        (best_volume, best, latest) = (volume, next, None);
+                    } else {
+                        latest = Some(next);
+                    }
                 }
-                return Ok(FrontThenPyramids { front, pyramids: finished, seconds_front, seconds_pyramids });
+                let (front, pyramids) = best;
+                return Ok(FrontThenPyramids { front, pyramids, seconds_front, seconds_pyramids });
             }
             Err(PipelineError::Invalid { open_quads, .. }) if front.mesh.hex_count() > 0 => {
                 // The open quads' nodes are the front's (the pyramid stage adds apexes only).
@@ -559,10 +564,9 @@ fn hex_volume_of(mesh: &hmorph_topo::Mesh) -> f64 {
 /// back to tets as the pyramid stage splits them ([`hmorph_pyramid::dissolve_hex`]); the front
 /// goes on from that mesh ([`Advancer::resume`]), never building one of the hexes given back so
 /// far (`given_back`, which this extends) on the same eight nodes again; then the pyramids again.
-/// The pair (resumed front's snapshot, finished mesh) is returned only if its hexes hold more
-/// volume than `finished`'s; `None` otherwise, or where nothing was given back, the front did not
-/// run to its end (a hex or time limit) or a stage fails. `times` gets the seconds of the front
-/// and of the pyramids.
+/// Returns the pair (resumed front's snapshot, finished mesh); `None` where nothing was given
+/// back, the front did not run to its end (a hex or time limit) or a stage fails. `times` gets
+/// the seconds of the front and of the pyramids.
 fn resume_where_given_back(
     front: &Snapshot,
     finished: &Snapshot,
@@ -604,8 +608,7 @@ fn resume_where_given_back(
     let t = Instant::now();
     let done = pyramids(resumed.clone());
     times.1 += t.elapsed().as_secs_f64();
-    let done = done.ok()?;
-    (hex_volume_of(&done.mesh) > hex_volume_of(&finished.mesh)).then_some((resumed, done))
+    Some((resumed, done.ok()?))
 }
 
 /// `snap` if it is at `wanted`, the stage before `running`; else an error naming the stages.

@@ -83,7 +83,8 @@ pub struct MeshSummary {
     pub front_end: Option<&'static str>,
     /// Times the front ran again with fewer hexes because the pyramids could not finish its mesh.
     pub front_retries: usize,
-    /// Times the front was resumed where the pyramids had given hexes back (each pass kept).
+    /// Times the front was resumed where the pyramids had given hexes back, in the passes that
+    /// led to the mesh written.
     pub front_resumes: usize,
     /// Nodes of the mesh written.
     pub nodes: usize,
