@@ -598,9 +598,20 @@ fn resume_where_given_back(
     let mut adv = Advancer::resume(&mesh, &ops, opts.front).ok()?;
     adv.keep_out(&limits.keep_out);
     adv.forbid(given_back.iter().copied());
-    adv.run(&mut mesh, &mut ops);
+    // The run's deadline holds in a pass too (the mesh is valid whenever the front stops).
+    let mut end = FrontEnd::Finished;
+    loop {
+        if limits.deadline.is_some_and(|d| Instant::now() >= d) {
+            end = FrontEnd::TimeLimit;
+            break;
+        }
+        if adv.step(&mut mesh, &mut ops).is_none() {
+            break;
+        }
+    }
     let mut resumed = front.clone();
     resumed.mesh = mesh;
+    resumed.front_end = Some(end);
     resumed.front = front.front.as_ref().map(|r| r.then(&adv.report(&ops)));
     resumed.front_resumes += 1;
     let resumed = checked(resumed).ok()?;
