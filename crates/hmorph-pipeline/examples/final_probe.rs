@@ -6,6 +6,7 @@
 //! front's result moves by a few percent with any change of order, so a change is judged by these
 //! means, not by one run (docs/front.md).
 //! `cargo run --release -p hmorph-pipeline --example final_probe blocky.obj cutblock.obj`.
+//! `PROBE_LOG` prints the seconds of each run on stderr; `PROBE_RESUME` sets the resume passes.
 
 use hmorph_pipeline::{read_surface, run_to, tetmesh_stage, RunOptions, Stage};
 use hmorph_recover::refine::RefineOptions;
@@ -43,7 +44,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let _done = Done(rf, t0);
             let refine = RefineOptions { radius_factor: rf, ..RefineOptions::default() };
             let tets = tetmesh_stage(&surface, &TetMeshOptions { refine }).map_err(|e| e.to_string())?;
-            let done = run_to(tets, Stage::Smooth, &RunOptions::default(), &mut |_| {}).map_err(|e| e.to_string())?;
+            // `PROBE_RESUME`: the resume passes (default `RunOptions`'s).
+            let mut opts = RunOptions::default();
+            if let Some(n) = std::env::var("PROBE_RESUME").ok().and_then(|v| v.parse().ok()) {
+                opts.resume_passes = n;
+            }
+            let done = run_to(tets, Stage::Smooth, &opts, &mut |_| {}).map_err(|e| e.to_string())?;
             let m = &done.mesh;
             let hv: f64 = m.hex_ids().map(|h| hex_volume(&m.hex(h).v.map(|n| m.pos(n)))).sum();
             Ok((m.hex_count(), 100.0 * hv / done.enclosed_volume, done.front_retries))

@@ -310,7 +310,8 @@ pub struct RunOptions {
 }
 
 /// The default of [`RunOptions::resume_passes`]. Over 36 tet meshes each (docs/pipeline.md),
-/// one pass gains most of it, three nearly all of what eight do.
+/// one pass gains most of it; five gain 0.1-0.3 points more than three on cutblock and
+/// cube_cyls, for about 40 % more time.
 pub const RESUME_PASSES: usize = 3;
 
 impl Default for RunOptions {
