@@ -818,16 +818,7 @@ impl Advancer {
         let size = self.fronts.get(proto.base).map_or(0.0, |f| f.size);
         let mut new_ids = Vec::with_capacity(new_faces.len());
         for (quad, c) in new_faces {
-            let id = self.fronts.insert(Front {
-                quad,
-                constraint: c,
-                level,
-                state: 0,
-                status: FrontStatus::Active,
-                failures: 0,
-                stamp: 0,
-                size,
-            });
+            let id = self.fronts.insert(Front::new(quad, c, level, size));
             new_ids.push(id);
         }
         // 3.11: the hex's nodes, with the proto-hex's new edges (eq. 7's c_k).

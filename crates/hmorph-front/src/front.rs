@@ -50,6 +50,12 @@ pub struct Front {
 }
 
 impl Front {
+    /// A new live front on `quad` (oriented into the tets), not yet classified or queued: state
+    /// 0, no failures.
+    pub fn new(quad: [NodeId; 4], constraint: ConstraintId, level: u32, size: f64) -> Front {
+        Front { quad, constraint, level, state: 0, status: FrontStatus::Active, failures: 0, stamp: 0, size }
+    }
+
     /// The diagonal its triangles use now, read from its constraint (recovery may flip it);
     /// `None` if the constraint is gone, which the store never lets happen to a live front.
     pub fn diagonal(&self, mesh: &Mesh) -> Option<Diagonal> {

@@ -78,16 +78,7 @@ impl Fronts {
             let quad = [q[0], q[3], q[2], q[1]];
             let p = quad.map(|n| mesh.pos(n));
             let size = (0..4).map(|i| p[i].distance(p[(i + 1) % 4])).sum::<f64>() / 4.0;
-            let front = Front {
-                quad,
-                constraint: c,
-                level: 0,
-                state: 0,
-                status: FrontStatus::Active,
-                failures: 0,
-                stamp: 0,
-                size,
-            };
+            let front = Front::new(quad, c, 0, size);
             let tris = front.triangles(mesh).ok_or(FrontError::NoInnerTet(c))?;
             if tris.iter().any(|&t| mesh.tet_in_front_of(t).is_none()) {
                 return Err(FrontError::NoInnerTet(c));
@@ -141,16 +132,7 @@ impl Fronts {
                 }
             };
             let size = if cf.kind == ConstraintKind::Boundary { mean_edge(quad) } else { surface_size };
-            let front = Front {
-                quad,
-                constraint: c,
-                level,
-                state: 0,
-                status: FrontStatus::Active,
-                failures: 0,
-                stamp: 0,
-                size,
-            };
+            let front = Front::new(quad, c, level, size);
             let Some(tris) = front.triangles(mesh) else { continue };
             if tris.iter().any(|&t| mesh.tet_in_front_of(t).is_none()) {
                 continue;

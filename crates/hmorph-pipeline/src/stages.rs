@@ -504,7 +504,7 @@ fn rerun_until_finished(
                 // Each pass goes on from the one before, also where that one held less of the
                 // volume in hexes (the next may gain more from it: 36-mesh means +0.1 to +0.3
                 // against stopping there), and the best of them all is handed back.
-                let mut best_volume = hex_volume_of(&finished.mesh);
+                let mut best_volume = crate::tries::hex_volume_pct(&finished);
                 let mut best = (front, finished);
                 let mut latest: Option<(Snapshot, Snapshot)> = None;
                 let mut given_back = Vec::new();
@@ -515,7 +515,7 @@ fn rerun_until_finished(
                     seconds_front += times.0;
                     seconds_pyramids += times.1;
                     let Some(next) = again else { break };
-                    let volume = hex_volume_of(&next.1.mesh);
+                    let volume = crate::tries::hex_volume_pct(&next.1);
                     if volume > best_volume {
                         (best_volume, best, latest) = (volume, next, None);
                     } else {
@@ -553,11 +553,6 @@ fn hexes_given_back(mesh: &hmorph_topo::Mesh, finished: &hmorph_topo::Mesh) -> V
     };
     let kept: std::collections::HashSet<[NodeId; 8]> = finished.hex_ids().map(|h| sorted(finished.hex(h).v)).collect();
     mesh.hex_ids().filter(|&h| !kept.contains(&sorted(mesh.hex(h).v))).collect()
-}
-
-/// The volume of the hexes of `mesh`.
-fn hex_volume_of(mesh: &hmorph_topo::Mesh) -> f64 {
-    mesh.hex_ids().map(|h| hmorph_topo::quality::hex_volume(&mesh.hex(h).v.map(|n| mesh.pos(n)))).sum()
 }
 
 /// One resumed pass of the front where the pyramid stage gave hexes back
