@@ -80,8 +80,6 @@ pub struct Advancer {
     /// Hexes refused because a new face of fixed nodes folds onto an input quad along an edge
     /// (counted where the refusal is decided, which only reads the mesh).
     edge_folds: std::cell::Cell<u64>,
-    /// Hexes not to be formed again (sorted node lists, [`Advancer::forbid`]).
-    forbidden: rustc_hash::FxHashSet<[NodeId; 8]>,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -119,15 +117,6 @@ impl Advancer {
         Ok(Self::with_fronts(mesh, ops, opts, Fronts::from_mesh(mesh)?))
     }
 
-    /// From now on, no hex on exactly these eight nodes is formed (its proto-hex fails with
-    /// `FailReason::KeptOut`): a hex another stage gave back is not built again as it was.
-    pub fn forbid(&mut self, hexes: impl IntoIterator<Item = [NodeId; 8]>) {
-        for mut v in hexes {
-            v.sort_unstable();
-            self.forbidden.insert(v);
-        }
-    }
-
     fn with_fronts(mesh: &Mesh, ops: &TetOps, opts: FrontOptions, mut fronts: Fronts) -> Advancer {
         classify_all(mesh, &mut fronts);
         Advancer {
@@ -142,7 +131,6 @@ impl Advancer {
             keep_out: Vec::new(),
             conflict: std::cell::Cell::new(None),
             edge_folds: std::cell::Cell::new(0),
-            forbidden: Default::default(),
         }
     }
 
@@ -600,13 +588,6 @@ impl Advancer {
         }
         if !proto.nodes_distinct() {
             return Err(FailReason::Topology);
-        }
-        if !self.forbidden.is_empty() {
-            let mut v = proto.nodes;
-            v.sort_unstable();
-            if self.forbidden.contains(&v) {
-                return Err(FailReason::KeptOut);
-            }
         }
         if proto.nodes.iter().any(|&n| self.kept_out(mesh, n)) {
             return Err(FailReason::KeptOut);

@@ -49,7 +49,6 @@ pub enum FailReason {
     /// The store refused an element or a node removal.
     Store,
     /// A node of the proto-hex lies in a region the caller keeps free of hexes
-    /// ([`crate::KeepOut`], `Advancer::keep_out`), or the hex would be one the caller forbade
-    /// (`Advancer::forbid`: a hex another stage gave back, on the same eight nodes).
+    /// ([`crate::KeepOut`], `Advancer::keep_out`).
     KeptOut,
 }

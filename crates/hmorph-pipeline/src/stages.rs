@@ -466,8 +466,8 @@ pub const KEEP_OUT_GROWTH: f64 = 2.0;
 /// Where the pyramid stage finishes the mesh but gives hexes back (faces no pyramid fits, mostly
 /// thin wedges between two of the front's faces), the front is resumed up to
 /// [`RunOptions::resume_passes`] times: those hexes go back to tets in the front's mesh, the
-/// front goes on from there (without building them again as they were; a neighbouring front
-/// can now take the wedge into its own hex), and the pyramids run on the result. Each pass goes
+/// front goes on from there (a neighbouring front can now take the wedge into its own hex), and
+/// the pyramids run on the result. Each pass goes
 /// on from the one before, and the result whose hexes hold the most of the volume, the first
 /// one included, is handed back (`front_resumes` counts the passes that led to it). So the
 /// passes never make the result worse.
@@ -507,11 +507,10 @@ fn rerun_until_finished(
                 let mut best_volume = crate::tries::hex_volume_pct(&finished);
                 let mut best = (front, finished);
                 let mut latest: Option<(Snapshot, Snapshot)> = None;
-                let mut given_back = Vec::new();
                 for _ in 0..opts.resume_passes {
                     let (f, p) = latest.as_ref().unwrap_or(&best);
                     let mut times = (0.0, 0.0);
-                    let again = resume_where_given_back(f, p, opts, &limits, &mut given_back, &mut times, pyramids);
+                    let again = resume_where_given_back(f, p, opts, &limits, &mut times, pyramids);
                     seconds_front += times.0;
                     seconds_pyramids += times.1;
                     let Some(next) = again else { break };
@@ -558,8 +557,9 @@ fn hexes_given_back(mesh: &hmorph_topo::Mesh, finished: &hmorph_topo::Mesh) -> V
 /// One resumed pass of the front where the pyramid stage gave hexes back
 /// ([`RunOptions::resume_passes`]): in the front's mesh, the hexes `finished` no longer has go
 /// back to tets as the pyramid stage splits them ([`hmorph_pyramid::dissolve_hex`]); the front
-/// goes on from that mesh ([`Advancer::resume`]), never building one of the hexes given back so
-/// far (`given_back`, which this extends) on the same eight nodes again; then the pyramids again.
+/// goes on from that mesh ([`Advancer::resume`]); then the pyramids again. (The front may build
+/// a hex given back again on the same nodes: with the fronts around it changed, its faces may
+/// now take pyramids; forbidding that was measured and cost, docs/pipeline.md.)
 /// Returns the pair (resumed front's snapshot, finished mesh); `None` where nothing was given
 /// back, the front did not run to its end (a hex or time limit) or a stage fails. `times` gets
 /// the seconds of the front and of the pyramids.
@@ -568,7 +568,6 @@ fn resume_where_given_back(
     finished: &Snapshot,
     opts: &RunOptions,
     limits: &FrontLimits,
-    given_back: &mut Vec<[NodeId; 8]>,
     times: &mut (f64, f64),
     pyramids: &mut dyn FnMut(Snapshot) -> Result<Snapshot, PipelineError>,
 ) -> Option<(Snapshot, Snapshot)> {
@@ -584,7 +583,6 @@ fn resume_where_given_back(
     if gone.is_empty() {
         return None;
     }
-    given_back.extend(gone.iter().map(|&h| mesh.hex(h).v));
     for h in gone {
         // A hex the pyramid stage could split can be split here too (the same faces, fewer
         // pyramids); one that cannot simply stays.
@@ -593,7 +591,6 @@ fn resume_where_given_back(
     let mut ops = TetOps::default();
     let mut adv = Advancer::resume(&mesh, &ops, opts.front).ok()?;
     adv.keep_out(&limits.keep_out);
-    adv.forbid(given_back.iter().copied());
     // The run's deadline holds in a pass too (the mesh is valid whenever the front stops).
     let mut end = FrontEnd::Finished;
     loop {
