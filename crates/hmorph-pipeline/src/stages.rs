@@ -310,9 +310,9 @@ pub struct RunOptions {
 }
 
 /// The default of [`RunOptions::resume_passes`]. Over 36 tet meshes each (docs/pipeline.md),
-/// one pass gains most of it; five gain 0.1-0.3 points more than three on cutblock and
-/// cube_cyls, for about 40 % more time.
-pub const RESUME_PASSES: usize = 3;
+/// one pass gains most of it; five gain 0.4-0.6 points more than three on cutblock and
+/// cube_cyls, for about 20 % more time.
+pub const RESUME_PASSES: usize = 5;
 
 impl Default for RunOptions {
     fn default() -> Self {
