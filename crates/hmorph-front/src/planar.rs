@@ -33,7 +33,8 @@ pub fn is_planar(mesh: &Mesh, q: [NodeId; 4]) -> bool {
     hmorph_topo::geom::quad_is_planar(q.map(|n| mesh.pos(n)))
 }
 
-fn mean_edge(p: &[DVec3; 4]) -> f64 {
+/// The mean length of a quad's four edges.
+pub(crate) fn mean_edge(p: &[DVec3; 4]) -> f64 {
     (0..4).map(|i| p[i].distance(p[(i + 1) % 4])).sum::<f64>() / 4.0
 }
 

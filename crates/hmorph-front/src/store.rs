@@ -76,8 +76,7 @@ impl Fronts {
             // Boundary faces are outward; a front looks into the tets. Reversing keeps the
             // diagonal's index (0-2 stays 0-2, 1-3 stays 1-3).
             let quad = [q[0], q[3], q[2], q[1]];
-            let p = quad.map(|n| mesh.pos(n));
-            let size = (0..4).map(|i| p[i].distance(p[(i + 1) % 4])).sum::<f64>() / 4.0;
+            let size = crate::planar::mean_edge(&quad.map(|n| mesh.pos(n)));
             let front = Front::new(quad, c, 0, size);
             let tris = front.triangles(mesh).ok_or(FrontError::NoInnerTet(c))?;
             if tris.iter().any(|&t| mesh.tet_in_front_of(t).is_none()) {
@@ -101,10 +100,7 @@ impl Fronts {
     /// yet. `Ok` with no fronts where no quad faces tets.
     pub fn from_mesh(mesh: &Mesh) -> Result<Fronts, FrontError> {
         let mut fronts = Fronts::default();
-        let mean_edge = |q: [NodeId; 4]| {
-            let p = q.map(|n| mesh.pos(n));
-            (0..4).map(|i| p[i].distance(p[(i + 1) % 4])).sum::<f64>() / 4.0
-        };
+        let mean_edge = |q: [NodeId; 4]| crate::planar::mean_edge(&q.map(|n| mesh.pos(n)));
         let (mut sum, mut count) = (0.0, 0usize);
         for c in mesh.constraint_ids() {
             if let (ConstraintKind::Boundary, Face::Quad(q)) = (mesh.constraint(c).kind, mesh.constraint(c).face) {

@@ -181,11 +181,6 @@ fn the_star_whose_front_once_needed_a_rerun_is_finished() {
     assert!(both.pyramids.mesh.hex_count() > 0);
 }
 
-/// Volume of the hexes.
-fn hex_volume(mesh: &hmorph_topo::Mesh) -> f64 {
-    mesh.hex_ids().map(|h| hmorph_topo::quality::hex_volume(&mesh.hex(h).v.map(|n| mesh.pos(n)))).sum()
-}
-
 /// The hexes by their sorted nodes.
 fn hex_keys(mesh: &hmorph_topo::Mesh) -> std::collections::BTreeSet<[u32; 8]> {
     mesh.hex_ids()
@@ -214,7 +209,7 @@ fn the_front_resumed_where_the_pyramids_gave_hexes_back_holds_more_volume_in_hex
     assert!(hex_keys(&plain.pyramids.mesh).len() < plain_front.len());
     assert!(plain_front != resumed_front);
     // More of the volume in hexes, and both meshes finished, valid and of the enclosed volume.
-    assert!(hex_volume(&resumed.pyramids.mesh) > hex_volume(&plain.pyramids.mesh));
+    assert!(hmorph_pipeline::hex_volume_pct(&resumed.pyramids) > hmorph_pipeline::hex_volume_pct(&plain.pyramids));
     for done in [&plain.pyramids, &resumed.pyramids] {
         let opts = hmorph_topo::ValidateOptions { finished: true, ..Default::default() };
         assert!(hmorph_topo::validate_with(&done.mesh, &opts).is_empty());

@@ -105,7 +105,7 @@ fn pin_every_stage(name: &str) {
     // The front and the pyramids as the pipeline runs them: where the pyramids leave a quad
     // open, the front runs again with that quad kept free of hexes (`front_retries`); where they
     // give hexes back, it is resumed from its mesh with those hexes back in tets
-    // (`front_resumes`, the passes kept).
+    // (`front_resumes`, the passes that led to the result kept).
     let FrontThenPyramids { front, pyramids, .. } =
         front_then_pyramids(tets, &RunOptions::default(), &mut |_| {}).unwrap();
     let mut front_report = pinned(&front.front);
