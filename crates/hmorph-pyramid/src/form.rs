@@ -152,24 +152,92 @@ impl BaseFrame {
     }
 }
 
-/// The transformations and apex fans worth trying on a site whose tets do not share a node.
-fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
-    let mut out: Vec<(Way, Plan)> = site_flips(mesh, s).into_iter().map(|p| (Way::Transformed, p)).collect();
+/// One way to try on a site: a transformation planned already, or an apex whose plan is made
+/// only when it is tried (most apexes cannot beat the best way found before them, see
+/// [`best_way`], and planning a fan checks every tet it would make).
+enum Candidate {
+    /// A transformation of the site's tets.
+    Planned(Plan),
+    /// An apex at this point, the tets of `Candidates::regions[region]` fanned from it.
+    Fan { region: usize, apex: DVec3 },
+    /// An apex at this point, the tets of `Candidates::regions[seed]` carved to what it sees
+    /// (`carve_visible`) fanned from it.
+    Carve { seed: usize, apex: DVec3 },
+    /// Apex nodes inserted Delaunay-style (the cavity of the tets whose circumsphere holds the
+    /// apex, bounded by the constrained faces) over the quad's centroid at [`APEX_HEIGHTS`]: a fan
+    /// valid by construction where the tets are bunched too thickly over the quad for any fixed
+    /// region of [`candidates`] to be star-shaped from the apex (the quad's two tets, flat under it,
+    /// are in the cavity when their spheres hold the apex). Measured with the other ways (every way
+    /// is measured, the best kept): cutblock 62.2% -> 64.5% of its volume in hexes, cube_cyls_fine
+    /// 67.0% -> 67.9%, and the generated star surface, where one input quad found no pyramid at all,
+    /// meshes; as a fallback only where the other ways fail, half of that.
+    Insert { apex: DVec3 },
+}
+
+/// The ways worth trying on a site, in the order they are tried, and the regions their fans use.
+struct Candidates {
+    ways: Vec<Candidate>,
+    regions: Vec<Vec<TetId>>,
+}
+
+impl Candidate {
+    /// The way this is, for the report.
+    fn way(&self) -> Way {
+        match self {
+            Candidate::Planned(_) => Way::Transformed,
+            _ => Way::Apex,
+        }
+    }
+
+    /// Where the apex goes, for the apex ways.
+    fn apex(&self) -> Option<DVec3> {
+        match *self {
+            Candidate::Planned(_) => None,
+            Candidate::Fan { apex, .. } | Candidate::Carve { apex, .. } | Candidate::Insert { apex } => Some(apex),
+        }
+    }
+
+    /// The plan, made on `mesh` as it is (`None` where it cannot be made).
+    fn plan(&self, mesh: &Mesh, s: &QuadSite, regions: &[Vec<TetId>]) -> Option<Plan> {
+        match self {
+            Candidate::Planned(p) => Some(p.clone()),
+            Candidate::Fan { region, apex } => Plan::fan(mesh, &regions[*region], *apex).ok(),
+            Candidate::Carve { seed, apex } => {
+                let region = carve_visible(mesh, &regions[*seed], &s.tets, *apex)?;
+                Plan::fan(mesh, &region, *apex).ok()
+            }
+            Candidate::Insert { apex } => {
+                hmorph_tetops::plan_insert_local(mesh, *apex, s.tets[0], MAX_APEX_CAVITY).ok()
+            }
+        }
+    }
+}
+
+/// The transformations and apex fans worth trying on a site whose tets do not share a node, then
+/// the apexes inserted Delaunay-style at [`APEX_HEIGHTS`] (`Candidate::Insert`).
+fn candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
+    let mut out: Vec<Candidate> = site_flips(mesh, s).into_iter().map(Candidate::Planned).collect();
     let c = *mesh.constraint(s.constraint);
-    let hmorph_topo::surface::Face::Quad(q) = c.face else { return out };
+    let hmorph_topo::surface::Face::Quad(q) = c.face else {
+        let BaseFrame { centroid, normal, h, .. } = BaseFrame::of(mesh, s);
+        if normal != DVec3::ZERO && h > 0.0 {
+            out.extend(APEX_HEIGHTS.iter().map(|k| Candidate::Insert { apex: centroid + normal * (k * h) }));
+        }
+        return Candidates { ways: out, regions: Vec::new() };
+    };
     let (own, other) = (c.diagonal.ends(q), c.diagonal.flipped().ends(q));
     // The quad's other diagonal as a tet edge (a sliver of the quad's four nodes behind it, or
     // tets folded over the quad): suppressed with the quad's own diagonal required in its ring,
     // the two triangles then face tets on one ring triangle, which share their fourth node.
     if mesh.tet_edge_exists(other[0], other[1]) {
         if let Ok(p) = hmorph_tetops::plan_edge_suppress_requiring(mesh, other[0], other[1], &[(own[0], own[1])]) {
-            out.push((Way::Transformed, p));
+            out.push(Candidate::Planned(p));
         }
     }
     // The apex: above the centroid, into the tets (the base's right-hand normal points there).
     let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, s);
     if normal == DVec3::ZERO || h <= 0.0 {
-        return out;
+        return Candidates { ways: out, regions: Vec::new() };
     }
     // The two tets alone, or with their neighbours across the faces off the quad, which gives the
     // apex room when the two are thin.
@@ -234,25 +302,19 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
         regions.insert(0, grown);
         regions.insert(0, shell);
     }
-    for region in &regions {
+    for region in 0..regions.len() {
         for &z in &heights {
-            if let Ok(p) = Plan::fan(mesh, region, centroid + normal * z) {
-                out.push((Way::Apex, p));
-            }
+            out.push(Candidate::Fan { region, apex: centroid + normal * z });
         }
     }
     // The tets at the quad's nodes carved down to what the apex sees: the fixed regions above
     // fail where one tet among them (a sliver the front left at a node) has an outside face the
     // apex is not strictly behind; without that tet the rest is often star-shaped from it.
     for &z in &heights {
-        let apex = centroid + normal * z;
-        if let Some(region) = carve_visible(mesh, &regions[2], &s.tets, apex) {
-            if let Ok(p) = Plan::fan(mesh, &region, apex) {
-                out.push((Way::Apex, p));
-            }
-        }
+        out.push(Candidate::Carve { seed: 2, apex: centroid + normal * z });
     }
-    out
+    out.extend(APEX_HEIGHTS.iter().map(|k| Candidate::Insert { apex: centroid + normal * (k * h) }));
+    Candidates { ways: out, regions }
 }
 
 /// `seed` less one tet of each constrained face inside it (a fan would lose the face; the one
@@ -331,20 +393,19 @@ pub fn form_pyramid_with_floor(
     }
     // Each way is tried in a checkpoint and measured; the best is redone (the plans are for the
     // state the rollback restores exactly).
-    let mut ways = candidates(mesh, &s);
-    ways.extend(delaunay_apexes(mesh, &s));
-    let best = best_way(mesh, &ways, id, floor);
-    let Some((worst, k)) = best else {
+    let ways = candidates(mesh, &s);
+    let (best, _) = best_way(mesh, &s, &ways, id, floor);
+    let Some((worst, way, plan)) = best else {
         return two_flips(mesh, ops, &s, id, floor);
     };
-    let (way, plan) = &ways[k];
+    let plan = &plan;
     let cp = mesh.checkpoint();
     let counters = ops.counters;
     match try_way(mesh, plan, id, floor) {
         Some(p) => {
             ops.counters.record(plan.kind);
             mesh.commit(cp);
-            Ok(PyramidOutcome { pyramid: p, way: *way, worst })
+            Ok(PyramidOutcome { pyramid: p, way, worst })
         }
         None => {
             mesh.rollback(cp);
@@ -355,47 +416,99 @@ pub fn form_pyramid_with_floor(
 }
 
 /// Of `ways`, each tried in a checkpoint and rolled back, the one whose pyramid and the
-/// tets at its nodes have the best worst scaled Jacobian: (that, its index).
-fn best_way(mesh: &mut Mesh, ways: &[(Way, Plan)], id: ConstraintId, floor: f64) -> Option<(f64, usize)> {
-    let mut best: Option<(f64, usize)> = None;
-    for (k, (_, plan)) in ways.iter().enumerate() {
+/// tets at its nodes have the best worst scaled Jacobian (the first of equals): that worst, the
+/// way and its plan; and how many ways were tried.
+///
+/// A way is not tried where it cannot beat the best so far, since only a strictly better worst
+/// ([`worst_at`]) replaces the best. Every tet at the base's nodes that the way leaves in place
+/// (outside the tets its plan removes, which for a fan is its region, known before the plan is
+/// made) but the quad's own two stays at a node of the pyramid, whatever way it forms (the lift
+/// of [`try_way`] moves only the new apex). And where the pyramid of `s`'s base on a new apex is
+/// valid, the pyramid formed is that one (the apex is lifted only where it is not): its worst is
+/// at most its own scaled Jacobian and that of every new tet but the two on the quad. Skipping on
+/// these bounds gives the choice that trying every way gives; most apex ways are skipped, many
+/// before their plan is made.
+fn best_way(
+    mesh: &mut Mesh,
+    s: &QuadSite,
+    ways: &Candidates,
+    id: ConstraintId,
+    floor: f64,
+) -> (Option<(f64, Way, Plan)>, usize) {
+    let mut best: Option<(f64, Way, Plan)> = None;
+    let mut tried = 0;
+    let base = s.base.map(|n| mesh.pos(n));
+    // The tets at the base's nodes but the quad's two, with their scaled Jacobians measured as
+    // `worst_at` measures them.
+    let mut at_base: Vec<TetId> = s.base.iter().flat_map(|&n| mesh.tets_around(n)).collect();
+    at_base.sort_unstable();
+    at_base.dedup();
+    at_base.retain(|t| !s.tets.contains(t));
+    let at_base: Vec<(TetId, f64)> =
+        at_base.into_iter().map(|t| (t, tet_scaled_jacobian(&mesh.tet_points(t)))).collect();
+    let kept = |removed: &[TetId]| {
+        at_base.iter().filter(|(t, _)| !removed.contains(t)).map(|x| x.1).fold(f64::INFINITY, f64::min)
+    };
+    let mut outside: Vec<Option<f64>> = vec![None; ways.regions.len()];
+    for way in &ways.ways {
+        let bar = best.as_ref().map(|b| b.0);
+        // The pyramid's own scaled Jacobian where the new apex gives a valid one (with room for
+        // the rounding of the base taken from another corner).
+        let apex_sj = way.apex().and_then(|apex| {
+            let pts = [base[0], base[1], base[2], base[3], apex];
+            let sj = pyramid_scaled_jacobian(&pts);
+            (pyramid_points_valid(&pts, floor) && sj > floor + BOUND_MARGIN).then_some(sj)
+        });
+        if let Some(b) = bar {
+            if apex_sj.is_some_and(|sj| sj + BOUND_MARGIN < b) {
+                continue;
+            }
+            if let Candidate::Fan { region, .. } = *way {
+                if *outside[region].get_or_insert_with(|| kept(&ways.regions[region])) <= b {
+                    continue;
+                }
+            }
+        }
+        let Some(plan) = way.plan(mesh, s, &ways.regions) else { continue };
+        if let Some(b) = bar {
+            if kept(&plan.remove) <= b || (apex_sj.is_some() && new_tets_worst(mesh, s, &plan) + BOUND_MARGIN < b) {
+                continue;
+            }
+        }
+        tried += 1;
         let cp = mesh.checkpoint();
-        if let Some(p) = try_way(mesh, plan, id, floor) {
+        if let Some(p) = try_way(mesh, &plan, id, floor) {
             let w = worst_at(mesh, p);
-            if best.is_none_or(|(b, _)| w > b) {
-                best = Some((w, k));
+            if bar.is_none_or(|b| w > b) {
+                best = Some((w, way.way(), plan));
             }
         }
         mesh.rollback(cp);
     }
-    best
+    (best, tried)
+}
+
+/// What the bounds of [`best_way`] allow for the rounding of a scaled Jacobian computed from the
+/// nodes in another order (the pyramid's base may start at another corner, a new tet may be
+/// stored in another order): far below any difference that decides a choice. (The tets left in
+/// place are measured exactly as [`worst_at`] measures them.)
+const BOUND_MARGIN: f64 = 1e-9;
+
+/// The least scaled Jacobian of the tets `plan` makes at its new node but the two on the quad of
+/// `s` (which become the pyramid): tets at the pyramid's apex once it forms.
+fn new_tets_worst(mesh: &Mesh, s: &QuadSite, plan: &Plan) -> f64 {
+    let (t0, t1) = mesh.constraint(s.constraint).triangles();
+    let on_quad = |t: &[NodeId; 4]| std::iter::once(t0).chain(t1).any(|q| q.iter().all(|n| t[..3].contains(n)));
+    plan.create
+        .iter()
+        .filter(|t| t[3] == hmorph_tetops::NEW_NODE && !on_quad(t))
+        .map(|t| tet_scaled_jacobian(&plan.points(mesh, *t)))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Most tets a Delaunay apex (see `delaunay_apexes`) may redo: an apex is local work, and
 /// the cavities of the flat tets under a quad can reach far.
 pub const MAX_APEX_CAVITY: usize = 128;
-
-/// Apex nodes inserted Delaunay-style (the cavity of the tets whose circumsphere holds the
-/// apex, bounded by the constrained faces) over the quad's centroid at [`APEX_HEIGHTS`]: a fan
-/// valid by construction where the tets are bunched too thickly over the quad for any fixed
-/// region of [`candidates`] to be star-shaped from the apex (the quad's two tets, flat under it,
-/// are in the cavity when their spheres hold the apex). Measured with the other ways (every way
-/// is measured, the best kept): cutblock 62.2% -> 64.5% of its volume in hexes, cube_cyls_fine
-/// 67.0% -> 67.9%, and the generated star surface, where one input quad found no pyramid at all,
-/// meshes; as a fallback only where the other ways fail, half of that.
-fn delaunay_apexes(mesh: &Mesh, s: &QuadSite) -> Vec<(Way, Plan)> {
-    let BaseFrame { centroid, normal, h, .. } = BaseFrame::of(mesh, s);
-    if normal == DVec3::ZERO || h <= 0.0 {
-        return Vec::new();
-    }
-    APEX_HEIGHTS
-        .iter()
-        .filter_map(|k| {
-            hmorph_tetops::plan_insert_local(mesh, centroid + normal * (k * h), s.tets[0], MAX_APEX_CAVITY).ok()
-        })
-        .map(|p| (Way::Apex, p))
-        .collect()
-}
 
 /// The flips of the site's two tets (each of [`hmorph_recover::improve::flips_of`]).
 fn site_flips(mesh: &Mesh, s: &QuadSite) -> Vec<Plan> {
@@ -516,11 +629,15 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId, f
 /// scaled Jacobian above `floor` ([`PYRAMID_SJ_FLOOR`] but in the last resort).
 fn pyramid_is_valid(mesh: &Mesh, p: PyramidId, floor: f64) -> bool {
     let v = mesh.pyramid(p).v;
-    let pts = v.map(|n| mesh.pos(n));
+    pyramid_points_valid(&v.map(|n| mesh.pos(n)), floor)
+}
+
+/// [`pyramid_is_valid`] of the pyramid on these five points (base, apex).
+fn pyramid_points_valid(pts: &[DVec3; 5], floor: f64) -> bool {
     PYRAMID_CORNERS.iter().all(|c| {
         let [a, b, cc, d] = c.map(|i| pts[i]);
         hmorph_topo::geom::is_positive(a, b, cc, d)
-    }) && pyramid_scaled_jacobian(&pts) > floor
+    }) && pyramid_scaled_jacobian(pts) > floor
 }
 
 /// Tets under this scaled Jacobian after the rounds count as flat, to be rescued (see
@@ -918,6 +1035,55 @@ mod tests {
 
     fn node_at(mesh: &Mesh, p: [f64; 3]) -> NodeId {
         mesh.node_ids().find(|&n| mesh.pos(n) == DVec3::from(p)).unwrap()
+    }
+
+    /// Every way of `ways` tried and measured, the first of the best kept: what [`best_way`] must
+    /// choose with its bounds.
+    fn every_way(mesh: &mut Mesh, s: &QuadSite, ways: &Candidates, id: ConstraintId) -> Option<(f64, Way, Plan)> {
+        let mut best: Option<(f64, Way, Plan)> = None;
+        for way in &ways.ways {
+            let Some(plan) = way.plan(mesh, s, &ways.regions) else { continue };
+            let cp = mesh.checkpoint();
+            if let Some(p) = try_way(mesh, &plan, id, PYRAMID_SJ_FLOOR) {
+                let w = worst_at(mesh, p);
+                if best.as_ref().is_none_or(|b| w > b.0) {
+                    best = Some((w, way.way(), plan));
+                }
+            }
+            mesh.rollback(cp);
+        }
+        best
+    }
+
+    /// The bounds of `best_way` only save work: on every quad the front leaves facing tets on
+    /// blocky whose two tets do not share a node, it chooses the way (its worst, kind and plan,
+    /// bit for bit) that trying every way chooses, leaves the mesh as it was, and skips ways.
+    #[test]
+    fn the_best_way_with_its_bounds_is_the_best_of_every_way() {
+        use hmorph_topo::surface::{generate, prepare_surface, CheckOptions};
+        let p = prepare_surface(generate::blocky(), &CheckOptions::default()).unwrap();
+        let mut ops = TetOps::default();
+        let (mut mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+        hmorph_front::advance(&mut mesh, &mut ops, &hmorph_front::FrontOptions::default()).unwrap();
+        let (mut sites, mut tried, mut every) = (0, 0, 0);
+        for id in crate::site::quads_facing_tets(&mesh) {
+            let s = site(&mesh, id).unwrap();
+            if s.mergeable() {
+                continue;
+            }
+            let before = mesh.clone();
+            let ways = candidates(&mesh, &s);
+            let (chosen, n) = best_way(&mut mesh, &s, &ways, id, PYRAMID_SJ_FLOOR);
+            assert!(mesh == before, "quad {id}: best_way changed the mesh");
+            let all = every_way(&mut mesh, &s, &ways, id);
+            assert_eq!(chosen.as_ref().map(|c| (c.0.to_bits(), c.1)), all.as_ref().map(|c| (c.0.to_bits(), c.1)));
+            assert_eq!(chosen.map(|c| c.2), all.map(|c| c.2), "quad {id}: another plan");
+            sites += 1;
+            tried += n;
+            every += ways.ways.len();
+        }
+        assert!(sites > 10, "too few sites to compare on: {sites}");
+        assert!(tried < every / 2, "the bounds skipped too little: {tried} of {every} ways tried");
     }
 
     /// The room is the lower fourth node's height over the quad, in mean edges, positive on the
