@@ -6,7 +6,9 @@
 //! front's result moves by a few percent with any change of order, so a change is judged by these
 //! means, not by one run (docs/front.md).
 //! `cargo run --release -p hmorph-pipeline --example final_probe blocky.obj cutblock.obj`.
-//! `PROBE_LOG` prints the seconds of each run on stderr; `PROBE_RESUME` sets the resume passes.
+//! `PROBE_LOG` prints the seconds of each run on stderr; `PROBE_RESUME` sets the resume passes;
+//! `PROBE_FRONT` changes front options, `name=value` separated by commas (see `front_options`), to
+//! measure a change of option against the defaults without building anything else.
 
 use hmorph_pipeline::{read_surface, run_to, tetmesh_stage, RunOptions, Stage};
 use hmorph_recover::refine::RefineOptions;
@@ -49,6 +51,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if let Some(n) = std::env::var("PROBE_RESUME").ok().and_then(|v| v.parse().ok()) {
                 opts.resume_passes = n;
             }
+            if let Ok(spec) = std::env::var("PROBE_FRONT") {
+                front_options(&mut opts.front, &spec)?;
+            }
             let done = run_to(tets, Stage::Smooth, &opts, &mut |_| {}).map_err(|e| e.to_string())?;
             let m = &done.mesh;
             let hv: f64 = m.hex_ids().map(|h| hex_volume(&m.hex(h).v.map(|n| m.pos(n)))).sum();
@@ -79,6 +84,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mean = shares.iter().sum::<f64>() / n as f64;
         let var = shares.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64;
         println!("{line} mean {mean:.2}% (standard error {:.2})", (var / n as f64).sqrt());
+    }
+    Ok(())
+}
+
+/// Sets the front options `spec` names (`name=value,...`; angles in degrees).
+fn front_options(o: &mut hmorph_front::FrontOptions, spec: &str) -> Result<(), String> {
+    for item in spec.split(',').filter(|s| !s.is_empty()) {
+        let (k, v) = item.split_once('=').ok_or(format!("PROBE_FRONT: {item} is not name=value"))?;
+        let num = || v.parse::<f64>().map_err(|e| format!("PROBE_FRONT: {item}: {e}"));
+        let flag = || Ok::<bool, String>(num()? != 0.0);
+        match k {
+            "epsilon_deg" => o.epsilon = num()?.to_radians(),
+            "max_length_ratio" => o.max_length_ratio = num()?,
+            "min_hex_quality" => o.min_hex_quality = num()?,
+            "min_edge_ratio" => o.min_edge_ratio = num()?,
+            "max_attempts" => o.max_attempts = num()? as u32,
+            "smoothing_passes" => o.smoothing_passes = num()? as usize,
+            "seam_angle_deg" => o.seam_angle = num()?.to_radians(),
+            "min_projection_ratio" => o.min_projection_ratio = num()?,
+            "cleanup" => o.cleanup = flag()?,
+            "level_cleanup" => o.level_cleanup = flag()?,
+            "retry_failed" => o.retry_failed = flag()?,
+            "seams" => o.seams = flag()?,
+            "drop_conflicting_sides" => o.drop_conflicting_sides = flag()?,
+            "merge_conflicting_tops" => o.merge_conflicting_tops = flag()?,
+            "refuse_folds" => o.refuse_folds = flag()?,
+            "snap_folds" => o.snap_folds = flag()?,
+            "split_by_parity" => o.split_by_parity = flag()?,
+            "own_base_on_failure" => o.own_base_on_failure = flag()?,
+            _ => return Err(format!("PROBE_FRONT: no option {k}")),
+        }
     }
     Ok(())
 }
