@@ -453,20 +453,21 @@ fn best_way(
     for way in &ways.ways {
         let bar = best.as_ref().map(|b| b.0);
         // The pyramid's own scaled Jacobian where the new apex gives a valid one (with room for
-        // the rounding of the base taken from another corner).
-        let apex_sj = way.apex().and_then(|apex| {
-            let pts = [base[0], base[1], base[2], base[3], apex];
-            let sj = pyramid_scaled_jacobian(&pts);
-            (pyramid_points_valid(&pts, floor) && sj > floor + BOUND_MARGIN).then_some(sj)
-        });
+        // the rounding of the base taken from another corner); only needed once there is a best.
+        let mut apex_sj = None;
         if let Some(b) = bar {
-            if apex_sj.is_some_and(|sj| sj + BOUND_MARGIN < b) {
-                continue;
-            }
             if let Candidate::Fan { region, .. } = *way {
                 if *outside[region].get_or_insert_with(|| kept(&ways.regions[region])) <= b {
                     continue;
                 }
+            }
+            apex_sj = way.apex().and_then(|apex| {
+                let pts = [base[0], base[1], base[2], base[3], apex];
+                let sj = pyramid_scaled_jacobian(&pts);
+                (sj > floor + BOUND_MARGIN && pyramid_points_valid(&pts, floor)).then_some(sj)
+            });
+            if apex_sj.is_some_and(|sj| sj + BOUND_MARGIN < b) {
+                continue;
             }
         }
         let Some(plan) = way.plan(mesh, s, &ways.regions) else { continue };

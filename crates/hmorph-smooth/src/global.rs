@@ -202,7 +202,18 @@ impl Star {
     /// its qualities. `None` if some element would be at or below `above` (so a candidate that
     /// cannot win is dropped at its first bad element), if some tet or hex or pyramid corner
     /// would not be positive by the exact predicate, or if a hex would fall below its floor.
-    fn judge(&self, mesh: &Mesh, n: NodeId, p: DVec3, above: f64) -> Option<Judged> {
+    ///
+    /// `first`, the index of an element likely to be the worst (the worst at a position nearby),
+    /// is looked at before the others: where it is at or below `above` the answer is `None` at
+    /// once, as the whole look would give; otherwise the look is the usual one, in star order
+    /// (so the sum is the same to the bit).
+    fn judge(&self, mesh: &Mesh, n: NodeId, p: DVec3, above: f64, first: Option<usize>) -> Option<Judged> {
+        if let Some(&e) = first.and_then(|i| self.elems.get(i)) {
+            let q = element_quality(mesh, e, n, p);
+            if q.partial_cmp(&above.max(0.0)) != Some(std::cmp::Ordering::Greater) {
+                return None;
+            }
+        }
         let at = |m: NodeId| if m == n { p } else { mesh.pos(m) };
         let mut j = Judged { worst: f64::INFINITY, index: 0, sum: 0.0 };
         for (i, &e) in self.elems.iter().enumerate() {
@@ -323,7 +334,7 @@ pub fn smooth_globally_except(
             star.elems.clear();
             star.elems.extend_from_slice(mesh.star(n));
             let old = mesh.pos(n);
-            let Some(now) = star.judge(mesh, n, old, f64::NEG_INFINITY) else { continue };
+            let Some(now) = star.judge(mesh, n, old, f64::NEG_INFINITY, None) else { continue };
             edge_neighbours(mesh, n, &mut nb);
             if nb.is_empty() {
                 continue;
@@ -334,7 +345,7 @@ pub fn smooth_globally_except(
             let centroid = nb.iter().map(|&m| mesh.pos(m)).sum::<DVec3>() / nb.len() as f64;
             for f in [1.0, 0.5, 0.25] {
                 let p = old.lerp(centroid, f);
-                if let Some(j) = star.judge(mesh, n, p, best.0.worst - MIN_GAIN) {
+                if let Some(j) = star.judge(mesh, n, p, best.0.worst - MIN_GAIN, Some(best.0.index)) {
                     if j.worst >= best.0.worst && j.sum > best.0.sum + MIN_GAIN {
                         best = (j, p);
                         break;
@@ -366,7 +377,7 @@ pub fn smooth_globally_except(
                             continue;
                         }
                         let p = best.1 + d * step;
-                        if let Some(j) = star.judge(mesh, n, p, best.0.worst + MIN_GAIN) {
+                        if let Some(j) = star.judge(mesh, n, p, best.0.worst + MIN_GAIN, Some(best.0.index)) {
                             if wins(&j, &best.0) {
                                 best = (j, p);
                                 improved = true;
