@@ -547,6 +547,9 @@ impl Aim {
     }
 }
 
+/// The most moves of one [`polish_node`].
+const POLISH_MOVES: usize = 8;
+
 /// The pattern search of [`polish_flat_tets`] on one node: up to eight moves, each the best of
 /// `dirs` at three step lengths for `aim`. Returns the moves made.
 fn polish_node(
@@ -558,7 +561,7 @@ fn polish_node(
     star: &mut Vec<TetId>,
 ) -> usize {
     let mut moves = 0;
-    for _ in 0..8 {
+    for _ in 0..POLISH_MOVES {
         star.clear();
         star.extend(mesh.tets_around(n));
         let old = mesh.pos(n);
@@ -749,10 +752,19 @@ fn try_flat_tet_node(
         ops.counters = counters;
         return None;
     };
+    // Two rounds over the new node and the flat tet's own. A search that stopped short of its
+    // move limit found no better position (or none it could move to), and nothing but these
+    // searches moves a node here: such a node is searched again only if a node moved since.
+    let mut moves = 0usize;
+    let mut settled: [Option<usize>; 5] = [None; 5];
     for _ in 0..2 {
-        polish_node(mesh, ops, new, aim, dirs, star);
-        for &n in own {
-            polish_node(mesh, ops, n, aim, dirs, star);
+        for (i, &n) in std::iter::once(&new).chain(own).enumerate() {
+            if settled[i] == Some(moves) {
+                continue;
+            }
+            let m = polish_node(mesh, ops, n, aim, dirs, star);
+            moves += m;
+            settled[i] = (m < POLISH_MOVES).then_some(moves);
         }
     }
     let mut after: Vec<TetId> = mesh.tets_around(new).collect();
@@ -824,4 +836,48 @@ fn away_from_worst(mesh: &Mesh, star: &[TetId], n: NodeId) -> Option<hmorph_topo
     // The face is outward from the tet, so the node lies behind it: away is against its normal.
     let normal = hmorph_topo::geom::triangle_normal(a, b, c);
     (normal != hmorph_topo::DVec3::ZERO).then_some(-normal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmorph_topo::mesh::build::kuhn_grid;
+    use hmorph_topo::DVec3;
+
+    /// What `try_flat_tet_node` relies on to skip a search: a [`polish_node`] that stopped short
+    /// of [`POLISH_MOVES`] has found its node's best position, so the same search on the same
+    /// mesh moves nothing and changes nothing. Checked on every interior node of a grid whose
+    /// interior nodes were pushed about (flat and sliver tets among them), for both aims.
+    #[test]
+    fn a_polish_that_stopped_short_of_its_move_limit_moves_nothing_the_second_time() {
+        let mut mesh = kuhn_grid(5);
+        let mut ops = TetOps::default();
+        let interior: Vec<NodeId> =
+            mesh.node_ids().filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior).collect();
+        // A deterministic push of each interior node, as far as its tets stay positive.
+        for (i, &n) in interior.iter().enumerate() {
+            let k = i as f64;
+            let d = DVec3::new((k * 1.7).sin(), (k * 2.3).cos(), (k * 0.9).sin()) * 0.45;
+            if let Ok((plan, _)) = hmorph_tetops::plan_relocate(&mesh, n, mesh.pos(n) + d) {
+                ops.apply(&mut mesh, &plan).unwrap();
+            }
+        }
+        let dirs = lattice_directions();
+        let mut star = Vec::new();
+        let (mut moved, mut checked) = (0, 0);
+        for aim in [Aim::Angle { sj_floor: 0.2 }, Aim::Balanced { angle: 12.0, sj: 0.02 }] {
+            let mut m = mesh.clone();
+            for &n in &interior {
+                let first = polish_node(&mut m, &mut ops, n, aim, &dirs, &mut star);
+                moved += first;
+                if first < POLISH_MOVES {
+                    let before = m.clone();
+                    assert_eq!(polish_node(&mut m, &mut ops, n, aim, &dirs, &mut star), 0, "node {n} moved again");
+                    assert!(m == before, "node {n}: the second search changed the mesh");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(moved > 20 && checked > 50, "too little to check: {moved} moves, {checked} nodes");
+    }
 }
