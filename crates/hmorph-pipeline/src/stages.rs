@@ -311,8 +311,9 @@ pub struct RunOptions {
 
 /// The default of [`RunOptions::resume_passes`]. Over 36 tet meshes each (docs/pipeline.md),
 /// one pass gains most of it; five gain 0.4-0.6 points more than three on cutblock and
-/// cube_cyls, for about 20 % more time.
-pub const RESUME_PASSES: usize = 5;
+/// cube_cyls, and eight 0.2-0.4 more than five, which since the pyramid stage's bounds costs
+/// about what five did before them.
+pub const RESUME_PASSES: usize = 8;
 
 impl Default for RunOptions {
     fn default() -> Self {
