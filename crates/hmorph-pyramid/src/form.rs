@@ -168,7 +168,7 @@ enum Candidate {
     /// valid by construction where the tets are bunched too thickly over the quad for any fixed
     /// region of [`candidates`] to be star-shaped from the apex (the quad's two tets, flat under it,
     /// are in the cavity when their spheres hold the apex). Measured with the other ways (every way
-    /// is measured, the best kept): cutblock 62.2% -> 64.5% of its volume in hexes, cube_cyls_fine
+    /// that could win is measured, the best kept): cutblock 62.2% -> 64.5% of its volume in hexes, cube_cyls_fine
     /// 67.0% -> 67.9%, and the generated star surface, where one input quad found no pyramid at all,
     /// meshes; as a fallback only where the other ways fail, half of that.
     Insert { apex: DVec3 },
@@ -391,8 +391,8 @@ pub fn form_pyramid_with_floor(
             }
         }
     }
-    // Each way is tried in a checkpoint and measured; the best is redone (the plans are for the
-    // state the rollback restores exactly).
+    // Each way that could still win is tried in a checkpoint and measured (see `best_way`); the
+    // best is redone (the plans are for the state the rollback restores exactly).
     let ways = candidates(mesh, &s);
     let (best, _) = best_way(mesh, &s, &ways, id, floor);
     let Some((worst, way, plan)) = best else {
@@ -415,7 +415,7 @@ pub fn form_pyramid_with_floor(
     }
 }
 
-/// Of `ways`, each tried in a checkpoint and rolled back, the one whose pyramid and the
+/// Of `ways`, each that could win tried in a checkpoint and rolled back, the one whose pyramid and the
 /// tets at its nodes have the best worst scaled Jacobian (the first of equals): that worst, the
 /// way and its plan; and how many ways were tried.
 ///
@@ -489,14 +489,18 @@ fn best_way(
     (best, tried)
 }
 
-/// What the bounds of [`best_way`] allow for the rounding of a scaled Jacobian computed from the
-/// nodes in another order (the pyramid's base may start at another corner, a new tet may be
-/// stored in another order): far below any difference that decides a choice. (The tets left in
-/// place are measured exactly as [`worst_at`] measures them.)
+/// The room [`best_way`] leaves between a bound on the pyramid's own scaled Jacobian, or on its new
+/// tets', and the best so far before it skips a way: far below any difference that decides a
+/// choice. The bounds are computed as [`worst_at`] computes those values (the same base, which
+/// `site` rebuilds alike after a fan or an insertion, and the new tets' nodes in the order they
+/// are stored), so this only keeps them upper bounds should either ever be read in another order,
+/// where the rounding could differ. (The tets left in place are compared without it.)
 const BOUND_MARGIN: f64 = 1e-9;
 
 /// The least scaled Jacobian of the tets `plan` makes at its new node but the two on the quad of
-/// `s` (which become the pyramid): tets at the pyramid's apex once it forms.
+/// `s` (which become the pyramid): tets at the pyramid's apex once it forms. It reads the tets
+/// whose last node is the new one, as `Plan::fan` and the insertions make them; a plan that put
+/// it elsewhere would only make this bound weaker (fewer tets), never wrong.
 fn new_tets_worst(mesh: &Mesh, s: &QuadSite, plan: &Plan) -> f64 {
     let (t0, t1) = mesh.constraint(s.constraint).triangles();
     let on_quad = |t: &[NodeId; 4]| std::iter::once(t0).chain(t1).any(|q| q.iter().all(|n| t[..3].contains(n)));
@@ -507,7 +511,7 @@ fn new_tets_worst(mesh: &Mesh, s: &QuadSite, plan: &Plan) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Most tets a Delaunay apex (see `delaunay_apexes`) may redo: an apex is local work, and
+/// Most tets a Delaunay apex (see `Candidate::Insert`) may redo: an apex is local work, and
 /// the cavities of the flat tets under a quad can reach far.
 pub const MAX_APEX_CAVITY: usize = 128;
 

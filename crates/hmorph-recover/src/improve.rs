@@ -550,7 +550,7 @@ impl Aim {
 /// The most moves of one [`polish_node`].
 const POLISH_MOVES: usize = 8;
 
-/// The pattern search of [`polish_flat_tets`] on one node: up to eight moves, each the best of
+/// The pattern search of [`polish_flat_tets`] on one node: up to [`POLISH_MOVES`] moves, each the best of
 /// `dirs` at three step lengths for `aim`. Returns the moves made.
 fn polish_node(
     mesh: &mut Mesh,
@@ -756,6 +756,7 @@ fn try_flat_tet_node(
     // move limit found no better position (or none it could move to), and nothing but these
     // searches moves a node here: such a node is searched again only if a node moved since.
     let mut moves = 0usize;
+    // The new node and at most the flat tet's four.
     let mut settled: [Option<usize>; 5] = [None; 5];
     for _ in 0..2 {
         for (i, &n) in std::iter::once(&new).chain(own).enumerate() {
