@@ -288,6 +288,7 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
     if let Some(sh) = mesh.shell(other[0], other[1]).filter(|sh| sh.closed) {
         regions.push(sh.tets);
     }
+    let shell_len = shell.len();
     if shell.len() > 2 {
         let mut grown = shell.clone();
         for &t in &shell {
@@ -310,8 +311,14 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
     // The tets at the quad's nodes carved down to what the apex sees: the fixed regions above
     // fail where one tet among them (a sliver the front left at a node) has an outside face the
     // apex is not strictly behind; without that tet the rest is often star-shaped from it.
-    for &z in &heights {
-        out.push(Candidate::Carve { seed: 2, apex: centroid + normal * z });
+    // (The carve has always started from the third region, which is those tets only where the
+    // diagonal's shell is the two tets alone; with a larger shell it is the two tets, whose carve
+    // is their own fan above at the same height, never strictly better, so it is not listed.
+    // Carving the tets at the nodes there instead was measured, docs/pyramid.md.)
+    if shell_len <= 2 {
+        for &z in &heights {
+            out.push(Candidate::Carve { seed: 2, apex: centroid + normal * z });
+        }
     }
     out.extend(APEX_HEIGHTS.iter().map(|k| Candidate::Insert { apex: centroid + normal * (k * h) }));
     Candidates { ways: out, regions }
