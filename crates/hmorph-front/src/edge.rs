@@ -64,20 +64,22 @@ pub fn ideal_length(mesh: &Mesh, fronts: &Fronts, proto: &ProtoHex) -> f64 {
     }
 }
 
-/// The quads of the proto-hex that choosing `m` as top node `k` would complete (eq. 3's input).
-fn quads_with(mesh: &Mesh, proto: &ProtoHex, k: usize, m: NodeId) -> Vec<[DVec3; 4]> {
-    let mut p = proto.clone();
-    p.nodes[4 + k] = m;
-    let mut out = Vec::new();
-    for side in [(k + 3) % 4, k] {
-        if let Some(q) = p.side_quad(side) {
-            out.push(q.map(|n| mesh.pos(n)));
-        }
+/// The quads of the proto-hex that choosing `m` as top node `k` would complete (eq. 3's input):
+/// the sides before and at `k`, then the top, those whose four nodes are then known, in the
+/// first `.1` entries. (A fixed array: this runs for every closure candidate.)
+fn quads_with(mesh: &Mesh, proto: &ProtoHex, k: usize, m: NodeId) -> ([[DVec3; 4]; 3], usize) {
+    let mut nodes = proto.nodes;
+    nodes[4 + k] = m;
+    let top = |j: usize| Some(nodes[4 + j % 4]).filter(|&n| n != NONE);
+    let side = |j: usize| Some([nodes[j % 4], nodes[(j + 1) % 4], top(j + 1)?, top(j)?]);
+    let mut out = [[DVec3::ZERO; 4]; 3];
+    let mut len = 0;
+    let quads = [side((k + 3) % 4), side(k), (|| Some([top(0)?, top(1)?, top(2)?, top(3)?]))()];
+    for q in quads.into_iter().flatten() {
+        out[len] = q.map(|n| mesh.pos(n));
+        len += 1;
     }
-    if let Some(q) = p.top_quad() {
-        out.push(q.map(|n| mesh.pos(n)));
-    }
-    out
+    (out, len)
 }
 
 /// The distinct other ends of the tet edges at `n`, ascending.
@@ -155,7 +157,8 @@ pub fn determine(
                     continue;
                 }
                 let lam = lambda.get_or_init(|| Lambda::from_base(proto.base));
-                let b = beta(&quads_with(mesh, proto, k, m)) - chi(mesh, fronts, lam, cat, nk, m);
+                let (quads, n) = quads_with(mesh, proto, k, m);
+                let b = beta(&quads[..n]) - chi(mesh, fronts, lam, cat, nk, m);
                 if b < beta_t {
                     continue;
                 }
