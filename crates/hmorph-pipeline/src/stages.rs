@@ -555,9 +555,38 @@ fn hexes_given_back(mesh: &hmorph_topo::Mesh, finished: &hmorph_topo::Mesh) -> V
     mesh.hex_ids().filter(|&h| !kept.contains(&sorted(mesh.hex(h).v))).collect()
 }
 
+/// `hexes` and every hex that shares a face with one of them, ascending: what a resumed pass
+/// splits back into tets. The hexes beside a given-back hex hold the faces its wedge was folded
+/// against; with them in tets too, the resumed front can build that corner anew, not only fill
+/// the hole. Measured over 36 tet meshes, eight passes each, against the given-back hexes alone:
+/// blocky +0.26 (0.07), cutblock +1.16 (0.12), cube_cyls +0.63 (0.20), the generated plate
+/// +1.06 (0.32); two rings, or the hexes sharing an edge, lose on cutblock and cube_cyls
+/// (docs/pipeline.md).
+fn with_face_neighbours(mesh: &hmorph_topo::Mesh, hexes: Vec<u32>) -> Vec<u32> {
+    let mut out = hexes.clone();
+    for &h in &hexes {
+        let v = mesh.hex(h).v;
+        for &n in &v {
+            for e in mesh.star(n) {
+                if e.kind() != hmorph_topo::mesh::ElemKind::Hex || e.slot() == h {
+                    continue;
+                }
+                // Four shared nodes: a face (two hexes share at most one).
+                if mesh.hex(e.slot()).v.iter().filter(|m| v.contains(m)).count() >= 4 {
+                    out.push(e.slot());
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 /// One resumed pass of the front where the pyramid stage gave hexes back
-/// ([`RunOptions::resume_passes`]): in the front's mesh, the hexes `finished` no longer has go
-/// back to tets as the pyramid stage splits them ([`hmorph_pyramid::dissolve_hex`]); the front
+/// ([`RunOptions::resume_passes`]): in the front's mesh, the hexes `finished` no longer has and
+/// the hexes sharing a face with them ([`with_face_neighbours`]) go back to tets as the pyramid
+/// stage splits them ([`hmorph_pyramid::dissolve_hex`]); the front
 /// goes on from that mesh ([`Advancer::resume`]); then the pyramids again. (The front may build
 /// a hex given back again on the same nodes: with the fronts around it changed, its faces may
 /// now take pyramids; forbidding that was measured and cost, docs/pipeline.md.)
@@ -580,10 +609,11 @@ fn resume_where_given_back(
     }
     let t = Instant::now();
     let mut mesh = front.mesh.clone();
-    let gone = hexes_given_back(&mesh, &finished.mesh);
-    if gone.is_empty() {
+    let given_back = hexes_given_back(&mesh, &finished.mesh);
+    if given_back.is_empty() {
         return None;
     }
+    let gone = with_face_neighbours(&mesh, given_back);
     for h in gone {
         // A hex the pyramid stage could split can be split here too (the same faces, fewer
         // pyramids); one that cannot simply stays.
