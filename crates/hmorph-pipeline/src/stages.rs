@@ -557,7 +557,7 @@ fn hexes_given_back(mesh: &hmorph_topo::Mesh, finished: &hmorph_topo::Mesh) -> V
 
 /// `hexes` and every hex that shares a face with one of them, ascending: what a resumed pass
 /// splits back into tets. A given-back hex alone leaves a hole walled by the faces of the hexes
-/// built around it, which a resumed front mostly fills with the same hex again; with those
+/// built around it, which a resumed front often fills with the same hex again; with those
 /// hexes in tets too, it builds that corner anew. Measured over 36 tet meshes, eight passes each, against the given-back hexes alone:
 /// blocky +0.26 (0.07), cutblock +1.16 (0.12), cube_cyls +0.63 (0.20), the generated plate
 /// +1.06 (0.32); two rings, or the hexes sharing an edge, lose on cutblock and cube_cyls
