@@ -557,14 +557,14 @@ fn hexes_given_back(mesh: &hmorph_topo::Mesh, finished: &hmorph_topo::Mesh) -> V
 
 /// `hexes` and every hex that shares a face with one of them, ascending: what a resumed pass
 /// splits back into tets. A given-back hex alone leaves a hole walled by the faces of the hexes
-/// built around it, which a resumed front often fills with the same hex again; with those
-/// hexes in tets too, it builds that corner anew. Measured over 36 tet meshes, eight passes each, against the given-back hexes alone:
-/// blocky +0.26 (0.07), cutblock +1.16 (0.12), cube_cyls +0.63 (0.20), the generated plate
-/// +1.06 (0.32); two rings, or the hexes sharing an edge, lose on cutblock and cube_cyls
-/// (docs/pipeline.md).
-fn with_face_neighbours(mesh: &hmorph_topo::Mesh, hexes: Vec<u32>) -> Vec<u32> {
-    let mut out = hexes.clone();
-    for &h in &hexes {
+/// built around it, which a resumed front often fills with the same hex again; with those hexes
+/// in tets too, it builds that corner anew. Measured over 36 tet meshes, eight passes each,
+/// against the given-back hexes alone: blocky +0.26 (0.07), cutblock +1.16 (0.12), cube_cyls
+/// +0.63 (0.20), the generated plate +1.06 (0.32); two rings, or the hexes sharing an edge, lose
+/// on cutblock and cube_cyls (docs/pipeline.md).
+fn with_face_neighbours(mesh: &hmorph_topo::Mesh, hexes: &[u32]) -> Vec<u32> {
+    let mut out = hexes.to_vec();
+    for &h in hexes {
         let v = mesh.hex(h).v;
         for &n in &v {
             for e in mesh.star(n) {
@@ -613,7 +613,7 @@ fn resume_where_given_back(
     if given_back.is_empty() {
         return None;
     }
-    let gone = with_face_neighbours(&mesh, given_back);
+    let gone = with_face_neighbours(&mesh, &given_back);
     for h in gone {
         // A hex the pyramid stage could split can be split here too (the same faces, fewer
         // pyramids); one that cannot simply stays.

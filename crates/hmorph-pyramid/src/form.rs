@@ -167,10 +167,10 @@ enum Candidate {
     /// apex, bounded by the constrained faces) over the quad's centroid at [`APEX_HEIGHTS`]: a fan
     /// valid by construction where the tets are bunched too thickly over the quad for any fixed
     /// region of [`candidates`] to be star-shaped from the apex (the quad's two tets, flat under it,
-    /// are in the cavity when their spheres hold the apex). Measured with the other ways (every way
-    /// that could win is measured, the best kept): cutblock 62.2% -> 64.5% of its volume in hexes, cube_cyls_fine
-    /// 67.0% -> 67.9%, and the generated star surface, where one input quad found no pyramid at all,
-    /// meshes; as a fallback only where the other ways fail, half of that.
+    /// are in the cavity when their spheres hold the apex). Measured with the other ways (every
+    /// way that could win is measured, the best kept): cutblock 62.2% -> 64.5% of its volume in
+    /// hexes, cube_cyls_fine 67.0% -> 67.9%, and the generated star surface, where one input quad
+    /// found no pyramid at all, meshes; as a fallback only where the other ways fail, half of that.
     Insert { apex: DVec3 },
 }
 
@@ -218,13 +218,8 @@ impl Candidate {
 fn candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
     let mut out: Vec<Candidate> = site_flips(mesh, s).into_iter().map(Candidate::Planned).collect();
     let c = *mesh.constraint(s.constraint);
-    let hmorph_topo::surface::Face::Quad(q) = c.face else {
-        let BaseFrame { centroid, normal, h, .. } = BaseFrame::of(mesh, s);
-        if normal != DVec3::ZERO && h > 0.0 {
-            out.extend(APEX_HEIGHTS.iter().map(|k| Candidate::Insert { apex: centroid + normal * (k * h) }));
-        }
-        return Candidates { ways: out, regions: Vec::new() };
-    };
+    // (`site` takes quads only.)
+    let hmorph_topo::surface::Face::Quad(q) = c.face else { return Candidates { ways: out, regions: Vec::new() } };
     let (own, other) = (c.diagonal.ends(q), c.diagonal.flipped().ends(q));
     // The quad's other diagonal as a tet edge (a sliver of the quad's four nodes behind it, or
     // tets folded over the quad): suppressed with the quad's own diagonal required in its ring,
@@ -422,9 +417,9 @@ pub fn form_pyramid_with_floor(
     }
 }
 
-/// Of `ways`, each that could win tried in a checkpoint and rolled back, the one whose pyramid and the
-/// tets at its nodes have the best worst scaled Jacobian (the first of equals): that worst, the
-/// way and its plan; and how many ways were tried.
+/// Of `ways`, each that could win tried in a checkpoint and rolled back, the one whose pyramid
+/// and the tets at its nodes have the best worst scaled Jacobian (the first of equals): that
+/// worst, the way and its plan; and how many ways were tried.
 ///
 /// A way is not tried where it cannot beat the best so far, since only a strictly better worst
 /// ([`worst_at`]) replaces the best. Every tet at the base's nodes that the way leaves in place
@@ -459,8 +454,8 @@ fn best_way(
     let mut outside: Vec<Option<f64>> = vec![None; ways.regions.len()];
     for way in &ways.ways {
         let bar = best.as_ref().map(|b| b.0);
-        // The pyramid's own scaled Jacobian where the new apex gives a valid one (with room for
-        // the rounding of the base taken from another corner); only needed once there is a best.
+        // The pyramid's own scaled Jacobian where the new apex gives a valid one (kept clear of
+        // the floor by `BOUND_MARGIN`); only needed once there is a best.
         let mut apex_sj = None;
         if let Some(b) = bar {
             if let Candidate::Fan { region, .. } = *way {

@@ -550,8 +550,8 @@ impl Aim {
 /// The most moves of one [`polish_node`].
 const POLISH_MOVES: usize = 8;
 
-/// The pattern search of [`polish_flat_tets`] on one node: up to [`POLISH_MOVES`] moves, each the best of
-/// `dirs` at three step lengths for `aim`. Returns the moves made.
+/// The pattern search of [`polish_flat_tets`] on one node: up to [`POLISH_MOVES`] moves, each
+/// the best of `dirs` at three step lengths for `aim`. Returns the moves made.
 fn polish_node(
     mesh: &mut Mesh,
     ops: &mut TetOps,

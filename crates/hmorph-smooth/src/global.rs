@@ -208,9 +208,10 @@ impl Star {
     /// once, as the whole look would give; otherwise the look is the usual one, in star order
     /// (so the sum is the same to the bit).
     fn judge(&self, mesh: &Mesh, n: NodeId, p: DVec3, above: f64, first: Option<usize>) -> Option<Judged> {
+        // NaN is not above either.
+        let not_above = |q: f64| q.partial_cmp(&above.max(0.0)) != Some(std::cmp::Ordering::Greater);
         if let Some(&e) = first.and_then(|i| self.elems.get(i)) {
-            let q = element_quality(mesh, e, n, p);
-            if q.partial_cmp(&above.max(0.0)) != Some(std::cmp::Ordering::Greater) {
+            if not_above(element_quality(mesh, e, n, p)) {
                 return None;
             }
         }
@@ -223,8 +224,7 @@ impl Star {
                 ElemKind::Tet => self.tet_floor,
                 ElemKind::Pyramid => self.pyramid_floor,
             };
-            // NaN fails the first test too.
-            if q.partial_cmp(&above.max(0.0)) != Some(std::cmp::Ordering::Greater) || q < floor {
+            if not_above(q) || q < floor {
                 return None;
             }
             // A scaled Jacobian this far above 0 leaves no doubt about any corner's sign (the
