@@ -132,6 +132,11 @@ enum Command {
         /// before; the result with the most volume in hexes is kept); 0 never resumes.
         #[arg(long, value_name = "N", default_value_t = hmorph_pipeline::RESUME_PASSES)]
         resume_passes: usize,
+        /// After those passes, at most this many more that also give back the hexes beside the
+        /// input quads still facing tets (the first layer's holes), each from the best result
+        /// and kept only where it gains; 0 runs none.
+        #[arg(long, value_name = "N", default_value_t = hmorph_pipeline::HOLE_PASSES)]
+        hole_passes: usize,
     },
     /// Mesh the bundled fixtures of the paper's models and print its Table 2 beside hmorph's
     /// figures.
@@ -176,6 +181,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             grading,
             tries,
             resume_passes,
+            hole_passes,
         } => {
             let inputs: Vec<commands::mesh::Input> = match from {
                 Some(snap) => vec![commands::mesh::Input::Snapshot(snap)],
@@ -195,6 +201,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 jobs: jobs.map(usize::from),
                 tries: usize::from(tries),
                 resume_passes,
+                hole_passes,
             };
             commands::mesh::run(&inputs, &output, &args)
         }

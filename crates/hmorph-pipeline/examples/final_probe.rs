@@ -51,6 +51,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if let Some(n) = std::env::var("PROBE_RESUME").ok().and_then(|v| v.parse().ok()) {
                 opts.resume_passes = n;
             }
+            // `PROBE_HOLES`: the hole passes after them.
+            if let Some(n) = std::env::var("PROBE_HOLES").ok().and_then(|v| v.parse().ok()) {
+                opts.hole_passes = n;
+            }
             if let Ok(spec) = std::env::var("PROBE_FRONT") {
                 front_options(&mut opts.front, &spec)?;
             }

@@ -53,6 +53,6 @@ pub use snapshot::{FrontEnd, Snapshot};
 pub use stages::{
     check_surface, front_stage, front_then_pyramids, pyramid_stage, read_surface, run_stages, run_to, smooth_stage,
     tetmesh_stage, FrontLimits, FrontProgress, FrontThenPyramids, PreSmoothing, Progress, RunOptions, Stage,
-    StageSeconds, StagesRun, Surface, RESUME_PASSES,
+    StageSeconds, StagesRun, Surface, HOLE_PASSES, RESUME_PASSES,
 };
 pub use tries::{hex_volume_pct, run_tries, try_radius_factor, Tries, TryOutcome, TryRun, DEFAULT_TRIES, MAX_TRIES};

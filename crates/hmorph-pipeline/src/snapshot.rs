@@ -61,8 +61,9 @@ pub struct Snapshot {
     /// Times the front was run again with fewer hexes because the pyramids could not finish the
     /// mesh it left (see `front_then_pyramids`; 0 almost always).
     pub front_retries: usize,
-    /// Times the front was resumed where the pyramid stage had given hexes back, in the passes
-    /// that led to this mesh (see `front_then_pyramids`): its report counts their work.
+    /// Times the front was resumed where the pyramid stage had given hexes back (or, in the hole
+    /// passes, beside the holes of the first layer), in the passes that led to this mesh (see
+    /// `front_then_pyramids`): its report counts their work.
     pub front_resumes: usize,
     /// The global smoothing the pyramid stage ran first, if it did.
     pub smoothing_before_pyramids: Option<PreSmoothing>,

@@ -6,8 +6,8 @@ use hmorph_front::{Advancer, FrontOptions, KeepOut};
 use hmorph_recover::{tetmesh_with, TetMeshOptions};
 use hmorph_smooth::{smooth_globally, smooth_globally_except, GlobalOptions, GlobalReport};
 use hmorph_tetops::TetOps;
-use hmorph_topo::mesh::NodeId;
-use hmorph_topo::surface::{prepare_surface, CheckOptions, PreparedSurface};
+use hmorph_topo::mesh::{ConstraintKind, ElemKind, NodeId};
+use hmorph_topo::surface::{prepare_surface, CheckOptions, Face, PreparedSurface};
 use hmorph_topo::{validate_with, ValidateOptions, Violation, VolumeMesh};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -307,7 +307,18 @@ pub struct RunOptions {
     /// (each pass from the one before; the result with the most volume in hexes is handed
     /// back, see [`front_then_pyramids`]). 0: never. Default [`RESUME_PASSES`].
     pub resume_passes: usize,
+    /// After those passes, how many more at most give back also the hexes with an edge of an
+    /// input quad still facing tets (the holes of the first layer),
+    /// each from the best result so far and kept only where it holds more of the volume in
+    /// hexes; they stop at the first that does not. 0: none. Default [`HOLE_PASSES`].
+    pub hole_passes: usize,
 }
+
+/// The default of [`RunOptions::hole_passes`]. Over 36 tet meshes each (docs/pipeline.md), two
+/// such passes after the eight resume passes gain the generated plate with three holes 2.6
+/// points and cutblock 0.1, and cost nothing on a mesh whose first layer is whole; given back in
+/// every pass instead, the holes' hexes lose on cube_cyls (-1.8), whose holes are many.
+pub const HOLE_PASSES: usize = 2;
 
 /// The default of [`RunOptions::resume_passes`]. Over 36 tet meshes each (docs/pipeline.md),
 /// one pass gains most of it; five gain 0.4-0.6 points more than three on cutblock and
@@ -322,6 +333,7 @@ impl Default for RunOptions {
             limits: FrontLimits::default(),
             global: Some(GlobalOptions::default()),
             resume_passes: RESUME_PASSES,
+            hole_passes: HOLE_PASSES,
         }
     }
 }
@@ -471,7 +483,9 @@ pub const KEEP_OUT_GROWTH: f64 = 2.0;
 /// the pyramids run on the result. Each pass goes
 /// on from the one before, and the result whose hexes hold the most of the volume, the first
 /// one included, is handed back (`front_resumes` counts the passes that led to it). So the
-/// passes never make the result worse.
+/// passes never make the result worse. Then up to [`RunOptions::hole_passes`] more passes from
+/// the best give back also the hexes beside the input quads still facing tets, each kept only
+/// where it gains.
 pub fn front_then_pyramids(
     tets: Snapshot,
     opts: &RunOptions,
@@ -511,7 +525,7 @@ fn rerun_until_finished(
                 for _ in 0..opts.resume_passes {
                     let (f, p) = latest.as_ref().unwrap_or(&best);
                     let mut times = (0.0, 0.0);
-                    let again = resume_where_given_back(f, p, opts, &limits, &mut times, pyramids);
+                    let again = resume_where_given_back(f, p, GiveBack::Refused, opts, &limits, &mut times, pyramids);
                     seconds_front += times.0;
                     seconds_pyramids += times.1;
                     let Some(next) = again else { break };
@@ -521,6 +535,21 @@ fn rerun_until_finished(
                     } else {
                         latest = Some(next);
                     }
+                }
+                // A hole pass from the best that does not gain would give the same mesh from
+                // the same best again: the first that does not gain ends them.
+                for _ in 0..opts.hole_passes {
+                    let mut times = (0.0, 0.0);
+                    let (f, p) = &best;
+                    let again = resume_where_given_back(f, p, GiveBack::AlsoHoles, opts, &limits, &mut times, pyramids);
+                    seconds_front += times.0;
+                    seconds_pyramids += times.1;
+                    let Some(next) = again else { break };
+                    let volume = crate::tries::hex_volume_pct(&next.1);
+                    if volume <= best_volume {
+                        break;
+                    }
+                    (best_volume, best) = (volume, next);
                 }
                 let (front, pyramids) = best;
                 return Ok(FrontThenPyramids { front, pyramids, seconds_front, seconds_pyramids });
@@ -583,19 +612,61 @@ fn with_face_neighbours(mesh: &hmorph_topo::Mesh, hexes: &[u32]) -> Vec<u32> {
     out
 }
 
+/// What a resumed pass splits back into tets besides the hexes the pyramid stage gave back.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum GiveBack {
+    /// Those and the hexes sharing a face with them ([`with_face_neighbours`]).
+    Refused,
+    /// Those, and the hexes beside the first layer's holes ([`beside_first_layer_holes`]).
+    AlsoHoles,
+}
+
+/// The hexes with an edge of an input quad that still faces tets, ascending. Such a quad is a
+/// hole in the first layer and, as the layers above it, the tets and pyramids over it (on
+/// cutblock's default tet mesh every tet and pyramid is within three quad sizes of the surface,
+/// and the 74 holes' columns hold about all of their volume). The hexes round a hole are
+/// usually what made it: built from different sides, they lean their upright edges at a corner
+/// of the quad apart (a `Topology` failure), and the front, resumed without them, builds that
+/// part of the layer again in another order.
+fn beside_first_layer_holes(mesh: &hmorph_topo::Mesh) -> Vec<u32> {
+    let hex_with = |a: NodeId, b: NodeId| {
+        mesh.star(a)
+            .iter()
+            .filter(move |e| e.kind() == ElemKind::Hex && mesh.hex(e.slot()).v.contains(&b))
+            .map(|e| e.slot())
+    };
+    let mut out = Vec::new();
+    for c in mesh.constraint_ids() {
+        let cf = mesh.constraint(c);
+        let (ConstraintKind::Boundary, Face::Quad(q)) = (cf.kind, cf.face) else { continue };
+        let on_a_hex = mesh
+            .star(q[0])
+            .iter()
+            .any(|e| e.kind() == ElemKind::Hex && q.iter().all(|n| mesh.hex(e.slot()).v.contains(n)));
+        if !on_a_hex {
+            out.extend((0..4).flat_map(|i| hex_with(q[i], q[(i + 1) % 4])));
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 /// One resumed pass of the front where the pyramid stage gave hexes back
-/// ([`RunOptions::resume_passes`]): in the front's mesh, the hexes `finished` no longer has and
-/// the hexes sharing a face with them ([`with_face_neighbours`]) go back to tets as the pyramid
-/// stage splits them ([`hmorph_pyramid::dissolve_hex`]); the front
+/// ([`RunOptions::resume_passes`], [`RunOptions::hole_passes`]): in the front's mesh, the hexes
+/// `finished` no longer has, the hexes sharing a face with them ([`with_face_neighbours`]) and,
+/// for a hole pass, the hexes beside the first layer's holes ([`beside_first_layer_holes`]) go
+/// back to tets as the pyramid stage splits them ([`hmorph_pyramid::dissolve_hex`]); the front
 /// goes on from that mesh ([`Advancer::resume`]); then the pyramids again. (The front may build
 /// a hex given back again on the same nodes: with the fronts around it changed, its faces may
 /// now take pyramids; forbidding that was measured and cost, docs/pipeline.md.)
-/// Returns the pair (resumed front's snapshot, finished mesh); `None` where nothing was given
-/// back, the front did not run to its end (a hex or time limit) or a stage fails. `times` gets
+/// Returns the pair (resumed front's snapshot, finished mesh); `None` where nothing goes back,
+/// the front did not run to its end (a hex or time limit) or a stage fails. `times` gets
 /// the seconds of the front and of the pyramids.
 fn resume_where_given_back(
     front: &Snapshot,
     finished: &Snapshot,
+    give_back: GiveBack,
     opts: &RunOptions,
     limits: &FrontLimits,
     times: &mut (f64, f64),
@@ -610,10 +681,19 @@ fn resume_where_given_back(
     let t = Instant::now();
     let mut mesh = front.mesh.clone();
     let given_back = hexes_given_back(&mesh, &finished.mesh);
-    if given_back.is_empty() {
+    let gone = match give_back {
+        GiveBack::Refused => with_face_neighbours(&mesh, &given_back),
+        GiveBack::AlsoHoles => {
+            let mut all = with_face_neighbours(&mesh, &given_back);
+            all.extend(beside_first_layer_holes(&mesh));
+            all.sort_unstable();
+            all.dedup();
+            all
+        }
+    };
+    if gone.is_empty() {
         return None;
     }
-    let gone = with_face_neighbours(&mesh, &given_back);
     for h in gone {
         // A hex the pyramid stage could split can be split here too (the same faces, fewer
         // pyramids); one that cannot simply stays.
@@ -744,6 +824,39 @@ mod tests {
         }
     }
 
+    /// On the all-hex 4 x 4 x 4 cube, a hex on a face's middle quad split back into tets leaves
+    /// that input quad a hole; the hexes beside it are the four on the quads across its edges
+    /// (each with one of its edges), not the four across its corners nor the hexes above.
+    #[test]
+    fn the_hexes_beside_a_hole_of_the_first_layer_are_those_on_its_edges() {
+        use hmorph_topo::mesh::{NodeTag, HEX_FACES};
+        let surface = check_surface(cube(4, 1.0), "cube").unwrap();
+        let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+        let opts = RunOptions::default();
+        let front = front_stage(tets, &opts.front, &opts.limits, &mut |_| {}).unwrap();
+        let mut mesh = front.mesh;
+        assert_eq!(mesh.hex_count(), 64);
+        assert!(beside_first_layer_holes(&mesh).is_empty(), "no hole in an all-hex mesh");
+        let fixed = |m: &hmorph_topo::Mesh, n: NodeId| m.node(n).tag == NodeTag::Boundary;
+        // A hex with four input nodes has one face on the surface and no node on a cube edge.
+        let h = mesh.hex_ids().find(|&h| mesh.hex(h).v.iter().filter(|&&n| fixed(&mesh, n)).count() == 4).unwrap();
+        let v = mesh.hex(h).v;
+        let quad = HEX_FACES.iter().map(|f| f.map(|i| v[i])).find(|q| q.iter().all(|&n| fixed(&mesh, n))).unwrap();
+        hmorph_pyramid::dissolve_hex(&mut mesh, h).unwrap();
+        let beside = beside_first_layer_holes(&mesh);
+        assert_eq!(beside.len(), 4, "{beside:?}");
+        let mut edges_taken = [false; 4];
+        for &g in &beside {
+            let gv = mesh.hex(g).v;
+            let shared: Vec<usize> = (0..4).filter(|&i| gv.contains(&quad[i])).collect();
+            assert_eq!(shared.len(), 2, "hex {g} shares an edge of the hole, no more");
+            // Corners i and i + 1 (mod 4): edge i.
+            let i = (0..4).find(|&i| shared.contains(&i) && shared.contains(&((i + 1) % 4))).expect("an edge");
+            edges_taken[i] = true;
+        }
+        assert_eq!(edges_taken, [true; 4], "one hex on each edge");
+    }
+
     #[test]
     fn where_the_smoothed_mesh_leaves_quads_open_the_nodes_near_them_stay_and_then_all() {
         let surface = check_surface(cube(3, 1.0), "cube").unwrap();
@@ -796,8 +909,9 @@ mod tests {
         for h in m.hex_ids() {
             assert!(m.hex(h).v.iter().all(|&n| !ball.contains(m.pos(n))), "hex {h} has a node in the kept-out ball");
         }
+        // The mesh's hexes: the report counts the hexes of every pass after the rerun too.
         let again = done.front.front.as_ref().unwrap();
-        assert!(again.hexes > 0 && (again.hexes as usize) < made, "{} of {made} hexes", again.hexes);
+        assert!(m.hex_count() > 0 && m.hex_count() < made, "{} of {made} hexes", m.hex_count());
         assert!(again.failures.get(&hmorph_front::FailReason::KeptOut).is_some_and(|&n| n > 0));
         assert!(stage_violations(&done.pyramids).is_empty());
     }

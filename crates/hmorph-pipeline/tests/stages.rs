@@ -197,7 +197,7 @@ fn the_front_resumed_where_the_pyramids_gave_hexes_back_holds_more_volume_in_hex
     // Cutblock's default tet mesh: its pyramid stage gives hexes back (snapshot `cutblock_obj`).
     let tets = tetmesh_stage(&fixture("cutblock.obj"), &Default::default()).unwrap();
     let run = |resume_passes| {
-        let opts = RunOptions { resume_passes, ..RunOptions::default() };
+        let opts = RunOptions { resume_passes, hole_passes: 0, ..RunOptions::default() };
         front_then_pyramids(tets.clone(), &opts, &mut |_| {}).unwrap()
     };
     let (plain, resumed) = (run(0), run(3));
@@ -222,4 +222,45 @@ fn the_front_resumed_where_the_pyramids_gave_hexes_back_holds_more_volume_in_hex
     // `--from DIR/front.hmorph` runs).
     let again = pyramid_stage(resumed.front.clone(), Some(&Default::default())).unwrap();
     assert!(again.to_bytes().unwrap() == resumed.pyramids.to_bytes().unwrap());
+}
+
+/// The input quads of `surface` that are no face of a hex of the finished mesh `done` (they
+/// are pyramid bases); the mesh numbers the input nodes first, as the surface does.
+fn quads_off_hexes(surface: &Surface, done: &Snapshot) -> usize {
+    let m = &done.mesh;
+    let sorted = |mut q: [u32; 4]| {
+        q.sort_unstable();
+        q
+    };
+    let faces: std::collections::HashSet<[u32; 4]> =
+        m.hex_ids().flat_map(|h| hmorph_topo::mesh::HEX_FACES.map(|f| sorted(f.map(|i| m.hex(h).v[i])))).collect();
+    let quads = surface.prepared.mesh.faces.iter().filter_map(|f| match *f {
+        hmorph_topo::surface::Face::Quad(q) => Some(sorted(q)),
+        _ => None,
+    });
+    quads.filter(|q| !faces.contains(q)).count()
+}
+
+#[test]
+fn the_hole_passes_fill_holes_of_the_first_layer_on_a_plate_with_holes() {
+    // The generated plate with three holes (`hmorph generate plate`): the resume passes end with
+    // input quads still on pyramids, which the passes that give back the hexes beside them fill.
+    let plate = hmorph_topo::surface::generate::plate_with_holes(&Default::default()).unwrap();
+    let surface = hmorph_pipeline::check_surface(plate, "plate").unwrap();
+    let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    let run = |hole_passes| {
+        let opts = RunOptions { hole_passes, ..RunOptions::default() };
+        front_then_pyramids(tets.clone(), &opts, &mut |_| {}).unwrap()
+    };
+    let (plain, filled) = (run(0), run(2));
+    let (before, after) = (quads_off_hexes(&surface, &plain.pyramids), quads_off_hexes(&surface, &filled.pyramids));
+    assert!(before > 0, "the plain run leaves holes in the first layer");
+    assert!(after < before, "{after} input quads off hexes, {before} without the hole passes");
+    assert!(filled.front.front_resumes > plain.front.front_resumes);
+    assert!(hmorph_pipeline::hex_volume_pct(&filled.pyramids) > hmorph_pipeline::hex_volume_pct(&plain.pyramids));
+    let opts = hmorph_topo::ValidateOptions { finished: true, ..Default::default() };
+    assert!(hmorph_topo::validate_with(&filled.pyramids.mesh, &opts).is_empty());
+    assert!(
+        (volume(&filled.pyramids) - filled.pyramids.enclosed_volume).abs() < 1e-9 * filled.pyramids.enclosed_volume
+    );
 }

@@ -48,6 +48,8 @@ pub struct MeshArgs {
     pub tries: usize,
     /// Most times the front is resumed where the pyramids gave hexes back.
     pub resume_passes: usize,
+    /// Most passes after those that give back the hexes beside the first layer's holes too.
+    pub hole_passes: usize,
 }
 
 /// Seconds per stage (0 for a stage not run here).
@@ -83,8 +85,8 @@ pub struct MeshSummary {
     pub front_end: Option<&'static str>,
     /// Times the front ran again with fewer hexes because the pyramids could not finish its mesh.
     pub front_retries: usize,
-    /// Times the front was resumed where the pyramids had given hexes back, in the passes that
-    /// led to the mesh written.
+    /// Times the front was resumed where the pyramids had given hexes back or beside the holes
+    /// of the first layer, in the passes that led to the mesh written.
     pub front_resumes: usize,
     /// Nodes of the mesh written.
     pub nodes: usize,
@@ -250,6 +252,7 @@ fn mesh_one(
         limits: FrontLimits { max_hexes: args.max_hexes, deadline, ..FrontLimits::default() },
         global: args.global_smooth.then(GlobalOptions::default),
         resume_passes: args.resume_passes,
+        hole_passes: args.hole_passes,
     };
     let keep = args.snapshot_dir.is_some();
     let (snap, tries, chosen_try) = match input {
@@ -450,8 +453,8 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
         };
         let end = match s.front_resumes {
             0 => end.to_string(),
-            1 => format!("{end}, resumed once where the pyramids gave hexes back"),
-            n => format!("{end}, resumed {n} times where the pyramids gave hexes back"),
+            1 => format!("{end}, resumed once where hexes went back to tets"),
+            n => format!("{end}, resumed {n} times where hexes went back to tets"),
         };
         out!(
             "  front: {} hexes, {} proto-hexes tried, {} failed, {} seams ({} made planar), {} corners merged, \
