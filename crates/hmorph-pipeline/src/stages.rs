@@ -315,8 +315,8 @@ pub struct RunOptions {
 }
 
 /// The default of [`RunOptions::hole_passes`]. Over 36 tet meshes each (docs/pipeline.md), two
-/// such passes after the eight resume passes gain the generated plate with three holes 2.6
-/// points and cutblock 0.1, and cost nothing on a mesh whose first layer is whole; given back in
+/// such passes after the eight resume passes gain the generated plate with three holes 4.0
+/// points and cutblock 0.1, and none runs on a mesh whose first layer is whole; given back in
 /// every pass instead, the holes' hexes lose on cube_cyls (-1.8), whose holes are many.
 pub const HOLE_PASSES: usize = 2;
 
@@ -525,7 +525,15 @@ fn rerun_until_finished(
                 for _ in 0..opts.resume_passes {
                     let (f, p) = latest.as_ref().unwrap_or(&best);
                     let mut times = (0.0, 0.0);
-                    let again = resume_where_given_back(f, p, GiveBack::Refused, opts, &limits, &mut times, pyramids);
+                    let again = resume_where_given_back(
+                        f,
+                        p,
+                        GiveBack::WithFaceNeighbours,
+                        opts,
+                        &limits,
+                        &mut times,
+                        pyramids,
+                    );
                     seconds_front += times.0;
                     seconds_pyramids += times.1;
                     let Some(next) = again else { break };
@@ -541,7 +549,8 @@ fn rerun_until_finished(
                 for _ in 0..opts.hole_passes {
                     let mut times = (0.0, 0.0);
                     let (f, p) = &best;
-                    let again = resume_where_given_back(f, p, GiveBack::AlsoHoles, opts, &limits, &mut times, pyramids);
+                    let again =
+                        resume_where_given_back(f, p, GiveBack::AlsoBesideHoles, opts, &limits, &mut times, pyramids);
                     seconds_front += times.0;
                     seconds_pyramids += times.1;
                     let Some(next) = again else { break };
@@ -615,10 +624,11 @@ fn with_face_neighbours(mesh: &hmorph_topo::Mesh, hexes: &[u32]) -> Vec<u32> {
 /// What a resumed pass splits back into tets besides the hexes the pyramid stage gave back.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum GiveBack {
-    /// Those and the hexes sharing a face with them ([`with_face_neighbours`]).
-    Refused,
-    /// Those, and the hexes beside the first layer's holes ([`beside_first_layer_holes`]).
-    AlsoHoles,
+    /// Those and the hexes sharing a face with them ([`with_face_neighbours`]): a resume pass.
+    WithFaceNeighbours,
+    /// Those, and the hexes beside the first layer's holes ([`beside_first_layer_holes`]): a
+    /// hole pass (none where the first layer has no hole).
+    AlsoBesideHoles,
 }
 
 /// The hexes with an edge of an input quad that still faces tets, ascending. Such a quad is a
@@ -682,10 +692,15 @@ fn resume_where_given_back(
     let mut mesh = front.mesh.clone();
     let given_back = hexes_given_back(&mesh, &finished.mesh);
     let gone = match give_back {
-        GiveBack::Refused => with_face_neighbours(&mesh, &given_back),
-        GiveBack::AlsoHoles => {
+        GiveBack::WithFaceNeighbours => with_face_neighbours(&mesh, &given_back),
+        GiveBack::AlsoBesideHoles => {
+            // Without a hole, a hole pass would only be one more resume pass from the best.
+            let beside = beside_first_layer_holes(&mesh);
+            if beside.is_empty() {
+                return None;
+            }
             let mut all = with_face_neighbours(&mesh, &given_back);
-            all.extend(beside_first_layer_holes(&mesh));
+            all.extend(beside);
             all.sort_unstable();
             all.dedup();
             all
