@@ -606,7 +606,7 @@ fn with_face_neighbours(mesh: &hmorph_topo::Mesh, hexes: &[u32]) -> Vec<u32> {
         let v = mesh.hex(h).v;
         for &n in &v {
             for e in mesh.star(n) {
-                if e.kind() != hmorph_topo::mesh::ElemKind::Hex || e.slot() == h {
+                if e.kind() != ElemKind::Hex || e.slot() == h {
                     continue;
                 }
                 // Four shared nodes: a face (two hexes share at most one).
@@ -637,8 +637,9 @@ enum GiveBack {
 /// and the 74 holes' columns hold about all of their volume). The hexes round a hole are
 /// usually what made it: built from different sides, they lean their upright edges at a corner
 /// of the quad apart (a `Topology` failure), and the front, resumed without them, builds that
-/// part of the layer again in another order.
-fn beside_first_layer_holes(mesh: &hmorph_topo::Mesh) -> Vec<u32> {
+/// part of the layer again in another order. A hole with a node in a region kept free of hexes
+/// (`keep_out`, the reruns' balls) is left out: no hex can fill it.
+fn beside_first_layer_holes(mesh: &hmorph_topo::Mesh, keep_out: &[KeepOut]) -> Vec<u32> {
     let hex_with = |a: NodeId, b: NodeId| {
         mesh.star(a)
             .iter()
@@ -646,16 +647,13 @@ fn beside_first_layer_holes(mesh: &hmorph_topo::Mesh) -> Vec<u32> {
             .map(|e| e.slot())
     };
     let mut out = Vec::new();
-    for c in mesh.constraint_ids() {
+    for c in hmorph_pyramid::quads_facing_tets(mesh) {
         let cf = mesh.constraint(c);
         let (ConstraintKind::Boundary, Face::Quad(q)) = (cf.kind, cf.face) else { continue };
-        let on_a_hex = mesh
-            .star(q[0])
-            .iter()
-            .any(|e| e.kind() == ElemKind::Hex && q.iter().all(|n| mesh.hex(e.slot()).v.contains(n)));
-        if !on_a_hex {
-            out.extend((0..4).flat_map(|i| hex_with(q[i], q[(i + 1) % 4])));
+        if q.iter().any(|&n| KeepOut::any_contains(keep_out, mesh.pos(n))) {
+            continue;
         }
+        out.extend((0..4).flat_map(|i| hex_with(q[i], q[(i + 1) % 4])));
     }
     out.sort_unstable();
     out.dedup();
@@ -695,7 +693,7 @@ fn resume_where_given_back(
         GiveBack::WithFaceNeighbours => with_face_neighbours(&mesh, &given_back),
         GiveBack::AlsoBesideHoles => {
             // Without a hole, a hole pass would only be one more resume pass from the best.
-            let beside = beside_first_layer_holes(&mesh);
+            let beside = beside_first_layer_holes(&mesh, &limits.keep_out);
             if beside.is_empty() {
                 return None;
             }
@@ -851,14 +849,14 @@ mod tests {
         let front = front_stage(tets, &opts.front, &opts.limits, &mut |_| {}).unwrap();
         let mut mesh = front.mesh;
         assert_eq!(mesh.hex_count(), 64);
-        assert!(beside_first_layer_holes(&mesh).is_empty(), "no hole in an all-hex mesh");
+        assert!(beside_first_layer_holes(&mesh, &[]).is_empty(), "no hole in an all-hex mesh");
         let fixed = |m: &hmorph_topo::Mesh, n: NodeId| m.node(n).tag == NodeTag::Boundary;
         // A hex with four input nodes has one face on the surface and no node on a cube edge.
         let h = mesh.hex_ids().find(|&h| mesh.hex(h).v.iter().filter(|&&n| fixed(&mesh, n)).count() == 4).unwrap();
         let v = mesh.hex(h).v;
         let quad = HEX_FACES.iter().map(|f| f.map(|i| v[i])).find(|q| q.iter().all(|&n| fixed(&mesh, n))).unwrap();
         hmorph_pyramid::dissolve_hex(&mut mesh, h).unwrap();
-        let beside = beside_first_layer_holes(&mesh);
+        let beside = beside_first_layer_holes(&mesh, &[]);
         assert_eq!(beside.len(), 4, "{beside:?}");
         let mut edges_taken = [false; 4];
         for &g in &beside {
@@ -870,6 +868,9 @@ mod tests {
             edges_taken[i] = true;
         }
         assert_eq!(edges_taken, [true; 4], "one hex on each edge");
+        // Kept free of hexes (a rerun's ball round it), the hole is left out: no hex can fill it.
+        let ball = KeepOut::around(&quad.map(|n| mesh.pos(n)), KEEP_OUT_GROWTH);
+        assert!(beside_first_layer_holes(&mesh, &[ball]).is_empty());
     }
 
     #[test]
@@ -910,7 +911,9 @@ mod tests {
         use hmorph_topo::mesh::HEX_FACES;
         let surface = check_surface(cube(4, 1.0), "cube").unwrap();
         let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
-        let opts = RunOptions::default();
+        // The rerun alone: a hole pass after it (the rerun leaves holes beside the ball) would
+        // add its hexes to the report's.
+        let opts = RunOptions { hole_passes: 0, ..RunOptions::default() };
         let full = front_stage(tets.clone(), &opts.front, &opts.limits, &mut |_| {}).unwrap();
         let made = full.front.as_ref().unwrap().hexes as usize;
         // The bottom face of the first hex: a quad on the cube's surface.
@@ -924,9 +927,8 @@ mod tests {
         for h in m.hex_ids() {
             assert!(m.hex(h).v.iter().all(|&n| !ball.contains(m.pos(n))), "hex {h} has a node in the kept-out ball");
         }
-        // The mesh's hexes: the report counts the hexes of every pass after the rerun too.
         let again = done.front.front.as_ref().unwrap();
-        assert!(m.hex_count() > 0 && m.hex_count() < made, "{} of {made} hexes", m.hex_count());
+        assert!(again.hexes > 0 && (again.hexes as usize) < made, "{} of {made} hexes", again.hexes);
         assert!(again.failures.get(&hmorph_front::FailReason::KeptOut).is_some_and(|&n| n > 0));
         assert!(stage_violations(&done.pyramids).is_empty());
     }
