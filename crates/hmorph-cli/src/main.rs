@@ -64,6 +64,10 @@ enum Command {
         /// everywhere, the paper's field; 0.2 to 0.5 for large models).
         #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
         grading: f64,
+        /// Seed an interior node this many local quad sizes inward of each smooth surface node
+        /// before the refinement (what `mesh` does for its front); 0, the default, seeds none.
+        #[arg(long, default_value_t = 0.0, value_parser = parse_first_layer)]
+        first_layer: f64,
     },
     /// Mesh closed quad surfaces: the tet mesh, the advancing front that forms hexes, and the
     /// pyramids that make the mesh conform. With several surfaces, OUTPUT is a directory and they
@@ -119,6 +123,11 @@ enum Command {
         /// everywhere, the paper's field; 0.2 to 0.5 for large models).
         #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
         grading: f64,
+        /// Seed an interior node this many local quad sizes inward of each smooth surface node
+        /// before the refinement: the front takes them as its first layer's top nodes; 0 seeds
+        /// none.
+        #[arg(long, default_value_t = hmorph_recover::refine::FIRST_LAYER, value_parser = parse_first_layer)]
+        first_layer: f64,
         /// Run the pipeline from this many tet meshes (refinement radius factors around the
         /// default, in parallel) and keep the final mesh with the largest hex share by volume; 1
         /// runs it once. The front's result depends on the exact tet mesh (docs/pipeline.md).
@@ -161,8 +170,8 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Check { surface, json, merge_tolerance } => commands::check::run(&surface, json, merge_tolerance),
         Command::Quality { mesh, json } => commands::quality::run(&mesh, json),
         Command::Convert { input, output } => commands::convert::run(&input, &output),
-        Command::Tetmesh { surface, output, json, grading } => {
-            commands::tetmesh::run(&surface, &output, json, &tet_options(grading))
+        Command::Tetmesh { surface, output, json, grading, first_layer } => {
+            commands::tetmesh::run(&surface, &output, json, &tet_options(grading, first_layer))
         }
         Command::Mesh {
             surfaces,
@@ -179,6 +188,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
             format,
             jobs,
             grading,
+            first_layer,
             tries,
             resume_passes,
             hole_passes,
@@ -188,7 +198,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
                 None => surfaces.into_iter().map(commands::mesh::Input::Surface).collect(),
             };
             let args = commands::mesh::MeshArgs {
-                tet: tet_options(grading),
+                tet: tet_options(grading, first_layer),
                 max_hexes,
                 time_limit: time_limit.map(std::time::Duration::from_secs_f64),
                 stop_after: if no_global_smooth { stop_after.min(Stage::Pyramids) } else { stop_after },
@@ -210,9 +220,9 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
     }
 }
 
-/// The tet stage's settings for a grading rate.
-fn tet_options(grading: f64) -> TetMeshOptions {
-    TetMeshOptions { refine: RefineOptions { grading, ..RefineOptions::default() } }
+/// The tet stage's settings for a grading rate and a first-layer offset.
+fn tet_options(grading: f64, first_layer: f64) -> TetMeshOptions {
+    TetMeshOptions { refine: RefineOptions { grading, first_layer, ..RefineOptions::default() } }
 }
 
 /// A stage name as `--stop-after` takes it.
@@ -237,6 +247,16 @@ fn parse_grading(s: &str) -> Result<f64, String> {
         Ok(g)
     } else {
         Err(format!("the grading must be a finite number of at least 0, not {s}"))
+    }
+}
+
+/// A first-layer offset in local quad sizes: finite, 0 (no seeds) or from 0.25 to 2.
+fn parse_first_layer(s: &str) -> Result<f64, String> {
+    let f: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if f == 0.0 || (0.25..=2.0).contains(&f) {
+        Ok(f)
+    } else {
+        Err(format!("the first layer must be 0 or from 0.25 to 2 quad sizes, not {s}"))
     }
 }
 

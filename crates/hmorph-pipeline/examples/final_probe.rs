@@ -11,7 +11,6 @@
 //! measure a change of option against the defaults without building anything else.
 
 use hmorph_pipeline::{read_surface, run_to, tetmesh_stage, RunOptions, Stage};
-use hmorph_recover::refine::RefineOptions;
 use hmorph_recover::TetMeshOptions;
 use hmorph_topo::quality::hex_volume;
 use std::path::Path;
@@ -44,7 +43,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }
             }
             let _done = Done(rf, t0);
-            let refine = RefineOptions { radius_factor: rf, ..RefineOptions::default() };
+            // `PROBE_FL`: the first layer's offset (default `TetMeshOptions::for_front`'s).
+            let mut refine = TetMeshOptions::for_front().refine;
+            refine.radius_factor = rf;
+            if let Some(f) = std::env::var("PROBE_FL").ok().and_then(|v| v.parse().ok()) {
+                refine.first_layer = f;
+            }
             let tets = tetmesh_stage(&surface, &TetMeshOptions { refine }).map_err(|e| e.to_string())?;
             // `PROBE_RESUME`: the resume passes (default `RunOptions`'s).
             let mut opts = RunOptions::default();

@@ -22,7 +22,7 @@ pub const MAGIC: &[u8; 8] = b"HMORPHSN";
 
 /// The snapshot format this build reads and writes; bumped whenever [`Snapshot`] or a type in it
 /// changes shape.
-pub const FORMAT_VERSION: u32 = 13;
+pub const FORMAT_VERSION: u32 = 14;
 
 /// Why the front stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

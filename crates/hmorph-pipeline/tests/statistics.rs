@@ -99,7 +99,8 @@ fn pinned(report: &impl Serialize) -> Value {
 fn pin_every_stage(name: &str) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
     let surface = read_surface(&path).expect("bundled fixture");
-    let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+    // The tet mesh `hmorph mesh` makes for the front: with the first layer seeded.
+    let tets = tetmesh_stage(&surface, &hmorph_recover::TetMeshOptions::for_front()).unwrap();
     let mut stages = BTreeMap::new();
     stages.insert("1_tetmesh", stage_stats(&tets, pinned(&tets.tetmesh), name));
     // The front and the pyramids as the pipeline runs them: where the pyramids leave a quad

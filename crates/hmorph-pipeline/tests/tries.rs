@@ -87,12 +87,13 @@ fn one_thread_or_many_the_same_try_is_kept() {
     assert_eq!(stages, Stage::ALL.to_vec());
 }
 
-/// Every try's radius factor, hexes and share, pinned per fixture: a change of the tries, or of
-/// any stage, is a diff a reviewer sees.
+/// Every try's radius factor, hexes and share, pinned per fixture, from the tet meshes `hmorph
+/// mesh` makes (first layer seeded): a change of the tries, or of any stage, is a diff a
+/// reviewer sees.
 fn pin_tries(name: &str) {
     let surface = fixture(name);
     let tries =
-        run_tries(&surface, &TetMeshOptions::default(), &RunOptions::default(), Stage::Smooth, 4, false, &|_, _| {})
+        run_tries(&surface, &TetMeshOptions::for_front(), &RunOptions::default(), Stage::Smooth, 4, false, &|_, _| {})
             .unwrap();
     let rows: Vec<String> = tries
         .outcomes

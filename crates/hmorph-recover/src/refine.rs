@@ -31,6 +31,13 @@ pub struct RefineOptions {
     /// part fills with larger tets (a size field graded at rate `g`). `0` (the default) is the
     /// paper's field: the boundary sizes interpolated linearly, the local quad size everywhere.
     pub grading: f64,
+    /// The first layer of interior nodes seeded before the refinement: each surface node whose
+    /// faces lie within 30 degrees of their mean normal gets an interior node at `first_layer`
+    /// times its size along the inward normal (see [`seed_first_layer`]); `0`, the default of the
+    /// stage on its own, seeds none. The pipeline's front asks for [`FIRST_LAYER`]
+    /// ([`TetMeshOptions::for_front`](crate::TetMeshOptions::for_front)).
+    #[serde(default)]
+    pub first_layer: f64,
 }
 
 impl Default for RefineOptions {
@@ -41,6 +48,7 @@ impl Default for RefineOptions {
             max_nodes_factor: 20,
             max_sweeps: 30,
             grading: 0.0,
+            first_layer: 0.0,
         }
     }
 }
@@ -190,6 +198,107 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
         }
         if this_sweep == 0 {
             break;
+        }
+    }
+    added
+}
+
+/// The [`RefineOptions::first_layer`] of a tet mesh for the front: seeds 0.7 local quad sizes
+/// inward. Over 36 tet meshes per surface the final hex share rose by 1.5 (blocky), 0.7
+/// (cutblock), 1.6 (cube_cyls) and 0.2 (generated plate and 8-cube) points against no seeds;
+/// 0.6, 0.8 and 1.0 gained less, 1.2 lost (docs/tetmesh.md). The stage on its own seeds none:
+/// the thin layer of tets under the seeds lowers its mean scaled Jacobian (cube_cyls 0.595 ->
+/// 0.553, under TetGen's 0.565) and, on cube_cyls_fine, leaves three flat tets at a quad with a
+/// 168 degree corner (1.6 degrees) where the nodes next to flat tets found no room.
+pub const FIRST_LAYER: f64 = 0.7;
+
+/// Faces at a surface node whose unit normals all lie within this angle (radians) of the node's
+/// mean normal make the node smooth enough to seed a first-layer node from (30 degrees).
+const SMOOTH_NODE_ANGLE: f64 = std::f64::consts::FRAC_PI_6;
+
+/// Seeds the first layer of interior nodes: for each smooth surface node `n` (its faces within 30
+/// degrees of their mean normal), the point `n - factor * size(n) * normal(n)` (the normal
+/// outward, area-weighted), inserted Delaunay-style within the constraints where it lies inside
+/// the tets and at least `min_distance_factor` times the size from every surface node, every
+/// seed already placed and every node of the tet that holds it. Seeds are tried in node order,
+/// so the result is deterministic; where two nodes' seeds coincide (the faces of a box meet at an
+/// edge, each face's nodes next to it seed the same point) the first one stands.
+///
+/// Why: the front's first layer takes its top nodes from the tet stage's interior nodes nearest
+/// each base corner's upright direction (3.8.1). With the refinement's nodes alone those are
+/// scattered, so the hexes at one surface node pick different tops and leave holes in the first
+/// layer (docs/front.md, "Where the first layer is missing"). A node one quad size inward of each
+/// surface node is the top every hex at that node would want. The paper allows any boundary
+/// conforming tet mesher here (3.3: "an advancing front scheme"), and an advancing front places
+/// just such a layer. Returns how many nodes were added.
+pub fn seed_first_layer(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    surface: &SurfaceMesh,
+    size: &mut Vec<f64>,
+    factor: f64,
+    min_distance_factor: f64,
+) -> usize {
+    if factor <= 0.0 {
+        return 0;
+    }
+    let np = surface.points.len();
+    let mut normal = vec![DVec3::ZERO; np];
+    let mut faces_at: Vec<Vec<DVec3>> = vec![Vec::new(); np];
+    for f in &surface.faces {
+        let n = f.nodes();
+        let c = n.iter().map(|&i| surface.points[i as usize]).sum::<DVec3>() / n.len() as f64;
+        let mut a = DVec3::ZERO;
+        for i in 0..n.len() {
+            a += (surface.points[n[i] as usize] - c).cross(surface.points[n[(i + 1) % n.len()] as usize] - c);
+        }
+        let unit = a.normalize_or_zero();
+        for &i in n {
+            normal[i as usize] += a;
+            faces_at[i as usize].push(unit);
+        }
+    }
+    let surface_tree: RTree<[f64; 3]> = RTree::bulk_load(surface.points.iter().map(|p| p.to_array()).collect());
+    let mut seeds: RTree<[f64; 3]> = RTree::new();
+    let cos_smooth = SMOOTH_NODE_ANGLE.cos();
+    let mut kernel = Inserter::default();
+    let mut added = 0;
+    for n in 0..np {
+        let m = normal[n].normalize_or_zero();
+        let h = size.get(n).copied().unwrap_or(0.0);
+        if m == DVec3::ZERO || h <= 0.0 || faces_at[n].iter().any(|u| u.dot(m) < cos_smooth) {
+            continue;
+        }
+        let x = surface.points[n];
+        let p = x - m * (factor * h);
+        let min_d = min_distance_factor * h;
+        let min_d2 = min_d * min_d;
+        if !p.is_finite()
+            || surface_tree
+                .nearest_neighbor(&p.to_array())
+                .is_some_and(|q| DVec3::from_array(*q).distance_squared(p) < min_d2)
+            || seeds.nearest_neighbor(&p.to_array()).is_some_and(|q| DVec3::from_array(*q).distance_squared(p) < min_d2)
+        {
+            continue;
+        }
+        let id = n as NodeId;
+        let Some(start) = mesh.tets_around(id).next() else {
+            continue;
+        };
+        let Ok(Location::Tet(holder)) = locate_by_walk(mesh, p, start) else {
+            continue;
+        };
+        if mesh.tet(holder).v.iter().any(|&v| mesh.pos(v).distance_squared(p) < min_d2) {
+            continue;
+        }
+        if let Ok((new, _)) = kernel.insert(mesh, p, holder) {
+            if size.len() <= new as usize {
+                size.resize(new as usize + 1, 0.0);
+            }
+            size[new as usize] = h;
+            seeds.insert(p.to_array());
+            ops.counters.insert += 1;
+            added += 1;
         }
     }
     added

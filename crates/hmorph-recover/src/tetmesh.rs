@@ -51,8 +51,12 @@ pub struct TetMeshReport {
     pub seconds_recovery: f64,
     /// Seconds for exterior removal.
     pub seconds_exterior: f64,
-    /// Interior nodes added by refinement to match the size field.
+    /// Interior nodes added to match the size field (3.3): the first layer's seeds and the
+    /// refinement's nodes.
     pub interior_nodes: usize,
+    /// Of those, the first layer's seeds ([`crate::refine::seed_first_layer`]).
+    #[serde(default)]
+    pub first_layer_nodes: usize,
     /// Seconds for refinement.
     pub seconds_refinement: f64,
     /// Flips applied by the quality pass.
@@ -112,6 +116,17 @@ pub struct TetMeshOptions {
     /// keeps the local quad size everywhere (the paper's field); a large model's interior takes
     /// far fewer tets at `0.2` to `0.5`.
     pub refine: crate::refine::RefineOptions,
+}
+
+impl TetMeshOptions {
+    /// The settings of a tet mesh for the advancing front: the defaults with the first layer of
+    /// interior nodes seeded ([`crate::refine::FIRST_LAYER`] quad sizes inward of each smooth
+    /// surface node), which the front takes as its first layer's top nodes. What `hmorph mesh`
+    /// uses; `hmorph tetmesh` and [`TetMeshOptions::default`] seed none.
+    pub fn for_front() -> TetMeshOptions {
+        let refine = crate::refine::RefineOptions { first_layer: crate::refine::FIRST_LAYER, ..Default::default() };
+        TetMeshOptions { refine }
+    }
 }
 
 /// [`tetmesh`] with settings.
@@ -190,7 +205,16 @@ fn refine_and_improve(
             .collect();
         size[n as usize] = if nb.is_empty() { 0.0 } else { nb.iter().sum::<f64>() / nb.len() as f64 };
     }
-    report.interior_nodes = crate::refine::refine(mesh, ops, &mut size, &opts.refine);
+    let seeded = crate::refine::seed_first_layer(
+        mesh,
+        ops,
+        surface,
+        &mut size,
+        opts.refine.first_layer,
+        opts.refine.min_distance_factor,
+    );
+    report.first_layer_nodes = seeded;
+    report.interior_nodes = seeded + crate::refine::refine(mesh, ops, &mut size, &opts.refine);
     report.seconds_refinement = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let flips = crate::improve::ImproveOptions::default();
@@ -454,4 +478,55 @@ fn recover_face(
         }
         Ok(stats)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmorph_topo::surface::{generate::cube, prepare_surface, CheckOptions};
+
+    /// The first layer on the 4 x 4 x 4 unit cube's recovered tets (no interior node yet): each
+    /// node inside a face seeds the lattice point a quad size inward of it, and the seeds of two
+    /// faces meeting at an edge fall on one point, so they are exactly the 26 lattice points next
+    /// to the surface (the 27 inner ones but the centre, two quad sizes from every face). Edge
+    /// and corner nodes, whose faces are 90 degrees apart, seed none.
+    #[test]
+    fn the_first_layer_seeds_the_lattice_points_next_to_a_cubes_faces() {
+        let p = prepare_surface(cube(4, 1.0), &CheckOptions::default()).unwrap();
+        let volume = p.report.enclosed_volume;
+        let mut delaunay = mesh_of_surface(&p.mesh, volume);
+        let nodes: Vec<NodeId> = (0..p.mesh.points.len() as NodeId).collect();
+        let (corners, _) = delaunay_of_nodes(&mut delaunay, &nodes, 0.5).unwrap();
+        let mut ops = TetOps::default();
+        let (mut mesh, _, _) = tetmesh_once(&p.mesh, volume, delaunay, &corners, &mut ops, &[], false).unwrap();
+        let surface_nodes = p.mesh.points.len() as NodeId;
+        assert_eq!(mesh.node_count(), surface_nodes as usize);
+        let mut size = crate::refine::surface_sizes(&p.mesh);
+        let seeded = crate::refine::seed_first_layer(&mut mesh, &mut ops, &p.mesh, &mut size, 1.0, 0.6);
+        assert_eq!(seeded, 26);
+        assert!(hmorph_topo::validate(&mesh).is_empty());
+        let mut points: Vec<[u32; 3]> = mesh
+            .node_ids()
+            .filter(|&n| n >= surface_nodes)
+            .map(|n| {
+                let q = mesh.pos(n) * 4.0;
+                assert_eq!(q, q.round(), "a seed off the lattice: {}", mesh.pos(n));
+                [q.x as u32, q.y as u32, q.z as u32]
+            })
+            .collect();
+        points.sort_unstable();
+        let mut expected: Vec<[u32; 3]> = Vec::new();
+        for i in 1..=3 {
+            for j in 1..=3 {
+                for k in 1..=3 {
+                    if [i, j, k] != [2, 2, 2] {
+                        expected.push([i, j, k]);
+                    }
+                }
+            }
+        }
+        assert_eq!(points, expected);
+        // Each seed has the size of the node it came from.
+        assert!(mesh.node_ids().filter(|&n| n >= surface_nodes).all(|n| size[n as usize] == 0.25));
+    }
 }

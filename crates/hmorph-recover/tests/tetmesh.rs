@@ -205,3 +205,25 @@ fn grading_coarsens_the_interior_only() {
     assert!(g_deep > 1.5 * u_deep, "deep tets: graded {g_deep} against uniform {u_deep}");
     assert!(g_surf < 1.2 * u_surf, "surface tets: graded {g_surf} against uniform {u_surf}");
 }
+
+/// The first layer through the whole stage (`RefineOptions::first_layer`) on the 4 x 4 x 4 unit
+/// cube: the 26 seeds (the lattice points next to the surface, `refine::tests`) counted, the
+/// surface kept, the mesh valid; none when off.
+#[test]
+fn the_first_layer_seeds_26_nodes_in_a_4_x_4_x_4_cube() {
+    use hmorph_recover::refine::RefineOptions;
+    use hmorph_recover::{tetmesh_with, TetMeshOptions};
+    let p = prepare_surface(hmorph_topo::surface::generate::cube(4, 1.0), &CheckOptions::default()).unwrap();
+    let run = |first_layer: f64| {
+        let opts = TetMeshOptions { refine: RefineOptions { first_layer, ..Default::default() } };
+        tetmesh_with(&p.mesh, p.report.enclosed_volume, &mut TetOps::default(), &opts).unwrap()
+    };
+    let (mesh, report) = run(1.0);
+    assert!(validate(&mesh).is_empty());
+    assert_eq!(report.first_layer_nodes, 26);
+    assert!(report.interior_nodes >= report.first_layer_nodes);
+    let surface_nodes = p.mesh.points.len() as u32;
+    assert!((0..surface_nodes).all(|n| mesh.pos(n) == p.mesh.points[n as usize]));
+    assert_eq!(run(0.0).1.first_layer_nodes, 0);
+    assert_eq!(hmorph_recover::TetMeshOptions::for_front().refine.first_layer, hmorph_recover::refine::FIRST_LAYER);
+}
