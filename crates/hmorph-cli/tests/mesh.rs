@@ -311,13 +311,13 @@ fn tries_are_listed_in_the_report_and_the_best_is_written() {
     let tries = r["tries"].as_array().unwrap();
     assert_eq!(tries.len(), 4, "four by default");
     assert_eq!(r["chosen_try"], 0);
-    // Cutblock's second tet mesh gives a better mesh than its first: that try is kept, the report
+    // Blocky's second tet mesh gives a better mesh than its first: that try is kept, the report
     // says so, and its tet snapshot resumes to the same mesh, byte for byte.
-    let (blocky, snap) = (dir.path().join("cutblock.vtu"), dir.path().join("snap"));
-    let blocky_report = dir.path().join("cutblock.json");
+    let (blocky, snap) = (dir.path().join("blocky.vtu"), dir.path().join("snap"));
+    let blocky_report = dir.path().join("blocky.json");
     ok(&hmorph(&[
         "mesh",
-        &fixture("cutblock.obj"),
+        &fixture("blocky.obj"),
         "-o",
         s(&blocky),
         "--report",

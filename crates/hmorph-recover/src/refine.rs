@@ -213,22 +213,31 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
 pub const FIRST_LAYER: f64 = 0.7;
 
 /// Faces at a surface node whose unit normals all lie within this angle (radians) of the node's
-/// mean normal make the node smooth enough to seed a first-layer node from (30 degrees).
+/// mean normal make the node smooth (30 degrees); on a feature node, faces within it of a group's
+/// mean normal make one group.
 const SMOOTH_NODE_ANGLE: f64 = std::f64::consts::FRAC_PI_6;
 
-/// Seeds the first layer of interior nodes: for each smooth surface node `n` (its faces within 30
-/// degrees of their mean normal), the point `n - factor * size(n) * normal(n)` (the normal
-/// outward, area-weighted), inserted Delaunay-style within the constraints where it lies inside
-/// the tets and at least `min_distance_factor` times the size from every surface node, every
-/// seed already placed and every node of the tet that holds it. Seeds are tried in node order,
-/// so the result is deterministic; where two nodes' seeds coincide (the faces of a box meet at an
-/// edge, each face's nodes next to it seed the same point) the first one stands.
+/// Seeds the first layer of interior nodes, `factor` times a surface node's size inward of it:
+///
+/// - first, for each smooth surface node `n` (its faces within 30 degrees of their mean normal),
+///   the point `n - factor * size(n) * normal(n)`, the normal outward and area-weighted;
+/// - then, for each feature node, its faces grouped by normal (each within 30 degrees of its
+///   group's mean), the point along each group's inward normal and, with two groups or more,
+///   along the sum of their unit normals: at a concave edge these are the inner corners of the
+///   hexes on either face and of the hex between them; at a convex edge they fall on the
+///   surface's own nodes or beside the face nodes' seeds, and the checks below drop them.
+///
+/// A seed is inserted Delaunay-style within the constraints where it lies inside the tets and at
+/// least `min_distance_factor` times the size from every surface node, every seed already placed
+/// and every node of the tet that holds it. Seeds are tried in that order, node by node, so the
+/// result is deterministic; where two seeds coincide (the face nodes on either side of a box's
+/// edge seed the same point) the first one stands.
 ///
 /// Why: the front's first layer takes its top nodes from the tet stage's interior nodes nearest
-/// each base corner's upright direction (3.8.1). With the refinement's nodes alone those are
-/// scattered, so the hexes at one surface node pick different tops and leave holes in the first
-/// layer (docs/front.md, "Where the first layer is missing"). A node one quad size inward of each
-/// surface node is the top every hex at that node would want. The paper allows any boundary
+/// each base corner's upright direction (3.8.1). With the refinement's nodes alone those lie
+/// anywhere, so the hexes at one surface node pick different tops and leave holes in the first
+/// layer (docs/front.md, "Where the first layer is missing"). A node a layer's height inward of
+/// each surface node is the top every hex at that node wants. The paper allows any boundary
 /// conforming tet mesher here (3.3: "an advancing front scheme"), and an advancing front places
 /// just such a layer. Returns how many nodes were added.
 pub fn seed_first_layer(
@@ -263,43 +272,80 @@ pub fn seed_first_layer(
     let cos_smooth = SMOOTH_NODE_ANGLE.cos();
     let mut kernel = Inserter::default();
     let mut added = 0;
-    for n in 0..np {
-        let m = normal[n].normalize_or_zero();
-        let h = size.get(n).copied().unwrap_or(0.0);
-        if m == DVec3::ZERO || h <= 0.0 || faces_at[n].iter().any(|u| u.dot(m) < cos_smooth) {
-            continue;
-        }
-        let x = surface.points[n];
-        let p = x - m * (factor * h);
-        let min_d = min_distance_factor * h;
-        let min_d2 = min_d * min_d;
-        if !p.is_finite()
-            || surface_tree
-                .nearest_neighbor(&p.to_array())
-                .is_some_and(|q| DVec3::from_array(*q).distance_squared(p) < min_d2)
-            || seeds.nearest_neighbor(&p.to_array()).is_some_and(|q| DVec3::from_array(*q).distance_squared(p) < min_d2)
-        {
-            continue;
-        }
-        let id = n as NodeId;
-        let Some(start) = mesh.tets_around(id).next() else {
-            continue;
-        };
-        let Ok(Location::Tet(holder)) = locate_by_walk(mesh, p, start) else {
-            continue;
-        };
-        if mesh.tet(holder).v.iter().any(|&v| mesh.pos(v).distance_squared(p) < min_d2) {
-            continue;
-        }
-        if let Ok((new, _)) = kernel.insert(mesh, p, holder) {
-            if size.len() <= new as usize {
-                size.resize(new as usize + 1, 0.0);
+    let mut dirs: Vec<DVec3> = Vec::new();
+    // (running sum, unit mean) of each group of a feature node's face normals.
+    let mut groups: Vec<(DVec3, DVec3)> = Vec::new();
+    for feature_pass in [false, true] {
+        for n in 0..np {
+            let mean = normal[n].normalize_or_zero();
+            let h = size.get(n).copied().unwrap_or(0.0);
+            if mean == DVec3::ZERO || h <= 0.0 {
+                continue;
             }
-            size[new as usize] = h;
-            seeds.insert(p.to_array());
-            ops.counters.insert += 1;
-            added += 1;
+            let smooth = faces_at[n].iter().all(|u| u.dot(mean) >= cos_smooth);
+            dirs.clear();
+            if !feature_pass && smooth {
+                dirs.push(mean);
+            } else if feature_pass && !smooth {
+                groups.clear();
+                for &u in &faces_at[n] {
+                    match groups.iter_mut().find(|g| g.1.dot(u) >= cos_smooth) {
+                        Some(g) => {
+                            g.0 += u;
+                            g.1 = g.0.normalize_or_zero();
+                        }
+                        None => groups.push((u, u)),
+                    }
+                }
+                dirs.extend(groups.iter().map(|g| g.1));
+                if groups.len() >= 2 {
+                    dirs.push(groups.iter().map(|g| g.1).sum::<DVec3>());
+                }
+            }
+            for &d in &dirs {
+                let p = surface.points[n] - d * (factor * h);
+                if let Some(new) =
+                    try_seed(mesh, &mut kernel, n as NodeId, p, min_distance_factor * h, &surface_tree, &seeds)
+                {
+                    if size.len() <= new as usize {
+                        size.resize(new as usize + 1, 0.0);
+                    }
+                    size[new as usize] = h;
+                    seeds.insert(p.to_array());
+                    ops.counters.insert += 1;
+                    added += 1;
+                }
+            }
         }
     }
     added
+}
+
+/// One seed of [`seed_first_layer`] from surface node `from`: inserted at `p` if that lies inside
+/// the tets and at least `min_d` from every surface node, every seed so far and the nodes of the
+/// tet that holds it; the new node.
+fn try_seed(
+    mesh: &mut Mesh,
+    kernel: &mut Inserter,
+    from: NodeId,
+    p: DVec3,
+    min_d: f64,
+    surface: &RTree<[f64; 3]>,
+    seeds: &RTree<[f64; 3]>,
+) -> Option<NodeId> {
+    let min_d2 = min_d * min_d;
+    let near = |tree: &RTree<[f64; 3]>| {
+        tree.nearest_neighbor(&p.to_array()).is_some_and(|q| DVec3::from_array(*q).distance_squared(p) < min_d2)
+    };
+    if !p.is_finite() || near(surface) || near(seeds) {
+        return None;
+    }
+    let start = mesh.tets_around(from).next()?;
+    let Ok(Location::Tet(holder)) = locate_by_walk(mesh, p, start) else {
+        return None;
+    };
+    if mesh.tet(holder).v.iter().any(|&v| mesh.pos(v).distance_squared(p) < min_d2) {
+        return None;
+    }
+    kernel.insert(mesh, p, holder).ok().map(|(new, _)| new)
 }

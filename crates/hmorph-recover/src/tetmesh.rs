@@ -490,19 +490,26 @@ mod tests {
     /// faces meeting at an edge fall on one point, so they are exactly the 26 lattice points next
     /// to the surface (the 27 inner ones but the centre, two quad sizes from every face). Edge
     /// and corner nodes, whose faces are 90 degrees apart, seed none.
-    #[test]
-    fn the_first_layer_seeds_the_lattice_points_next_to_a_cubes_faces() {
-        let p = prepare_surface(cube(4, 1.0), &CheckOptions::default()).unwrap();
+    /// The recovered tets of `surface` (no interior node yet) and the surface itself.
+    fn bare_tets(surface: SurfaceMesh) -> (Mesh, SurfaceMesh) {
+        let p = prepare_surface(surface, &CheckOptions::default()).unwrap();
         let volume = p.report.enclosed_volume;
         let mut delaunay = mesh_of_surface(&p.mesh, volume);
         let nodes: Vec<NodeId> = (0..p.mesh.points.len() as NodeId).collect();
         let (corners, _) = delaunay_of_nodes(&mut delaunay, &nodes, 0.5).unwrap();
         let mut ops = TetOps::default();
-        let (mut mesh, _, _) = tetmesh_once(&p.mesh, volume, delaunay, &corners, &mut ops, &[], false).unwrap();
-        let surface_nodes = p.mesh.points.len() as NodeId;
-        assert_eq!(mesh.node_count(), surface_nodes as usize);
-        let mut size = crate::refine::surface_sizes(&p.mesh);
-        let seeded = crate::refine::seed_first_layer(&mut mesh, &mut ops, &p.mesh, &mut size, 1.0, 0.6);
+        let (mesh, _, _) = tetmesh_once(&p.mesh, volume, delaunay, &corners, &mut ops, &[], false).unwrap();
+        assert_eq!(mesh.node_count(), p.mesh.points.len());
+        (mesh, p.mesh)
+    }
+
+    #[test]
+    fn the_first_layer_seeds_the_lattice_points_next_to_a_cubes_faces() {
+        let (mut mesh, surface) = bare_tets(cube(4, 1.0));
+        let mut ops = TetOps::default();
+        let surface_nodes = surface.points.len() as NodeId;
+        let mut size = crate::refine::surface_sizes(&surface);
+        let seeded = crate::refine::seed_first_layer(&mut mesh, &mut ops, &surface, &mut size, 1.0, 0.6);
         assert_eq!(seeded, 26);
         assert!(hmorph_topo::validate(&mesh).is_empty());
         let mut points: Vec<[u32; 3]> = mesh
@@ -528,5 +535,50 @@ mod tests {
         assert_eq!(points, expected);
         // Each seed has the size of the node it came from.
         assert!(mesh.node_ids().filter(|&n| n >= surface_nodes).all(|n| size[n as usize] == 0.25));
+    }
+
+    /// At a concave edge the feature nodes seed too: a 6 x 6 x 6 block of unit cells with a
+    /// 3 x 6 x 3 notch cut away has a concave edge along y at x = z = 3. Each of its nodes at
+    /// y = 2, 3, 4 (those two or more cells from the ends, where the end faces' own seeds at
+    /// y = 0.7 and 5.3 are not in the way) seeds the inner corners of the hexes on either face,
+    /// `(3, y, 2.3)` and `(2.3, y, 3)`, and of the hex between them, `(2.3, y, 2.3)` (0.7 cell
+    /// inward along each face's normal and along their sum). The convex edges and corners seed
+    /// nothing of their own: every other seed is a smooth node's, 0.7 along one axis from a face
+    /// node.
+    #[test]
+    fn a_concave_edge_seeds_the_corners_of_the_three_hexes_round_it() {
+        let mut cells = Vec::new();
+        for i in 0..6 {
+            for j in 0..6 {
+                for k in 0..6 {
+                    if !(i >= 3 && k >= 3) {
+                        cells.push([i, j, k]);
+                    }
+                }
+            }
+        }
+        let (mut mesh, surface) = bare_tets(hmorph_topo::surface::generate::voxel_surface(&cells));
+        let surface_nodes = surface.points.len() as NodeId;
+        let mut size = crate::refine::surface_sizes(&surface);
+        let seeded = crate::refine::seed_first_layer(&mut mesh, &mut TetOps::default(), &surface, &mut size, 0.7, 0.6);
+        assert!(hmorph_topo::validate(&mesh).is_empty());
+        let seeds: Vec<DVec3> = mesh.node_ids().filter(|&n| n >= surface_nodes).map(|n| mesh.pos(n)).collect();
+        assert_eq!(seeds.len(), seeded);
+        let at = |q: DVec3| seeds.iter().filter(|p| p.distance(q) < 1e-9).count();
+        let between = |p: &DVec3| (p.x - 2.3).abs() < 1e-9 && (p.z - 2.3).abs() < 1e-9;
+        for y in 2..=4 {
+            let y = f64::from(y);
+            for q in [DVec3::new(3.0, y, 2.3), DVec3::new(2.3, y, 3.0), DVec3::new(2.3, y, 2.3)] {
+                assert_eq!(at(q), 1, "no seed at {q}");
+            }
+        }
+        assert!(seeds.iter().filter(|p| between(p)).count() >= 3);
+        // Every other seed: two integer coordinates and one 0.3 off an integer.
+        let on_axis = |p: &DVec3| {
+            let off: Vec<f64> = p.to_array().iter().map(|c| (c - c.round()).abs()).collect();
+            off.iter().filter(|&&o| (o - 0.3).abs() < 1e-9).count() == 1
+                && off.iter().filter(|&&o| o < 1e-9).count() == 2
+        };
+        assert!(seeds.iter().all(|p| on_axis(p) || between(p)));
     }
 }
