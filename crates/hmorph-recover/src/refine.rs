@@ -33,8 +33,9 @@ pub struct RefineOptions {
     pub grading: f64,
     /// The first layer of interior nodes seeded before the refinement: each surface node whose
     /// faces lie within 30 degrees of their mean normal gets an interior node at `first_layer`
-    /// times its size along the inward normal (see [`seed_first_layer`]); `0`, the default of the
-    /// stage on its own, seeds none. The pipeline's front asks for [`FIRST_LAYER`]
+    /// times its size along the inward normal, and each concave edge node one along each face's
+    /// normal and their sum (see [`seed_first_layer`]); `0`, the default of the stage on its own,
+    /// seeds none. The pipeline's front asks for [`FIRST_LAYER`]
     /// ([`TetMeshOptions::for_front`](crate::TetMeshOptions::for_front)).
     #[serde(default)]
     pub first_layer: f64,
@@ -206,7 +207,8 @@ pub fn refine(mesh: &mut Mesh, ops: &mut TetOps, size: &mut Vec<f64>, opts: &Ref
 /// The [`RefineOptions::first_layer`] of a tet mesh for the front: seeds 0.7 local quad sizes
 /// inward. Over 36 tet meshes per surface the final hex share rose by 1.5 (blocky), 0.7
 /// (cutblock), 1.6 (cube_cyls) and 0.2 (generated plate and 8-cube) points against no seeds;
-/// 0.6, 0.8 and 1.0 gained less, 1.2 lost (docs/tetmesh.md). The stage on its own seeds none:
+/// 0.6, 0.8 and 1.0 gained less, 1.2 lost; the concave edges' seeds added 0.9 on blocky and
+/// moved the others by noise (docs/tetmesh.md). The stage on its own seeds none:
 /// the thin layer of tets under the seeds lowers its mean scaled Jacobian (cube_cyls 0.595 ->
 /// 0.553, under TetGen's 0.565) and, on cube_cyls_fine, leaves three flat tets at a quad with a
 /// 168 degree corner (1.6 degrees) where the nodes next to flat tets found no room.

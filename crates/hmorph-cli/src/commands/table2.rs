@@ -114,7 +114,7 @@ pub fn run(json: bool) -> Result<ExitCode, CliError> {
             // As `hmorph mesh` runs by default: the best of its tries.
             let tries = run_tries(
                 &surface,
-                &Default::default(),
+                &hmorph_recover::TetMeshOptions::for_front(),
                 &Default::default(),
                 Stage::Smooth,
                 DEFAULT_TRIES,
