@@ -104,6 +104,9 @@ fn front_options(o: &mut hmorph_front::FrontOptions, spec: &str) -> Result<(), S
         let flag = || Ok::<bool, String>(num()? != 0.0);
         match k {
             "epsilon_deg" => o.epsilon = num()?.to_radians(),
+            "epsilon_b_deg" => o.epsilon_b = num()?.to_radians(),
+            "epsilon_i_deg" => o.epsilon_i = num()?.to_radians(),
+            "beta_b" => o.beta_b = num()?,
             "max_length_ratio" => o.max_length_ratio = num()?,
             "min_hex_quality" => o.min_hex_quality = num()?,
             "min_edge_ratio" => o.min_edge_ratio = num()?,
