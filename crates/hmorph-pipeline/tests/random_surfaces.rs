@@ -10,7 +10,9 @@ use proptest::prelude::*;
 
 fn check(s: SurfaceMesh) -> Result<(), TestCaseError> {
     let surface = check_surface(s, "random").map_err(|e| TestCaseError::reject(e.to_string()))?;
-    let tets = tetmesh_stage(&surface, &Default::default()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    // The tet meshes `hmorph mesh` makes, with the first layer seeded.
+    let tets = tetmesh_stage(&surface, &hmorph_recover::TetMeshOptions::for_front())
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
     let done = run_to(tets, Stage::Smooth, &RunOptions::default(), &mut |_| {})
         .map_err(|e| TestCaseError::fail(e.to_string()))?;
     prop_assert_eq!(done.stage, Stage::Smooth);
