@@ -65,7 +65,8 @@ enum Command {
         #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
         grading: f64,
         /// Seed an interior node this many local quad sizes inward of each smooth surface node
-        /// before the refinement (what `mesh` does for its front); 0, the default, seeds none.
+        /// (and of concave edge nodes, along each face) before the refinement (what `mesh` does
+        /// for its front); 0, the default, seeds none.
         #[arg(long, default_value_t = 0.0, value_parser = parse_first_layer)]
         first_layer: f64,
     },
@@ -124,8 +125,8 @@ enum Command {
         #[arg(long, default_value_t = 0.0, value_parser = parse_grading)]
         grading: f64,
         /// Seed an interior node this many local quad sizes inward of each smooth surface node
-        /// before the refinement: the front takes them as its first layer's top nodes; 0 seeds
-        /// none.
+        /// (and of concave edge nodes, along each face) before the refinement: the front takes
+        /// them as its first layer's top nodes; 0 seeds none.
         #[arg(long, default_value_t = hmorph_recover::refine::FIRST_LAYER, value_parser = parse_first_layer)]
         first_layer: f64,
         /// Run the pipeline from this many tet meshes (refinement radius factors around the

@@ -11,7 +11,20 @@ use crate::split::best_diagonal;
 use hmorph_topo::geom::orient3d;
 use hmorph_topo::mesh::{BoundaryRecord, ConstrainedFace, ConstraintKind};
 use hmorph_topo::surface::{Face, SurfaceMesh};
-use hmorph_topo::{Mesh, NodeTag};
+use hmorph_topo::{DVec3, Mesh, NodeTag};
+
+/// Twice the vector area of a surface face whose nodes are at `pos`: the sum over its edges of
+/// the cross products about its centroid, right-hand with respect to the node order (outward on
+/// a prepared surface). One formula for triangles and (warped) quads.
+pub(crate) fn face_area_normal(f: &Face, pos: impl Fn(u32) -> DVec3) -> DVec3 {
+    let n = f.nodes();
+    let c = n.iter().map(|&i| pos(i)).sum::<DVec3>() / n.len() as f64;
+    let mut normal = DVec3::ZERO;
+    for i in 0..n.len() {
+        normal += (pos(n[i]) - c).cross(pos(n[(i + 1) % n.len()]) - c);
+    }
+    normal
+}
 
 /// A mesh with the surface's nodes (ids = surface indices, all fixed), one boundary constraint
 /// per face, and the boundary recorded with `enclosed_volume`; no tets yet.

@@ -257,14 +257,9 @@ pub fn seed_first_layer(
     let mut normal = vec![DVec3::ZERO; np];
     let mut faces_at: Vec<Vec<DVec3>> = vec![Vec::new(); np];
     for f in &surface.faces {
-        let n = f.nodes();
-        let c = n.iter().map(|&i| surface.points[i as usize]).sum::<DVec3>() / n.len() as f64;
-        let mut a = DVec3::ZERO;
-        for i in 0..n.len() {
-            a += (surface.points[n[i] as usize] - c).cross(surface.points[n[(i + 1) % n.len()] as usize] - c);
-        }
+        let a = crate::boundary::face_area_normal(f, |i| surface.points[i as usize]);
         let unit = a.normalize_or_zero();
-        for &i in n {
+        for &i in f.nodes() {
             normal[i as usize] += a;
             faces_at[i as usize].push(unit);
         }

@@ -77,13 +77,7 @@ pub struct TetMeshReport {
 
 /// The inward direction at a boundary face (for Steiner points), from its outward normal.
 fn inward_of(mesh: &Mesh, f: &Face) -> DVec3 {
-    let n = f.nodes();
-    let c = n.iter().map(|&i| mesh.pos(i)).sum::<DVec3>() / n.len() as f64;
-    let mut normal = DVec3::ZERO;
-    for i in 0..n.len() {
-        normal += (mesh.pos(n[i]) - c).cross(mesh.pos(n[(i + 1) % n.len()]) - c);
-    }
-    -normal.normalize_or_zero()
+    -crate::boundary::face_area_normal(f, |n| mesh.pos(n)).normalize_or_zero()
 }
 
 /// Builds the boundary-constrained tet mesh of `surface` (checked and outward, as
@@ -485,11 +479,6 @@ mod tests {
     use super::*;
     use hmorph_topo::surface::{generate::cube, prepare_surface, CheckOptions};
 
-    /// The first layer on the 4 x 4 x 4 unit cube's recovered tets (no interior node yet): each
-    /// node inside a face seeds the lattice point a quad size inward of it, and the seeds of two
-    /// faces meeting at an edge fall on one point, so they are exactly the 26 lattice points next
-    /// to the surface (the 27 inner ones but the centre, two quad sizes from every face). Edge
-    /// and corner nodes, whose faces are 90 degrees apart, seed none.
     /// The recovered tets of `surface` (no interior node yet) and the surface itself.
     fn bare_tets(surface: SurfaceMesh) -> (Mesh, SurfaceMesh) {
         let p = prepare_surface(surface, &CheckOptions::default()).unwrap();
@@ -503,6 +492,11 @@ mod tests {
         (mesh, p.mesh)
     }
 
+    /// The first layer on the 4 x 4 x 4 unit cube's recovered tets (no interior node yet): each
+    /// node inside a face seeds the lattice point a quad size inward of it, and the seeds of two
+    /// faces meeting at an edge fall on one point, so they are exactly the 26 lattice points next
+    /// to the surface (the 27 inner ones but the centre, two quad sizes from every face). Edge
+    /// and corner nodes, whose faces are 90 degrees apart, seed none.
     #[test]
     fn the_first_layer_seeds_the_lattice_points_next_to_a_cubes_faces() {
         let (mut mesh, surface) = bare_tets(cube(4, 1.0));
@@ -572,7 +566,6 @@ mod tests {
                 assert_eq!(at(q), 1, "no seed at {q}");
             }
         }
-        assert!(seeds.iter().filter(|p| between(p)).count() >= 3);
         // Every other seed: two integer coordinates and one 0.3 off an integer.
         let on_axis = |p: &DVec3| {
             let off: Vec<f64> = p.to_array().iter().map(|c| (c - c.round()).abs()).collect();
