@@ -7,6 +7,7 @@ use crate::exterior::remove_exterior;
 use crate::recovery::{recover_edge, recover_quad_diagonal, RecoveryError, RecoveryOptions, RecoveryStats};
 use hmorph_tetops::{delaunay_of_nodes, Refusal, TetOps};
 use hmorph_topo::mesh::*;
+use hmorph_topo::quality::tet_dihedral_angles;
 use hmorph_topo::surface::{Face, SurfaceMesh};
 use hmorph_topo::{DVec3, Mesh};
 use serde::{Deserialize, Serialize};
@@ -227,8 +228,35 @@ fn refine_and_improve(
     report.improvement_flips += crate::improve::flip_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.flat_tet_nodes = crate::improve::insert_at_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, FLAT_TET_SJ_GOAL);
+    // Where a tet is still under the issue's bar, the nodes just added give the moves and flips
+    // new tets to work on: the same round again, a few times at most, while it gains. Not for a
+    // seeded first layer, whose thin tets under the seeds are below the bar by design (1.6
+    // degrees on cube_cyls_fine) and which the front takes as it is.
+    let rounds = if opts.refine.first_layer > 0.0 { 0 } else { EXTRA_POLISH_ROUNDS };
+    let smallest_angle = |m: &Mesh| m.tet_ids().map(|t| tet_dihedral_angles(&m.tet_points(t)).0).fold(180.0, f64::min);
+    let mut before = f64::NEG_INFINITY;
+    for _ in 0..rounds {
+        let worst = smallest_angle(mesh);
+        if worst >= MIN_DIHEDRAL_BAR_DEGREES || worst <= before {
+            break;
+        }
+        before = worst;
+        report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
+        report.improvement_flips += crate::improve::flip_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
+        report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
+        report.flat_tet_nodes += crate::improve::insert_at_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, FLAT_TET_SJ_GOAL);
+    }
     report.seconds_improvement = t.elapsed().as_secs_f64();
 }
+
+/// The smallest dihedral angle (degrees) the stage aims for (issue 4's bar): while a tet is
+/// below it after the polish and the last round raised the smallest angle, the polish runs
+/// again, up to [`EXTRA_POLISH_ROUNDS`] times (not with a seeded first layer).
+pub const MIN_DIHEDRAL_BAR_DEGREES: f64 = 10.0;
+
+/// How many more rounds of polish the stage may run for a tet under
+/// [`MIN_DIHEDRAL_BAR_DEGREES`].
+pub const EXTRA_POLISH_ROUNDS: usize = 3;
 
 /// Tets with a dihedral angle below this (degrees) have their interior nodes moved by a pattern
 /// search on the angle itself (see [`crate::improve::polish_flat_tets`]).
@@ -300,7 +328,12 @@ fn tetmesh_once(
     for &([a, b], inward) in &edges {
         if !mesh.tet_edge_exists(a, b) {
             report.missing_edges += 1;
-            let s = recover_edge(&mut mesh, ops, a, b, inward, &opts).map_err(TetMeshError::Recovery)?;
+            // Where the Steiner points inward of the edge leave the faces that cross it (a chord
+            // of a concave surface, a bored cylinder's, is crossed by tets on the outside), the
+            // same from the outside: nodes there go with the exterior tets.
+            let s = recover_edge(&mut mesh, ops, a, b, inward, &opts)
+                .or_else(|e| recover_edge(&mut mesh, ops, a, b, -inward, &opts).map_err(|_| e))
+                .map_err(TetMeshError::Recovery)?;
             report.recovery += s;
         }
     }
@@ -386,7 +419,9 @@ fn tetmesh_once(
         }
         let c = *mesh.constraint(id);
         let inward = inward_of(&mesh, &c.face);
-        let err = match recover_face(&mut mesh, ops, id, inward, &opts) {
+        let err = match recover_face(&mut mesh, ops, id, inward, &opts)
+            .or_else(|e| recover_face(&mut mesh, ops, id, -inward, &opts).map_err(|_| e))
+        {
             Ok(s) => {
                 report.recovery += s;
                 continue;

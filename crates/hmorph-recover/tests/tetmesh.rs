@@ -133,6 +133,18 @@ fn cube_cyls() {
     assert!(r.missing_edges > 0, "this fixture needs edge recovery: the test exercises it");
 }
 
+/// The fixture solids meshed with few irregular nodes (gmsh's quasi-structured quads,
+/// `tools/quasi_structured.py`). On the bored cube's, long quads span half a radian of a bore: the
+/// chord of such a quad's edge runs outside the solid, and the tets that cross it lie there
+/// too, so its recovery needs its Steiner points on the outside (they go with the exterior
+/// tets); and flat tets there need a second round of polish to reach 10 degrees.
+#[test]
+fn quasi_structured_surfaces() {
+    run("cutblock_qs.obj");
+    let (_, r) = run("cube_cyls_qs.obj");
+    assert!(r.missing_edges > 0, "this surface needs edge recovery: the test exercises it");
+}
+
 /// Schonhardt-like twisted prisms: no tet mesh of their nodes alone exists, so each needs an
 /// interior Steiner point, and none may lie on the boundary (the validator checks that the
 /// boundary is exactly the input faces, and `run` that the surface nodes are the input's).
