@@ -14,7 +14,7 @@ use hmorph_topo::{DVec3, Mesh};
 /// the inside of the proto-hex (3.8.3 prefers perturbation; a point that lands inside the hex is
 /// deleted with its tets in 3.10, one beyond it stays an interior node of the tets).
 pub fn recovery_options() -> RecoveryOptions {
-    RecoveryOptions { max_steps: 200, allow_perturbation: true, max_steiner: MAX_STEINER, steiner_hint: None }
+    RecoveryOptions { max_steiner: MAX_STEINER, ..RecoveryOptions::default() }
 }
 
 /// Most Steiner points one edge or triangle recovery of the front may add.

@@ -66,11 +66,22 @@ pub struct RecoveryOptions {
     /// Steiner point when the points next to the edge do not help: a twisted, Schonhardt-like
     /// region needs a node that sees all of its faces.
     pub steiner_hint: Option<DVec3>,
+    /// Where the Steiner points go: `false` inward of the segment (`inward` of [`recover_edge`]),
+    /// further each time; `true` round the point where the segment crosses its first face, a
+    /// little off it in a new direction each time (any side: in the tet stage a node outside the
+    /// solid goes with the exterior tets). The tet stage's last try for an edge.
+    pub steiner_around: bool,
 }
 
 impl Default for RecoveryOptions {
     fn default() -> Self {
-        RecoveryOptions { max_steps: 200, allow_perturbation: true, max_steiner: 5, steiner_hint: None }
+        RecoveryOptions {
+            max_steps: 200,
+            allow_perturbation: true,
+            max_steiner: 5,
+            steiner_hint: None,
+            steiner_around: false,
+        }
     }
 }
 
@@ -161,6 +172,7 @@ pub(crate) fn edge_steps(
                     // well inside, where it sees the faces around the missing edge.
                     let k = stats.steiner_points as usize;
                     let p = match (k, opts.steiner_hint) {
+                        _ if opts.steiner_around => around_crossing(mesh, a, b, k),
                         (4, Some(h)) => h,
                         _ => base + inward.normalize() * ([0.2, 0.5, 1.0, 1.5, 2.0][k.min(4)] * len),
                     };
@@ -177,6 +189,32 @@ pub(crate) fn edge_steps(
         return Ok(stats);
     }
     Err(RecoveryError::Stuck(vec![a, b]))
+}
+
+/// The `k`-th Steiner point of [`RecoveryOptions::steiner_around`]: off the point where segment
+/// `a-b` crosses the first face on its way (its midpoint if it crosses none), in the plane
+/// orthogonal to it, turned by the golden angle each time and from a twentieth of its length
+/// out to a quarter.
+fn around_crossing(mesh: &Mesh, a: NodeId, b: NodeId, k: usize) -> DVec3 {
+    let (pa, pb) = (mesh.pos(a), mesh.pos(b));
+    let d = pb - pa;
+    let len = d.length();
+    let x = match walk(mesh, a, b) {
+        Walk::Faces(f) if !f.is_empty() => {
+            let [u, v, w] = f[0].map(|n| mesh.pos(n));
+            let n = (v - u).cross(w - u);
+            let den = n.dot(d);
+            let t = if den != 0.0 { (n.dot(u - pa) / den).clamp(0.05, 0.95) } else { 0.5 };
+            pa + d * t
+        }
+        _ => pa.lerp(pb, 0.5),
+    };
+    let axis = d / len;
+    let e1 = axis.any_orthonormal_vector();
+    let e2 = axis.cross(e1);
+    let angle = k as f64 * 2.399_963_229_728_653;
+    let r = len * (0.05 + 0.2 * (k % 5) as f64 / 4.0);
+    x + (e1 * angle.cos() + e2 * angle.sin()) * r
 }
 
 enum Step {

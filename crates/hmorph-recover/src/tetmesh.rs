@@ -299,6 +299,7 @@ fn tetmesh_once(
     let t1 = Instant::now();
     let centroid = surface.points.iter().sum::<DVec3>() / surface.points.len().max(1) as f64;
     let opts = RecoveryOptions { steiner_hint: Some(centroid), ..RecoveryOptions::default() };
+    let around = RecoveryOptions { steiner_around: true, max_steiner: 12, ..opts };
     let ids: Vec<ConstraintId> = mesh.constraint_ids().collect();
     // Edges first: every edge of every face, once.
     let mut edges: Vec<([NodeId; 2], DVec3)> = Vec::new();
@@ -330,9 +331,11 @@ fn tetmesh_once(
             report.missing_edges += 1;
             // Where the Steiner points inward of the edge leave the faces that cross it (a chord
             // of a concave surface, a bored cylinder's, is crossed by tets on the outside), the
-            // same from the outside: nodes there go with the exterior tets.
+            // same from the outside: nodes there go with the exterior tets. Last, points round
+            // the crossing itself, on every side.
             let s = recover_edge(&mut mesh, ops, a, b, inward, &opts)
                 .or_else(|e| recover_edge(&mut mesh, ops, a, b, -inward, &opts).map_err(|_| e))
+                .or_else(|e| recover_edge(&mut mesh, ops, a, b, inward, &around).map_err(|_| e))
                 .map_err(TetMeshError::Recovery)?;
             report.recovery += s;
         }

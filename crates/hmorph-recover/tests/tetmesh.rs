@@ -137,12 +137,16 @@ fn cube_cyls() {
 /// `tools/quasi_structured.py`). On the bored cube's, long quads span half a radian of a bore: the
 /// chord of such a quad's edge runs outside the solid, and the tets that cross it lie there
 /// too, so its recovery needs its Steiner points on the outside (they go with the exterior
-/// tets); and flat tets there need a second round of polish to reach 10 degrees.
+/// tets); and flat tets there need a second round of polish to reach 10 degrees. On the finer
+/// one, an edge needs its Steiner points round the crossing itself.
 #[test]
 fn quasi_structured_surfaces() {
     run("cutblock_qs.obj");
     let (_, r) = run("cube_cyls_qs.obj");
     assert!(r.missing_edges > 0, "this surface needs edge recovery: the test exercises it");
+    // One edge here needs its Steiner points round the crossing itself: neither inward nor
+    // outward ones clear it.
+    run("cube_cyls_qs_fine.obj");
 }
 
 /// Schonhardt-like twisted prisms: no tet mesh of their nodes alone exists, so each needs an
