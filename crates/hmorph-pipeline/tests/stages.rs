@@ -264,3 +264,28 @@ fn the_hole_passes_fill_holes_of_the_first_layer_on_a_plate_with_holes() {
         (volume(&filled.pyramids) - filled.pyramids.enclosed_volume).abs() < 1e-9 * filled.pyramids.enclosed_volume
     );
 }
+
+/// A thick cubic shell (a 4 x 4 x 4 cube of unit quads with a 2 x 2 x 2 cavity in its middle)
+/// comes out as its 56 unit hexes: the cavity's tets are outside the solid though nothing from
+/// the enclosing box reaches them, and the front starts from the cavity's wall too.
+#[test]
+fn a_cube_with_a_cavity_meshes_into_its_56_unit_hexes() {
+    let outer = generate::cube(4, 4.0);
+    let inner = generate::cube(2, 2.0);
+    let base = outer.points.len() as u32;
+    let mut points = outer.points.clone();
+    points.extend(inner.points.iter().map(|&p| p + hmorph_topo::DVec3::ONE));
+    let mut faces = outer.faces.clone();
+    // The cavity's wall faces into the cavity, away from the solid (outward of it).
+    faces.extend(inner.faces.iter().map(|f| match *f {
+        hmorph_topo::surface::Face::Quad(q) => {
+            hmorph_topo::surface::Face::Quad([q[3], q[2], q[1], q[0]].map(|i| i + base))
+        }
+        hmorph_topo::surface::Face::Tri(t) => hmorph_topo::surface::Face::Tri([t[2], t[1], t[0]].map(|i| i + base)),
+    }));
+    let surface = check_surface(hmorph_topo::SurfaceMesh { points, faces }, "cavity").unwrap();
+    let done = straight(&surface, &FrontLimits::default());
+    assert_eq!(done.mesh.hex_count(), 56);
+    assert_eq!(done.mesh.tet_count(), 0);
+    assert!((volume(&done) - 56.0).abs() < 1e-9);
+}

@@ -193,28 +193,43 @@ pub(crate) fn edge_steps(
 
 /// The `k`-th Steiner point of [`RecoveryOptions::steiner_around`]: off the point where segment
 /// `a-b` crosses the first face on its way (its midpoint if it crosses none), in the plane
-/// orthogonal to it, turned by the golden angle each time and from a twentieth of its length
-/// out to a quarter.
+/// orthogonal to it, turned by the golden angle each time: the first five from a twentieth of
+/// its length off it out to a quarter; then half as far off as the crossing is from the nearest
+/// edge of that face (a surface edge may pass a thousandth of its length from another node's
+/// edge), each next one 1.6 times further, up to a quarter of the segment's length.
 fn around_crossing(mesh: &Mesh, a: NodeId, b: NodeId, k: usize) -> DVec3 {
     let (pa, pb) = (mesh.pos(a), mesh.pos(b));
     let d = pb - pa;
     let len = d.length();
-    let x = match walk(mesh, a, b) {
+    let (x, gap) = match walk(mesh, a, b) {
         Walk::Faces(f) if !f.is_empty() => {
-            let [u, v, w] = f[0].map(|n| mesh.pos(n));
-            let n = (v - u).cross(w - u);
+            let p = f[0].map(|n| mesh.pos(n));
+            let n = (p[1] - p[0]).cross(p[2] - p[0]);
             let den = n.dot(d);
-            let t = if den != 0.0 { (n.dot(u - pa) / den).clamp(0.05, 0.95) } else { 0.5 };
-            pa + d * t
+            let t = if den != 0.0 { (n.dot(p[0] - pa) / den).clamp(0.05, 0.95) } else { 0.5 };
+            let x = pa + d * t;
+            let gap = (0..3).map(|i| point_segment_distance(x, p[i], p[(i + 1) % 3])).fold(f64::INFINITY, f64::min);
+            (x, gap)
         }
-        _ => pa.lerp(pb, 0.5),
+        _ => (pa.lerp(pb, 0.5), 0.1 * len),
     };
     let axis = d / len;
     let e1 = axis.any_orthonormal_vector();
     let e2 = axis.cross(e1);
     let angle = k as f64 * 2.399_963_229_728_653;
-    let r = len * (0.05 + 0.2 * (k % 5) as f64 / 4.0);
+    let r = if k < 5 {
+        len * (0.05 + 0.2 * k as f64 / 4.0)
+    } else {
+        (0.5 * gap * 1.6f64.powi(k as i32 - 5)).clamp(1e-6 * len, 0.25 * len)
+    };
     x + (e1 * angle.cos() + e2 * angle.sin()) * r
+}
+
+/// The distance from `x` to the segment `u-v`.
+fn point_segment_distance(x: DVec3, u: DVec3, v: DVec3) -> f64 {
+    let e = v - u;
+    let t = if e.length_squared() > 0.0 { ((x - u).dot(e) / e.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    x.distance(u + e * t)
 }
 
 enum Step {

@@ -22,6 +22,20 @@ pub enum TetMeshError {
     /// A boundary edge or face could not be recovered.
     #[error("boundary recovery failed: {0}")]
     Recovery(RecoveryError),
+    /// Warped quads could be recovered only on their other diagonal, and that changes the
+    /// enclosed volume by more than [`VOLUME_LIMIT`] of it (the volume the surface encloses is
+    /// its quads' `0-2` splits'): the tets would not add up to the surface's volume.
+    #[error(
+        "warped quads recovered only on their other diagonal change the enclosed volume by {relative:.1e} of it \
+         (at most {VOLUME_LIMIT:.0e}); the largest: faces {}",
+        faces.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(", ")
+    )]
+    VolumeChange {
+        /// The change, as a fraction of the enclosed volume.
+        relative: f64,
+        /// The faces (input positions) on their other diagonal that change it most, at most five.
+        faces: Vec<ConstraintId>,
+    },
 }
 
 /// Counts and timings of the stage, for reports.
@@ -170,6 +184,10 @@ pub fn tetmesh_with(
         }
     }
     let (mut mesh, mut report, counters) = best.ok_or(TetMeshError::Delaunay(Refusal::NotApplicable("no run")))?;
+    let relative = report.volume_change.abs() / volume.abs().max(f64::MIN_POSITIVE);
+    if relative > VOLUME_LIMIT {
+        return Err(TetMeshError::VolumeChange { relative, faces: flipped_of(&mesh, surface, volume) });
+    }
     ops.counters = counters;
     refine_and_improve(&mut mesh, surface, ops, opts, &mut report);
     report.transformations = ops.counters.since(&start);
@@ -279,6 +297,29 @@ pub const NEARLY_PLANAR: f64 = 1e-8;
 /// checker's tolerance is 1e-6).
 pub const VOLUME_BUDGET: f64 = 1e-7;
 
+/// The most the enclosed volume may change, as a fraction, before the stage refuses the surface
+/// ([`TetMeshError::VolumeChange`]): the independent checker's tolerance (1e-6) less a margin
+/// for the rounding of the later stages' sums.
+pub const VOLUME_LIMIT: f64 = 5e-7;
+
+/// The warped quads of `surface` that `mesh` holds on their other diagonal (their constraints'
+/// diagonals are no longer `0-2`) and that change the volume by more than [`NEARLY_PLANAR`] of
+/// it, the largest change first: at most five, by input position.
+fn flipped_of(mesh: &Mesh, surface: &SurfaceMesh, volume: f64) -> Vec<ConstraintId> {
+    let mut flipped: Vec<(f64, ConstraintId)> = mesh
+        .constraint_ids()
+        .filter(|&id| {
+            let c = mesh.constraint(id);
+            matches!(c.face, Face::Quad(q) if !is_planar(q.map(|n| surface.points[n as usize]))
+                && c.diagonal != hmorph_topo::geom::Diagonal::D02)
+        })
+        .map(|id| (flip_volume(mesh, id).abs(), id))
+        .filter(|&(dv, _)| dv > NEARLY_PLANAR * volume.abs())
+        .collect();
+    flipped.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    flipped.into_iter().take(5).map(|(_, id)| id).collect()
+}
+
 /// How many times [`tetmesh`] reruns to recover warped quads on their own diagonal.
 pub const MAX_RERUNS: usize = 3;
 
@@ -299,7 +340,7 @@ fn tetmesh_once(
     let t1 = Instant::now();
     let centroid = surface.points.iter().sum::<DVec3>() / surface.points.len().max(1) as f64;
     let opts = RecoveryOptions { steiner_hint: Some(centroid), ..RecoveryOptions::default() };
-    let around = RecoveryOptions { steiner_around: true, max_steiner: 12, ..opts };
+    let around = RecoveryOptions { steiner_around: true, max_steiner: 16, ..opts };
     let ids: Vec<ConstraintId> = mesh.constraint_ids().collect();
     // Edges first: every edge of every face, once.
     let mut edges: Vec<([NodeId; 2], DVec3)> = Vec::new();

@@ -161,6 +161,61 @@ fn twisted_prisms_need_interior_steiner_points() {
     }
 }
 
+/// Cube surfaces, each `n x n` per side and `size` wide with its low corner at `at`, in one
+/// surface; `inward` ones face into their cube (the wall of a cavity).
+fn nested_cubes(cubes: &[(usize, f64, f64, bool)]) -> hmorph_topo::SurfaceMesh {
+    use hmorph_topo::surface::Face;
+    let mut out = hmorph_topo::SurfaceMesh { points: Vec::new(), faces: Vec::new() };
+    for &(n, size, at, inward) in cubes {
+        let c = hmorph_topo::surface::generate::cube(n, size);
+        let base = out.points.len() as u32;
+        out.points.extend(c.points.iter().map(|&p| p + hmorph_topo::DVec3::splat(at)));
+        out.faces.extend(c.faces.iter().map(|f| match *f {
+            Face::Quad(mut q) => {
+                if inward {
+                    q.reverse();
+                }
+                Face::Quad(q.map(|i| i + base))
+            }
+            Face::Tri(mut t) => {
+                if inward {
+                    t.reverse();
+                }
+                Face::Tri(t.map(|i| i + base))
+            }
+        }));
+    }
+    out
+}
+
+/// A cavity's tets are outside the solid though no flood from the enclosing box reaches them (a
+/// constrained face is in the way), and an island inside the cavity is solid again: the tets that
+/// stay fill exactly the solid, none of them in the cavity and all of the island.
+#[test]
+fn cavities_and_islands_in_them() {
+    for (name, cubes, volume) in [
+        ("cavity", vec![(4, 4.0, 0.0, false), (2, 2.0, 1.0, true)], 64.0 - 8.0),
+        ("island", vec![(6, 6.0, 0.0, false), (4, 4.0, 1.0, true), (2, 2.0, 2.0, false)], 216.0 - 64.0 + 8.0),
+    ] {
+        let s = nested_cubes(&cubes);
+        let p = prepare_surface(s.clone(), &CheckOptions::default()).unwrap();
+        let mut ops = TetOps::default();
+        let (mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+        let total: f64 = mesh.tet_ids().map(|t| hmorph_topo::quality::tet_volume(&mesh.tet_points(t))).sum();
+        assert!((total - volume).abs() < 1e-9 * volume, "{name}: tets hold {total}, the solid {volume}");
+        // Where each tet's centroid is: in the solid, never in the cavity between the walls.
+        let inside = |c: hmorph_topo::DVec3, lo: f64, size: f64| {
+            c.cmpgt(hmorph_topo::DVec3::splat(lo)).all() && c.cmplt(hmorph_topo::DVec3::splat(lo + size)).all()
+        };
+        for t in mesh.tet_ids() {
+            let c = mesh.tet_points(t).iter().sum::<hmorph_topo::DVec3>() / 4.0;
+            let in_cavity = inside(c, cubes[1].2, cubes[1].1) && !cubes.get(2).is_some_and(|i| inside(c, i.2, i.1));
+            assert!(!in_cavity, "{name}: tet {t} at {c} is in the cavity");
+        }
+        run_surface(name, s);
+    }
+}
+
 /// Generated surfaces with curvature, holes and genus.
 #[test]
 fn torus_plate_sphere() {
