@@ -360,3 +360,36 @@ fn tries_are_listed_in_the_report_and_the_best_is_written() {
         assert_eq!(run.status.code(), Some(2), "{bad}: clap's usage error");
     }
 }
+
+/// A surface with a triangle is refused by `hmorph mesh` before any stage runs (H-Morph's front
+/// starts from quads), in one line naming the file and the face, with nothing written; the tet
+/// stage alone takes it.
+#[test]
+fn a_surface_with_a_triangle_is_refused_by_mesh_and_taken_by_tetmesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = std::fs::read_to_string(fixture("cube.obj")).unwrap();
+    // The cube's first quad split into two triangles on its 0-2 diagonal.
+    let mut first = true;
+    let mixed: String = cube
+        .lines()
+        .map(|l| {
+            if l.starts_with("f ") && std::mem::replace(&mut first, false) {
+                let v: Vec<&str> = l.split_whitespace().skip(1).collect();
+                format!("f {} {} {}\nf {} {} {}\n", v[0], v[1], v[2], v[0], v[2], v[3])
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let input = dir.path().join("mixed.obj");
+    std::fs::write(&input, mixed).unwrap();
+    let out = dir.path().join("mixed.vtu");
+    let run = hmorph(&["mesh", s(&input), "-o", s(&out), "--quiet"]);
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("mixed.obj") && err.contains("face 0 is a triangle"), "{err}");
+    assert!(!out.exists(), "nothing written");
+    ok(&hmorph(&["tetmesh", s(&input), "-o", s(&out)]));
+    assert!(out.exists());
+}

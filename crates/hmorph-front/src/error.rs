@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FrontError {
     /// A boundary constraint is not a quad: H-Morph's initial front is all quads (3.4).
-    #[error("boundary constraint {0} is not a quad")]
+    #[error("boundary face {0} is a triangle: the front starts from an all-quad surface")]
     NotAQuad(ConstraintId),
     /// A boundary quad's triangle has no tet on its inner side.
     #[error("boundary quad {0} has no tet inside it")]

@@ -17,6 +17,17 @@ pub enum PipelineError {
         /// What is wrong with it.
         source: hmorph_topo::surface::SurfaceError,
     },
+    /// The surface has a triangle and the run goes past the tet mesh: H-Morph's front starts from
+    /// an all-quad surface (3.4). Checked before any stage runs.
+    #[error(
+        "{file}: face {face} is a triangle: the front needs an all-quad surface (`hmorph tetmesh` takes triangles)"
+    )]
+    NotAllQuads {
+        /// The surface file.
+        file: String,
+        /// The first triangle (input position).
+        face: usize,
+    },
     /// The boundary-constrained tet mesh could not be built.
     #[error("{file}: {source}")]
     TetMesh {

@@ -119,6 +119,13 @@ pub fn run_tries(
     progress: &(dyn Fn(usize, Progress) + Sync),
 ) -> Result<Tries, PipelineError> {
     let tries = tries.clamp(1, MAX_TRIES);
+    // A triangle would stop the front after the tet stage has run: refused before it.
+    if last > Stage::Tetmesh {
+        let faces = &surface.prepared.mesh.faces;
+        if let Some(face) = faces.iter().position(|f| matches!(f, hmorph_topo::surface::Face::Tri(_))) {
+            return Err(PipelineError::NotAllQuads { file: surface.file.clone(), face });
+        }
+    }
     let one = |i: usize| -> Result<TryRun, PipelineError> {
         let radius_factor = try_radius_factor(tet.refine.radius_factor, i);
         let mut tet = *tet;
