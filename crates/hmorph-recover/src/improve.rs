@@ -379,7 +379,11 @@ pub fn flip_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_floo
 /// pairs (outward unit normals). Ranks tets like the angle does, without the inverse trigonometry
 /// that would dominate a pattern search.
 fn min_dihedral_cos(p: &[hmorph_topo::DVec3; 4]) -> f64 {
-    let n = TET_FACES.map(|[a, b, c]| (p[b] - p[a]).cross(p[c] - p[a]).normalize_or_zero());
+    // Written out face by face (`TET_FACES`' order, the same arithmetic): the array `map` did
+    // not inline, and this is the innermost loop of every flat-tet polish.
+    let normal = |a: usize, b: usize, c: usize| (p[b] - p[a]).cross(p[c] - p[a]).normalize_or_zero();
+    let n = [normal(1, 2, 3), normal(0, 3, 2), normal(0, 1, 3), normal(0, 2, 1)];
+    debug_assert_eq!(TET_FACES, [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]]);
     let mut worst = -1.0f64;
     for i in 0..4 {
         for j in i + 1..4 {
