@@ -106,8 +106,11 @@ pub fn hex_volume_pct(snap: &Snapshot) -> f64 {
 /// the tet mesh of `tet` with the radius factor [`try_radius_factor`]`(tet's, i)`, in parallel,
 /// and keeps the one whose last mesh has the largest hex share by volume: the tries are read in
 /// order, and a later one replaces the one kept only if its share is higher by more than
-/// [`SHARE_TIE`] (so of equal shares the earliest stays). A try that fails does not stop the others; if every try fails, the first one's error
-/// is returned. `progress` hears each try's stages and front by try index. With `keep` the kept
+/// [`SHARE_TIE`] (so of equal shares the earliest stays). A try that fails does not stop the
+/// others. If every try ends with a mesh a stage left invalid ([`PipelineError::Invalid`], the
+/// pyramid stage's open limit), further tries run one at a time, up to [`MAX_TRIES`] in all,
+/// until one finishes; if none does, or the tries failed otherwise, the first one's error is
+/// returned. `progress` hears each try's stages and front by try index. With `keep` the kept
 /// try holds every stage's snapshot, else only its result.
 pub fn run_tries(
     surface: &Surface,
@@ -171,6 +174,19 @@ pub fn run_tries(
         if kept.as_ref().map_or(true, |&(c, _)| share > outcomes[c].hex_volume_pct + SHARE_TIE) {
             kept = Ok((i, run));
         }
+    }
+    // Where every try ended with a mesh some stage left invalid (the pyramid stage's open limit:
+    // an input quad that no pyramid closes, docs/pyramid.md), the next tet meshes, one at a time,
+    // until one finishes: that limit depends on the exact tet mesh, where a refused surface or a
+    // stuck recovery (before the refinement the tries vary) does not.
+    let mut i = tries;
+    while i < MAX_TRIES && matches!(kept, Err(PipelineError::Invalid { .. })) {
+        let r = one(i);
+        outcomes.push(outcome_of(i, r.as_ref()));
+        if let Ok(run) = r {
+            kept = Ok((i, run));
+        }
+        i += 1;
     }
     let (c, best) = kept?;
     Ok(Tries { best, chosen: c, outcomes })
