@@ -146,6 +146,17 @@ pub fn run_tries(
         let seconds = StageSeconds { tetmesh: tet_seconds, ..run.seconds };
         Ok(TryRun { radius_factor, earlier, result: run.result, seconds })
     };
+    choose(tries, tet.refine.radius_factor, &one)
+}
+
+/// [`run_tries`]' choice among the tries `one` runs (try `i` is `one(i)`, radius factor
+/// [`try_radius_factor`]`(base, i)`): the first `tries` in parallel, then, where every one of
+/// them ended with an invalid mesh, further ones in turn (see [`run_tries`]).
+fn choose(
+    tries: usize,
+    base: f64,
+    one: &(dyn Fn(usize) -> Result<TryRun, PipelineError> + Sync),
+) -> Result<Tries, PipelineError> {
     // Try 0 apart, so that there is always a first error to return if every try fails.
     let (first, rest) = rayon::join(|| one(0), || (1..tries).into_par_iter().map(one).collect::<Vec<_>>());
     let outcome_of = |i: usize, r: Result<&TryRun, &PipelineError>| match r {
@@ -157,7 +168,7 @@ pub fn run_tries(
             seconds: run.seconds,
         },
         Err(e) => TryOutcome {
-            radius_factor: try_radius_factor(tet.refine.radius_factor, i),
+            radius_factor: try_radius_factor(base, i),
             hexes: 0,
             hex_volume_pct: 0.0,
             error: Some(e.to_string()),
@@ -190,4 +201,64 @@ pub fn run_tries(
     }
     let (c, best) = kept?;
     Ok(Tries { best, chosen: c, outcomes })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A finished snapshot to stand for a try's result: the tet mesh of a small cube.
+    fn a_result() -> Snapshot {
+        let cube = hmorph_topo::surface::generate::cube(2, 1.0);
+        let surface = crate::check_surface(cube, "cube").unwrap();
+        tetmesh_stage(&surface, &TetMeshOptions::default()).unwrap()
+    }
+
+    fn invalid() -> PipelineError {
+        PipelineError::Invalid {
+            file: "cube".into(),
+            stage: Stage::Pyramids,
+            count: 1,
+            first: hmorph_topo::Violation::MissingBoundaryFace { index: 0 },
+            open_quads: Vec::new(),
+        }
+    }
+
+    fn ran(i: usize, result: &Snapshot) -> TryRun {
+        TryRun {
+            radius_factor: try_radius_factor(0.9, i),
+            earlier: Vec::new(),
+            result: result.clone(),
+            seconds: StageSeconds::default(),
+        }
+    }
+
+    #[test]
+    fn where_every_try_leaves_an_invalid_mesh_the_next_tet_meshes_are_tried_in_turn() {
+        let result = a_result();
+        // Tries 0 to 4 end with an invalid mesh, try 5 finishes: with 2 asked for, 3 more run
+        // after them, one at a time, and the sixth is kept.
+        let one = |i: usize| if i < 5 { Err(invalid()) } else { Ok(ran(i, &result)) };
+        let t = choose(2, 0.9, &one).unwrap();
+        assert_eq!(t.chosen, 5);
+        assert_eq!(t.outcomes.len(), 6);
+        assert!(t.outcomes[..5].iter().all(|o| o.error.is_some()));
+        assert_eq!(t.outcomes[5].radius_factor, try_radius_factor(0.9, 5));
+        // None finishes: MAX_TRIES in all, and the first one's error.
+        let never = |_: usize| Err(invalid());
+        assert!(matches!(choose(2, 0.9, &never), Err(PipelineError::Invalid { .. })));
+        // Another failure (here a refused surface's) is not a matter of the tet mesh: no more
+        // tries than asked.
+        let calls = std::sync::atomic::AtomicUsize::new(0);
+        let refused = |_: usize| {
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Err(PipelineError::NotAllQuads { file: "cube".into(), face: 0 })
+        };
+        assert!(choose(2, 0.9, &refused).is_err());
+        assert_eq!(calls.load(std::sync::atomic::Ordering::Relaxed), 2);
+        // One finished try among the asked ones: nothing more runs.
+        let second = |i: usize| if i == 1 { Ok(ran(i, &result)) } else { Err(invalid()) };
+        let t = choose(3, 0.9, &second).unwrap();
+        assert_eq!((t.chosen, t.outcomes.len()), (1, 3));
+    }
 }
