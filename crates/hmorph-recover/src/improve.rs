@@ -397,7 +397,7 @@ fn min_dihedral_cos(p: &[hmorph_topo::DVec3; 4]) -> f64 {
 /// trigonometry of [`hmorph_topo::quality::tet_dihedral_angles`], true for every tet that has one
 /// (its margin of half a degree is far beyond the rounding of either measure, and a face of zero
 /// area passes), so filtering by it first and by the exact angle after keeps the same tets.
-fn may_have_angle_below(p: &[hmorph_topo::DVec3; 4], degrees: f64) -> bool {
+pub(crate) fn may_have_angle_below(p: &[hmorph_topo::DVec3; 4], degrees: f64) -> bool {
     let n = TET_FACES.map(|[a, b, c]| (p[b] - p[a]).cross(p[c] - p[a]));
     let l = n.map(|v| v.length_squared());
     if l.contains(&0.0) {

@@ -251,7 +251,15 @@ fn refine_and_improve(
     // seeded first layer, whose thin tets under the seeds are below the bar by design (1.6
     // degrees on cube_cyls_fine) and which the front takes as it is.
     let rounds = if opts.refine.first_layer > 0.0 { 0 } else { EXTRA_POLISH_ROUNDS };
-    let smallest_angle = |m: &Mesh| m.tet_ids().map(|t| tet_dihedral_angles(&m.tet_points(t)).0).fold(180.0, f64::min);
+    // The smallest angle under the bar (180 where none is): the cheap filter first, so a mesh
+    // that meets the bar, every fixture's, costs no inverse trigonometry.
+    let smallest_angle = |m: &Mesh| {
+        m.tet_ids()
+            .map(|t| m.tet_points(t))
+            .filter(|p| crate::improve::may_have_angle_below(p, MIN_DIHEDRAL_BAR_DEGREES))
+            .map(|p| tet_dihedral_angles(&p).0)
+            .fold(180.0, f64::min)
+    };
     let mut before = f64::NEG_INFINITY;
     for _ in 0..rounds {
         let worst = smallest_angle(mesh);
@@ -463,9 +471,7 @@ fn tetmesh_once(
         }
         let c = *mesh.constraint(id);
         let inward = inward_of(&mesh, &c.face);
-        let err = match recover_face(&mut mesh, ops, id, inward, &opts)
-            .or_else(|e| recover_face(&mut mesh, ops, id, -inward, &opts).map_err(|_| e))
-        {
+        let err = match recover_face(&mut mesh, ops, id, inward, &opts) {
             Ok(s) => {
                 report.recovery += s;
                 continue;
