@@ -156,9 +156,16 @@ pub fn determine(
                 if theta >= eps_closure {
                     continue;
                 }
-                let lam = lambda.get_or_init(|| Lambda::from_base(proto.base));
                 let (quads, n) = quads_with(mesh, proto, k, m);
-                let b = beta(&quads[..n]) - chi(mesh, fronts, lam, cat, nk, m);
+                let beta_m = beta(&quads[..n]);
+                // chi is 0 or 1 and only lowers the score: where beta alone is under the
+                // threshold or cannot beat the best closure so far, chi cannot change the choice,
+                // and its lambda search (a tenth of the front's time) is not run.
+                if beta_m < beta_t || best_closure.is_some_and(|(c, bb, _)| c < cat || (c == cat && beta_m <= bb)) {
+                    continue;
+                }
+                let lam = lambda.get_or_init(|| Lambda::from_base(proto.base));
+                let b = beta_m - chi(mesh, fronts, lam, cat, nk, m);
                 if b < beta_t {
                     continue;
                 }

@@ -41,7 +41,7 @@ pub struct PyramidReport {
     pub transformed: usize,
     /// Pyramids formed on a new apex node.
     pub apex: usize,
-    /// Quads of the last round where no way worked.
+    /// Quads of the last round where no way worked, less those the last resort closed.
     pub failed: usize,
     /// Hexes split back into tets because a face of theirs could not become a pyramid base.
     pub hexes_dissolved: usize,
@@ -56,7 +56,8 @@ pub struct PyramidReport {
     /// `transformed` or `apex`).
     pub pushed: usize,
     /// Quads that got their pyramid only in the last resort, held to [`LAST_RESORT_SJ_FLOOR`]
-    /// instead of [`PYRAMID_SJ_FLOOR`].
+    /// instead of [`PYRAMID_SJ_FLOOR`], with the carved fans of [`form_pyramid_carved`] where the
+    /// usual ways found none. Their pyramids count by way too.
     pub last_resort: usize,
     /// Quads still facing tets at the end (0: the mesh conforms).
     pub quads_left: usize,
@@ -319,6 +320,65 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
     Candidates { ways: out, regions }
 }
 
+/// Apex heights of the last resort's lattice ([`carved_candidates`]), in mean edges of the quad.
+const LATTICE_HEIGHTS: [f64; 7] = [0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5];
+
+/// Offsets of the last resort's lattice along each diagonal of the quad, in mean edges.
+const LATTICE_OFFSETS: [f64; 5] = [-0.3, -0.15, 0.0, 0.15, 0.3];
+
+/// The ways of the last resort ([`form_pyramid_carved`]): the tets at the quad's nodes, and with
+/// them every tet at their nodes (a ring further out), each carved to what the apex sees
+/// ([`carve_visible`]) and fanned from it, over a lattice of apex points in front of the quad,
+/// off the normal through its centroid as well. The rounds' regions are fixed, or carved only
+/// where the diagonal's shell is the quad's two tets alone, and their apexes lie over the
+/// centroid: on a long, thin quad (gmsh's at a small hole, 0.03 by 0.25) the tets at its nodes
+/// are star-shaped only from points beside that line, or once carved.
+fn carved_candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
+    let BaseFrame { centroid, normal, h, .. } = BaseFrame::of(mesh, s);
+    if normal == DVec3::ZERO || h <= 0.0 {
+        return Candidates { ways: Vec::new(), regions: Vec::new() };
+    }
+    let q = s.base.map(|n| mesh.pos(n));
+    let (u, v) = ((q[2] - q[0]).normalize_or_zero(), (q[3] - q[1]).normalize_or_zero());
+    let mut stars: Vec<TetId> = s.base.iter().flat_map(|&n| mesh.tets_around(n)).collect();
+    stars.sort_unstable();
+    stars.dedup();
+    let mut ring: Vec<TetId> = stars.iter().flat_map(|&t| mesh.tet(t).v).flat_map(|n| mesh.tets_around(n)).collect();
+    ring.sort_unstable();
+    ring.dedup();
+    let mut ways = Vec::new();
+    for seed in 0..2 {
+        for z in LATTICE_HEIGHTS {
+            for a in LATTICE_OFFSETS {
+                for b in LATTICE_OFFSETS {
+                    ways.push(Candidate::Carve { seed, apex: centroid + (normal * z + u * a + v * b) * h });
+                }
+            }
+        }
+    }
+    Candidates { ways, regions: vec![stars, ring] }
+}
+
+/// The last resort's own try on quad constraint `id`, for a quad [`form_pyramid_with_floor`]
+/// leaves open: the tets at the quad's nodes, and with them every tet at their nodes, each carved
+/// to what an apex sees and fanned from it, over a lattice of apex points in front of the quad
+/// (heights 0.05 to 0.5 mean edges, offsets up to 0.3 along each diagonal), off the normal
+/// through its centroid as well; of those that give a pyramid above `floor`, the one whose
+/// pyramid and the tets at its nodes have the best worst scaled Jacobian, as for every way. On
+/// failure the mesh is exactly as it was.
+pub fn form_pyramid_carved(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    id: ConstraintId,
+    floor: f64,
+) -> Result<PyramidOutcome, PyramidError> {
+    let s = site(mesh, id)?;
+    let ways = carved_candidates(mesh, &s);
+    let (best, _) = best_way(mesh, &s, &ways, id, floor);
+    let best = best.ok_or(PyramidError::NoWay(id))?;
+    redo_best(mesh, ops, id, floor, best)
+}
+
 /// `seed` less one tet of each constrained face inside it (a fan would lose the face; the one
 /// not in `keep` goes), then carved to what `p` sees ([`hmorph_tetops::star_shaped_within`]).
 /// `None` if a tet of `keep` would have to go. The result may still hold a constrained edge or be
@@ -397,9 +457,21 @@ pub fn form_pyramid_with_floor(
     // best is redone (the plans are for the state the rollback restores exactly).
     let ways = candidates(mesh, &s);
     let (best, _) = best_way(mesh, &s, &ways, id, floor);
-    let Some((worst, way, plan)) = best else {
+    let Some(best) = best else {
         return two_flips(mesh, ops, &s, id, floor);
     };
+    redo_best(mesh, ops, id, floor, best)
+}
+
+/// Applies the way [`best_way`] chose (its plan was made for the mesh as it is now) and forms the
+/// pyramid; `Err` with the mesh as it was where that fails after all.
+fn redo_best(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    id: ConstraintId,
+    floor: f64,
+    (worst, way, plan): (f64, Way, Plan),
+) -> Result<PyramidOutcome, PyramidError> {
     let plan = &plan;
     let cp = mesh.checkpoint();
     let counters = ops.counters;
@@ -823,9 +895,16 @@ fn form_pyramids_in(mesh: &mut Mesh, ops: &mut TetOps, order: Order) -> PyramidR
     // The last resort: a quad no rescue could close (an input quad in a thin corner of the part,
     // its tets flatter than any pyramid the floor allows) leaves the mesh unfinished, which is
     // worse than a flat pyramid: such quads are tried once more with the floor of the tets.
+    // Where even that fails, the tets round the quad are carved to what an apex sees, over a
+    // lattice of apex points (`form_pyramid_carved`).
     for id in crate::site::quads_facing_tets(mesh) {
-        if form_pyramid_with_floor(mesh, ops, id, LAST_RESORT_SJ_FLOOR).is_ok() {
+        let formed = form_pyramid_with_floor(mesh, ops, id, LAST_RESORT_SJ_FLOOR)
+            .or_else(|_| form_pyramid_carved(mesh, ops, id, LAST_RESORT_SJ_FLOOR));
+        if let Ok(o) = formed {
             r.last_resort += 1;
+            r.count(o.way);
+            // It was one of the last round's failed quads, or a quad a rescue opened.
+            r.failed = r.failed.saturating_sub(1);
         }
     }
     r.quads_left = crate::site::quads_facing_tets(mesh).len();

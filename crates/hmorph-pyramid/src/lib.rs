@@ -41,5 +41,7 @@ pub mod site;
 
 pub use dissolve::{dissolve_hex, pyramid_to_tets, Dissolved};
 pub use error::PyramidError;
-pub use form::{form_pyramid, form_pyramid_with_floor, form_pyramids, PyramidOutcome, PyramidReport, Way};
+pub use form::{
+    form_pyramid, form_pyramid_carved, form_pyramid_with_floor, form_pyramids, PyramidOutcome, PyramidReport, Way,
+};
 pub use site::{quads_facing_tets, site, QuadSite};

@@ -24,7 +24,7 @@ struct Stats {
     tet_min_sj: String,
 }
 
-fn run(name: &str) {
+fn run(name: &str) -> hmorph_pyramid::PyramidReport {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
     let s = hmorph_io::read_surface(&path).unwrap();
     let p = prepare_surface(s, &CheckOptions::default()).unwrap();
@@ -38,6 +38,7 @@ fn run(name: &str) {
     assert!(v.is_empty(), "{name}: {} violations, first {:?}", v.len(), &v[..v.len().min(3)]);
     assert_eq!(r.quads, quads);
     assert_eq!(r.merged + r.transformed + r.apex - r.pyramids_undone + r.failed, quads, "{name}");
+    assert_eq!(r.quads_left, 0, "{name}");
     assert_eq!(mesh.pyramid_count(), r.merged + r.transformed + r.apex - r.pyramids_undone, "{name}");
     assert_eq!(
         mesh.node_count(),
@@ -72,6 +73,7 @@ fn run(name: &str) {
         tet_min_sj: format!("{tmin:.4}"),
     };
     insta::assert_yaml_snapshot!(format!("pyramids_on_tetmesh_{}", name.replace('.', "_")), stats);
+    r
 }
 
 #[test]
@@ -89,4 +91,14 @@ fn blocky_and_cutblock() {
 #[test]
 fn cube_cyls() {
     run("cube_cyls.obj");
+}
+
+/// A long, thin input quad at a small hole (gmsh's, 0.03 by 0.25, on a hole of radius 0.08) whose
+/// tets are star-shaped only from apex points off the normal through its centroid, or once
+/// carved: no way of the rounds and no rescue closes it, the carved fans of the last resort do
+/// (`form_pyramid_carved`). Without them the quad is left facing tets.
+#[test]
+fn a_thin_quad_at_a_small_hole_closes_in_the_last_resort() {
+    let r = run("smallhole.obj");
+    assert_eq!(r.last_resort, 1, "{r:?}");
 }
