@@ -320,11 +320,13 @@ fn candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
     Candidates { ways: out, regions }
 }
 
-/// Apex heights of the last resort's lattice ([`carved_candidates`]), in mean edges of the quad.
-const LATTICE_HEIGHTS: [f64; 7] = [0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5];
+/// Apex heights of the last resort's lattice ([`carved_candidates`]), in mean edges of the quad,
+/// the likeliest first: an early good pyramid lets `best_way` skip most of the rest.
+const LATTICE_HEIGHTS: [f64; 7] = [0.3, 0.2, 0.4, 0.15, 0.5, 0.1, 0.05];
 
-/// Offsets of the last resort's lattice along each diagonal of the quad, in mean edges.
-const LATTICE_OFFSETS: [f64; 5] = [-0.3, -0.15, 0.0, 0.15, 0.3];
+/// Offsets of the last resort's lattice along each diagonal of the quad, in mean edges, the
+/// centre first.
+const LATTICE_OFFSETS: [f64; 5] = [0.0, 0.15, -0.15, 0.3, -0.3];
 
 /// The ways of the last resort ([`form_pyramid_carved`]): the tets at the quad's nodes, and with
 /// them every tet at their nodes (a ring further out), each carved to what the apex sees
@@ -333,7 +335,7 @@ const LATTICE_OFFSETS: [f64; 5] = [-0.3, -0.15, 0.0, 0.15, 0.3];
 /// where the diagonal's shell is the quad's two tets alone, and their apexes lie over the
 /// centroid: on a long, thin quad (gmsh's at a small hole, 0.03 by 0.25) the tets at its nodes
 /// are star-shaped only from points beside that line, or once carved.
-fn carved_candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
+fn carved_candidates(mesh: &Mesh, s: &QuadSite, floor: f64) -> Candidates {
     let BaseFrame { centroid, normal, h, .. } = BaseFrame::of(mesh, s);
     if normal == DVec3::ZERO || h <= 0.0 {
         return Candidates { ways: Vec::new(), regions: Vec::new() };
@@ -346,16 +348,21 @@ fn carved_candidates(mesh: &Mesh, s: &QuadSite) -> Candidates {
     let mut ring: Vec<TetId> = stars.iter().flat_map(|&t| mesh.tet(t).v).flat_map(|n| mesh.tets_around(n)).collect();
     ring.sort_unstable();
     ring.dedup();
-    let mut ways = Vec::new();
-    for seed in 0..2 {
-        for z in LATTICE_HEIGHTS {
-            for a in LATTICE_OFFSETS {
-                for b in LATTICE_OFFSETS {
-                    ways.push(Candidate::Carve { seed, apex: centroid + (normal * z + u * a + v * b) * h });
+    // Only points over which the quad's own pyramid is valid: a fan from any other point fails
+    // at the pyramid, or is saved only by a lift to a height the lattice holds anyway, and a
+    // carve that fails costs the most (every lattice point is tried where none works).
+    let mut apexes = Vec::new();
+    for z in LATTICE_HEIGHTS {
+        for a in LATTICE_OFFSETS {
+            for b in LATTICE_OFFSETS {
+                let apex = centroid + (normal * z + u * a + v * b) * h;
+                if pyramid_points_valid(&[q[0], q[1], q[2], q[3], apex], floor) {
+                    apexes.push(apex);
                 }
             }
         }
     }
+    let ways = (0..2).flat_map(|seed| apexes.iter().map(move |&apex| Candidate::Carve { seed, apex })).collect();
     Candidates { ways, regions: vec![stars, ring] }
 }
 
@@ -373,7 +380,7 @@ pub fn form_pyramid_carved(
     floor: f64,
 ) -> Result<PyramidOutcome, PyramidError> {
     let s = site(mesh, id)?;
-    let ways = carved_candidates(mesh, &s);
+    let ways = carved_candidates(mesh, &s, floor);
     let (best, _) = best_way(mesh, &s, &ways, id, floor);
     let best = best.ok_or(PyramidError::NoWay(id))?;
     redo_best(mesh, ops, id, floor, best)

@@ -100,6 +100,46 @@ proptest! {
     }
 
     #[test]
+    fn the_star_shaped_carve_is_the_first_in_order_one(
+        points in prop::collection::vec(point(), 20..60),
+        seed in any::<u64>(),
+        p in (0.2..0.8f64, 0.2..0.8f64, 0.2..0.8f64),
+    ) {
+        // A random region of a random mesh, a random point: the carve keeps the tets (in their
+        // order) that dropping the first tet in order with an outside face not seeing `p`, again
+        // and again, keeps, and refuses exactly where that drops a tet to keep.
+        let m = delaunay_of(&points);
+        let p = DVec3::new(p.0, p.1, p.2);
+        let mut rng = Rng(seed);
+        let region: Vec<TetId> = m.tet_ids().filter(|_| rng.below(3) > 0).collect();
+        prop_assume!(!region.is_empty());
+        let keep = [region[rng.below(region.len())]];
+        let reference = |keep: &[TetId]| -> Result<Vec<TetId>, ()> {
+            let mut r = region.clone();
+            loop {
+                let bad = r.iter().copied().find(|&t| {
+                    (0..4u8).any(|f| {
+                        let outside = m.tet(t).adj[f as usize].tet().is_none_or(|u| !r.contains(&u));
+                        let tri = m.tet_face(t, f).map(|n| m.pos(n));
+                        outside && hmorph_topo::geom::orient3d(tri[0], tri[1], tri[2], p) >= 0.0
+                    })
+                });
+                match bad {
+                    None => return Ok(r),
+                    Some(t) if keep.contains(&t) => return Err(()),
+                    Some(t) => r.retain(|&x| x != t),
+                }
+            }
+        };
+        for keep in [&keep[..], &[]] {
+            let got = star_shaped_within(&m, region.clone(), keep, p).map_err(|t| {
+                assert!(keep.contains(&t), "the refusal names a tet to keep");
+            });
+            prop_assert_eq!(got, reference(keep));
+        }
+    }
+
+    #[test]
     fn edge_suppress_finds_the_best_triangulation(
         n in 3usize..=10,
         jitter in prop::collection::vec((-0.3..0.3f64, -0.3..0.3f64, -0.4..0.4f64), 10),

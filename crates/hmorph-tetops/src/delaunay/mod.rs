@@ -116,38 +116,47 @@ fn plan_insert_from(mesh: &Mesh, p: DVec3, hint: TetId, walk_only: bool, max_cav
     plan_cavity(mesh, p, t0, max_cavity)
 }
 
-/// `region` less, repeatedly, the first of its tets (in order) with an outside face (one whose
-/// neighbour is not in the region) that `p` is not strictly behind: what is left is star-shaped
-/// from `p`, every outside face seeing it, so its fan from `p` ([`Plan::fan`]) has no inverted
-/// tet there. Shrinking exposes new outside faces, so it repeats until nothing changes. `Err`
-/// with the tet if one of `keep` would have to go. For a Delaunay cavity, and for any region a
-/// caller wants to fan from a point (a pyramid's apex).
+/// `region` less, repeatedly, a tet with an outside face (one whose neighbour is not in the
+/// region) that `p` is not strictly behind: what is left is star-shaped from `p`, every outside
+/// face seeing it, so its fan from `p` ([`Plan::fan`]) has no inverted tet there. Shrinking
+/// exposes new outside faces, so it repeats until nothing changes. The tets left keep their order
+/// in `region`, and they do not depend on the order the others go in: a face `p` is not behind
+/// stays so, and an outside face stays outside, so a tet that goes in one order goes in every
+/// order. `Err` with a tet of `keep` that would have to go. For a Delaunay cavity, and for any
+/// region a caller wants to fan from a point (a pyramid's apex).
 pub fn star_shaped_within(mesh: &Mesh, mut region: Vec<TetId>, keep: &[TetId], p: DVec3) -> Result<Vec<TetId>, TetId> {
     let mut inside: rustc_hash::FxHashSet<TetId> = region.iter().copied().collect();
-    loop {
-        let mut drop = None;
-        'find: for &t in region.iter() {
-            for f in 0..4u8 {
-                let outside = mesh.tet(t).adj[f as usize].tet().is_none_or(|u| !inside.contains(&u));
-                if !outside {
-                    continue;
-                }
-                let tri = mesh.tet_face(t, f).map(|n| mesh.pos(n));
-                if orient3d(tri[0], tri[1], tri[2], p) >= 0.0 {
-                    drop = Some(t);
-                    break 'find;
-                }
-            }
+    // Every tet is looked at once, and again only when a neighbour goes (only then can one of
+    // its faces become an outside face): linear in the region, where going back to the first
+    // tet after each drop was quadratic (a pyramid's last resort carves hundreds of tets).
+    let mut pending: Vec<TetId> = region.iter().rev().copied().collect();
+    while let Some(t) = pending.pop() {
+        if !inside.contains(&t) {
+            continue;
         }
-        match drop {
-            None => return Ok(region),
-            Some(t) if keep.contains(&t) => return Err(t),
-            Some(t) => {
-                inside.remove(&t);
-                region.retain(|&x| x != t);
+        let sees_every_outside_face = (0..4u8).all(|f| {
+            let outside = mesh.tet(t).adj[f as usize].tet().is_none_or(|u| !inside.contains(&u));
+            if !outside {
+                return true;
+            }
+            let tri = mesh.tet_face(t, f).map(|n| mesh.pos(n));
+            orient3d(tri[0], tri[1], tri[2], p) < 0.0
+        });
+        if sees_every_outside_face {
+            continue;
+        }
+        if keep.contains(&t) {
+            return Err(t);
+        }
+        inside.remove(&t);
+        for f in 0..4 {
+            if let Some(u) = mesh.tet(t).adj[f].tet().filter(|u| inside.contains(u)) {
+                pending.push(u);
             }
         }
     }
+    region.retain(|t| inside.contains(t));
+    Ok(region)
 }
 
 /// The cavity of `p` grown from `t0`, made star-shaped, and its fan; refused past `max_cavity`.
