@@ -682,6 +682,12 @@ fn try_way(mesh: &mut Mesh, plan: &Plan, id: ConstraintId, floor: f64) -> Option
 fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId, floor: f64) -> Option<PyramidId> {
     let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, s);
     let here = mesh.pos(n);
+    // The tets at the node keep clear of flat (`TET_SJ_FLOOR`), or where one is flat already, no
+    // flatter than it: a quad's lift targets are the same for every apex it is given, and an
+    // apex lifted onto the spot where an earlier one of the same quad still stood, 1.2e-8 away,
+    // left five tets on that edge flat (a gmsh sphere with a bore; the checker found them
+    // inverted in single precision).
+    let tet_bar = mesh.tets_around(n).map(|t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(TET_SJ_FLOOR, f64::min);
     let over_centroid = [0.1, 0.25, 0.4].map(|k| centroid + normal * (0.5 * warp + k * h));
     let straight_up = [0.05, 0.1, 0.2].map(|k| here + normal * (k * h));
     for target in over_centroid.into_iter().chain(straight_up) {
@@ -696,7 +702,7 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId, f
                         let v = mesh.hex(e.slot()).v.map(|m| mesh.pos(m));
                         hmorph_topo::quality::hex_scaled_jacobian(&v) >= HEX_SJ_KEPT
                     }
-                    hmorph_topo::mesh::ElemKind::Tet => true,
+                    hmorph_topo::mesh::ElemKind::Tet => tet_scaled_jacobian(&mesh.tet_points(e.slot())) >= tet_bar,
                 })
             };
             if lift.apply(mesh).is_ok() && others_valid(mesh) {
@@ -905,8 +911,38 @@ fn form_pyramids_in(mesh: &mut Mesh, ops: &mut TetOps, order: Order) -> PyramidR
     // Where even that fails, the tets round the quad are carved to what an apex sees, over a
     // lattice of apex points (`form_pyramid_carved`).
     for id in crate::site::quads_facing_tets(mesh) {
-        let formed = form_pyramid_with_floor(mesh, ops, id, LAST_RESORT_SJ_FLOOR)
-            .or_else(|_| form_pyramid_carved(mesh, ops, id, LAST_RESORT_SJ_FLOOR));
+        // No rescue comes after these: a pyramid that leaves a tet at its nodes flat (under
+        // `TET_SJ_FLOOR`, and under the worst there before) is refused, and the carved fans get
+        // their turn; a flat tet is one the independent checker, which reads the points in
+        // single precision, may find inverted.
+        let Ok(s) = site(mesh, id) else { continue };
+        let before = s
+            .base
+            .iter()
+            .chain(&s.apex)
+            .flat_map(|&n| mesh.tets_around(n))
+            .map(|t| tet_scaled_jacobian(&mesh.tet_points(t)))
+            .fold(f64::INFINITY, f64::min);
+        let bar = TET_SJ_FLOOR.min(before);
+        let guarded =
+            |mesh: &mut Mesh,
+             ops: &mut TetOps,
+             form: fn(&mut Mesh, &mut TetOps, ConstraintId, f64) -> Result<PyramidOutcome, PyramidError>| {
+                let cp = mesh.checkpoint();
+                let counters = ops.counters;
+                match form(mesh, ops, id, LAST_RESORT_SJ_FLOOR) {
+                    Ok(o) if o.worst > bar => {
+                        mesh.commit(cp);
+                        Ok(o)
+                    }
+                    other => {
+                        mesh.rollback(cp);
+                        ops.counters = counters;
+                        other.and(Err(PyramidError::NoWay(id)))
+                    }
+                }
+            };
+        let formed = guarded(mesh, ops, form_pyramid_with_floor).or_else(|_| guarded(mesh, ops, form_pyramid_carved));
         if let Ok(o) = formed {
             r.last_resort += 1;
             r.count(o.way);

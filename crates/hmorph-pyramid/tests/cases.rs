@@ -15,9 +15,18 @@ use hmorph_topo::{validate, DVec3, Mesh, NodeTag};
 /// tets' open faces, with the base's two triangles recorded as the one quad they are; the quad
 /// constrained.
 fn config(extra: &[DVec3], tets: &[[u32; 4]]) -> (Mesh, ConstraintId) {
+    let tagged: Vec<(DVec3, NodeTag)> = extra.iter().map(|&p| (p, NodeTag::Boundary)).collect();
+    config_tagged(&tagged, tets)
+}
+
+/// [`config`] with the extra nodes tagged as given.
+fn config_tagged(extra: &[(DVec3, NodeTag)], tets: &[[u32; 4]]) -> (Mesh, ConstraintId) {
     let mut m = Mesh::new();
-    for p in [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y].into_iter().chain(extra.iter().copied()) {
+    for p in [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y] {
         m.add_node(p, NodeTag::Boundary);
+    }
+    for &(p, tag) in extra {
+        m.add_node(p, tag);
     }
     for &t in tets {
         m.add_tet(t).unwrap();
@@ -191,4 +200,31 @@ fn a_flat_pyramid_only_in_the_last_resort() {
     let sj = pyramid_scaled_jacobian(&m.pyramid(o.pyramid).v.map(|n| m.pos(n)));
     assert!(sj > LAST_RESORT_SJ_FLOOR && sj <= PYRAMID_SJ_FLOOR, "scaled Jacobian {sj}");
     assert!(validate(&m).is_empty());
+}
+
+/// A lift leaves no flat tet at the apex. The two tets on the unit square share an interior node
+/// 0.002 above it (a pyramid too flat for the usual floor, so the apex is lifted), inside a
+/// closed cap whose top, a boundary node, is 0.05 over the square's centre: every lift target
+/// lies beyond it, and the relocation, bisecting to where a tet would invert, stops within a
+/// hair of it, the four tets under the cap flat. Such a lift is refused, whatever the quad gets.
+#[test]
+fn a_lift_leaves_no_flat_tet_at_the_apex() {
+    use hmorph_pyramid::form::TET_SJ_FLOOR;
+    let apex = DVec3::new(0.5, 0.5, 0.002);
+    let top = DVec3::new(0.5, 0.5, 0.05);
+    let points = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y, apex, top];
+    let mut tets = vec![[0, 1, 2, 4], [0, 2, 3, 4]];
+    for i in 0..4u32 {
+        let t = [i, (i + 1) % 4, 4, 5];
+        let p = t.map(|k| points[k as usize]);
+        tets.push(if hmorph_topo::geom::orient3d(p[0], p[1], p[2], p[3]) > 0.0 { t } else { [t[1], t[0], t[2], t[3]] });
+    }
+    let (mut m, id) = config_tagged(&[(apex, NodeTag::Interior), (top, NodeTag::Boundary)], &tets);
+    let worst = |m: &Mesh| m.tet_ids().map(|t| tet_scaled_jacobian(&m.tet_points(t))).fold(f64::INFINITY, f64::min);
+    let before = worst(&m);
+    assert!(before > TET_SJ_FLOOR, "the cap's tets are not flat to start with: {before}");
+    let _ = form_pyramid(&mut m, &mut TetOps::default(), id);
+    assert!(validate(&m).is_empty());
+    let after = worst(&m);
+    assert!(after >= TET_SJ_FLOOR, "a tet was left flat: scaled Jacobian {after}");
 }
