@@ -44,6 +44,22 @@ pub enum PipelineError {
         /// What failed.
         source: hmorph_front::FrontError,
     },
+    /// Some input quads take no pyramid even on the tet mesh with no hex at all, so no run of
+    /// the front can finish the mesh: the surface is too thin, warped or folded there (gmsh's
+    /// quasi-structured quads of a bored cube at 0.15 have quads 0.0012 by 0.07 whose nodes lie
+    /// 1e-5 off the face they are on). Found after one such run instead of a dozen reruns.
+    #[error(
+        "{file}: no pyramid fits on {count} input quads, even with no hex (the first near ({:.4}, {:.4}, {:.4})): the surface is too thin, warped or folded there",
+        at[0], at[1], at[2]
+    )]
+    NoPyramidFits {
+        /// The surface file.
+        file: String,
+        /// How many input quads were left open.
+        count: usize,
+        /// The centroid of the first.
+        at: [f64; 3],
+    },
     /// A stage left a mesh that fails validation: a bug of hmorph, never a property of the
     /// input (the mesh is not handed back, so nothing invalid is written).
     #[error(

@@ -506,6 +506,7 @@ fn rerun_until_finished(
     let (mut seconds_front, mut seconds_pyramids) = (0.0, 0.0);
     let mut retries = 0;
     let mut keep_out_runs = 0;
+    let mut asked_bare = false;
     loop {
         let t = Instant::now();
         let mut front = front_stage(tets.clone(), &opts.front, &limits, progress)?;
@@ -567,6 +568,33 @@ fn rerun_until_finished(
                 // The open quads' nodes are the front's (the pyramid stage adds apexes only).
                 let open: Vec<[NodeId; 4]> =
                     open_quads.into_iter().filter(|q| q.iter().all(|&n| front.mesh.node_exists(n))).collect();
+                // A quad the pyramids leave open on the tets alone stays open whatever the front
+                // does: asked once, before any rerun, so that such a surface costs one more
+                // pyramid stage, not a dozen reruns of both (a gmsh bored cube ran for more than
+                // ten minutes that way before its error).
+                if !open.is_empty() && !asked_bare {
+                    asked_bare = true;
+                    let bare_limits = FrontLimits { max_hexes: Some(0), ..limits.clone() };
+                    let t = Instant::now();
+                    let bare = front_stage(tets.clone(), &opts.front, &bare_limits, progress)?;
+                    seconds_front += t.elapsed().as_secs_f64();
+                    let t = Instant::now();
+                    let done = pyramids(bare.clone());
+                    seconds_pyramids += t.elapsed().as_secs_f64();
+                    match done {
+                        Err(PipelineError::Invalid { open_quads, .. }) if !open_quads.is_empty() => {
+                            let q = open_quads[0].map(|n| bare.mesh.pos(n));
+                            let c = (q[0] + q[1] + q[2] + q[3]) / 4.0;
+                            return Err(PipelineError::NoPyramidFits {
+                                file: bare.surface.clone(),
+                                count: open_quads.len(),
+                                at: c.to_array(),
+                            });
+                        }
+                        Err(e) => return Err(e),
+                        Ok(_) => {}
+                    }
+                }
                 if !open.is_empty() && keep_out_runs < MAX_KEEP_OUT_RUNS {
                     keep_out_runs += 1;
                     for q in open {
@@ -931,6 +959,29 @@ mod tests {
         assert!(again.hexes > 0 && (again.hexes as usize) < made, "{} of {made} hexes", again.hexes);
         assert!(again.failures.get(&hmorph_front::FailReason::KeptOut).is_some_and(|&n| n > 0));
         assert!(stage_violations(&done.pyramids).is_empty());
+    }
+
+    /// A quad the pyramids leave open even on the tets alone ends the run after that one more
+    /// pyramid stage, with an error that says so, instead of the reruns (three kept-out balls,
+    /// then the front halved down to no hex).
+    #[test]
+    fn a_quad_no_pyramid_fits_even_without_hexes_ends_the_run_at_once() {
+        use hmorph_topo::mesh::HEX_FACES;
+        let surface = check_surface(cube(3, 1.0), "cube").unwrap();
+        let tets = tetmesh_stage(&surface, &Default::default()).unwrap();
+        let opts = RunOptions::default();
+        let full = front_stage(tets.clone(), &opts.front, &opts.limits, &mut |_| {}).unwrap();
+        let h = full.mesh.hex_ids().next().unwrap();
+        let quad = HEX_FACES[0].map(|i| full.mesh.hex(h).v[i]);
+        let mut never = refusing_with(usize::MAX, hmorph_topo::Violation::SplitQuad { quad }, vec![quad], &opts);
+        let mut calls = 0;
+        let mut counted = |s: Snapshot| {
+            calls += 1;
+            never(s)
+        };
+        let err = rerun_until_finished(tets, &opts, &mut |_| {}, &mut counted).unwrap_err();
+        assert!(matches!(err, PipelineError::NoPyramidFits { count: 1, .. }), "{err}");
+        assert_eq!(calls, 2, "the front's own run and the one without hexes");
     }
 
     #[test]
