@@ -102,10 +102,6 @@ pub fn hex_volume_pct(snap: &Snapshot) -> f64 {
     }
 }
 
-/// Where every try found input quads no pyramid fits on even without hexes, the tet meshes tried
-/// in all before the first error is returned (the default four tries already make them).
-pub const NO_PYRAMID_TRIES: usize = 4;
-
 /// Runs the pipeline `tries` times (1 to [`MAX_TRIES`]) on `surface` up to `last`, try `i` from
 /// the tet mesh of `tet` with the radius factor [`try_radius_factor`]`(tet's, i)`, in parallel,
 /// and keeps the one whose last mesh has the largest hex share by volume: the tries are read in
@@ -113,8 +109,7 @@ pub const NO_PYRAMID_TRIES: usize = 4;
 /// [`SHARE_TIE`] (so of equal shares the earliest stays). A try that fails does not stop the
 /// others. If every try ends with a mesh a stage left invalid ([`PipelineError::Invalid`], the
 /// pyramid stage's open limit), further tries run one at a time, up to [`MAX_TRIES`] in all,
-/// until one finishes (up to [`NO_PYRAMID_TRIES`] where they end in
-/// [`PipelineError::NoPyramidFits`]); if none does, or the tries failed otherwise, the first one's error is
+/// until one finishes (not where they end in [`PipelineError::NoPyramidFits`]); if none does, or the tries failed otherwise, the first one's error is
 /// returned. `progress` hears each try's stages and front by try index. With `keep` the kept
 /// try holds every stage's snapshot, else only its result.
 pub fn run_tries(
@@ -196,15 +191,9 @@ fn choose(
     // until one finishes: that limit depends on the exact tet mesh, where a refused surface or a
     // stuck recovery (before the refinement the tries vary) does not.
     // A surface on which no pyramid fits even without hexes (`PipelineError::NoPyramidFits`) is
-    // mostly the surface's fault: its tries go on only up to `NO_PYRAMID_TRIES` tet meshes.
+    // mostly the surface's fault, and each such try costs minutes: no more tries than asked.
     let mut i = tries;
-    while i < MAX_TRIES
-        && match kept {
-            Err(PipelineError::Invalid { .. }) => true,
-            Err(PipelineError::NoPyramidFits { .. }) => i < NO_PYRAMID_TRIES,
-            _ => false,
-        }
-    {
+    while i < MAX_TRIES && matches!(kept, Err(PipelineError::Invalid { .. })) {
         let r = one(i);
         outcomes.push(outcome_of(i, r.as_ref()));
         if let Ok(run) = r {
