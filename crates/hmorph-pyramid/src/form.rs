@@ -683,10 +683,10 @@ fn lift_and_merge(mesh: &mut Mesh, s: &QuadSite, n: hmorph_topo::mesh::NodeId, f
     let BaseFrame { centroid, normal, h, warp } = BaseFrame::of(mesh, s);
     let here = mesh.pos(n);
     // The tets at the node keep clear of flat (`TET_SJ_FLOOR`), or where one is flat already, no
-    // flatter than it: a quad's lift targets are the same for every apex it is given, and an
-    // apex lifted onto the spot where an earlier one of the same quad still stood, 1.2e-8 away,
-    // left five tets on that edge flat (a gmsh sphere with a bore; the checker found them
-    // inverted in single precision).
+    // flatter than it. Where the whole lift would invert a tet, the relocation bisects to the
+    // edge of inversion and stops there, that tet flat: on a gmsh sphere with a bore an apex
+    // stopped 1.2e-8 from another node, five tets on that edge flat, and the checker found them
+    // inverted in single precision.
     let tet_bar = mesh.tets_around(n).map(|t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(TET_SJ_FLOOR, f64::min);
     let over_centroid = [0.1, 0.25, 0.4].map(|k| centroid + normal * (0.5 * warp + k * h));
     let straight_up = [0.05, 0.1, 0.2].map(|k| here + normal * (k * h));
