@@ -579,14 +579,16 @@ fn rerun_until_finished(
                     let bare = front_stage(tets.clone(), &opts.front, &bare_limits, progress)?;
                     seconds_front += t.elapsed().as_secs_f64();
                     let t = Instant::now();
-                    let done = pyramids(bare.clone());
+                    let done = pyramids(bare);
                     seconds_pyramids += t.elapsed().as_secs_f64();
                     match done {
+                        // With no hex, the quads left open are input quads: their nodes stand in
+                        // the tet mesh where they stand in every later one.
                         Err(PipelineError::Invalid { open_quads, .. }) if !open_quads.is_empty() => {
-                            let q = open_quads[0].map(|n| bare.mesh.pos(n));
+                            let q = open_quads[0].map(|n| tets.mesh.pos(n));
                             let c = (q[0] + q[1] + q[2] + q[3]) / 4.0;
                             return Err(PipelineError::NoPyramidFits {
-                                file: bare.surface.clone(),
+                                file: tets.surface.clone(),
                                 count: open_quads.len(),
                                 at: c.to_array(),
                             });

@@ -109,8 +109,8 @@ pub fn hex_volume_pct(snap: &Snapshot) -> f64 {
 /// [`SHARE_TIE`] (so of equal shares the earliest stays). A try that fails does not stop the
 /// others. If every try ends with a mesh a stage left invalid ([`PipelineError::Invalid`], the
 /// pyramid stage's open limit), further tries run one at a time, up to [`MAX_TRIES`] in all,
-/// until one finishes (not where they end in [`PipelineError::NoPyramidFits`]); if none does, or the tries failed otherwise, the first one's error is
-/// returned. `progress` hears each try's stages and front by try index. With `keep` the kept
+/// until one finishes (not where they end in [`PipelineError::NoPyramidFits`]); if none does,
+/// or the tries failed otherwise, the first one's error is returned. `progress` hears each try's stages and front by try index. With `keep` the kept
 /// try holds every stage's snapshot, else only its result.
 pub fn run_tries(
     surface: &Surface,
@@ -257,6 +257,14 @@ mod tests {
             Err(PipelineError::NotAllQuads { file: "cube".into(), face: 0 })
         };
         assert!(choose(2, 0.9, &refused).is_err());
+        assert_eq!(calls.load(std::sync::atomic::Ordering::Relaxed), 2);
+        // Nor is a surface no pyramid fits on even without hexes.
+        calls.store(0, std::sync::atomic::Ordering::Relaxed);
+        let unfit = |_: usize| {
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Err(PipelineError::NoPyramidFits { file: "cube".into(), count: 1, at: [0.0; 3] })
+        };
+        assert!(matches!(choose(2, 0.9, &unfit), Err(PipelineError::NoPyramidFits { .. })));
         assert_eq!(calls.load(std::sync::atomic::Ordering::Relaxed), 2);
         // One finished try among the asked ones: nothing more runs.
         let second = |i: usize| if i == 1 { Ok(ran(i, &result)) } else { Err(invalid()) };

@@ -102,7 +102,7 @@ fn every_fixture_passes_with_an_independent_volume() {
         let bmean = r.quad_beta_mean.unwrap();
         // gmsh's quads round the small hole include one with a reflex corner, which the quad
         // metric signs (beta -0.032): a legitimate input, which the checks accept.
-        let lowest = if f.ends_with("smallhole.obj") { -1.0 } else { 0.0 };
+        let lowest = if f.ends_with("smallhole.obj") { -0.05 } else { 0.0 };
         assert!(bmin > lowest && bmin <= bmean + 1e-12 && bmean <= 1.0, "{}: beta {bmin} {bmean}", f.display());
         println!(
             "{}: {} nodes, {} quads, genus {}, volume {}, beta min {bmin:.3} mean {bmean:.3}",
