@@ -7,7 +7,6 @@ use hmorph_topo::geom::Diagonal;
 use hmorph_topo::mesh::{ConstrainedFace, ConstraintId, ConstraintKind, ElemKind, NodeId};
 use hmorph_topo::surface::Face;
 use hmorph_topo::Mesh;
-use rustc_hash::FxHashMap;
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 
@@ -23,7 +22,9 @@ pub struct Fronts {
     lists: BTreeMap<u32, [Vec<(FrontId, u32)>; 5]>,
     /// The adjacent fronts and alphas (`state::adjacents`) last computed for each front, with
     /// what they were computed from: see [`Fronts::adjacents_cached`].
-    adjacency: RefCell<FxHashMap<FrontId, RememberedAdjacents>>,
+    /// Indexed by front id (`None` where nothing is remembered): a lookup on every step of the
+    /// lambda traversal, so no hashing.
+    adjacency: RefCell<Vec<Option<RememberedAdjacents>>>,
     /// Bumped at every insert, retire and rename (the fronts' topology changed).
     topo_clock: u64,
     /// Per node, the `topo_clock` of the last insert, retire or rename of a front at it.
@@ -225,7 +226,7 @@ impl Fronts {
     /// same ones from one hex to the next (on cube_cyls_fine the adjacency was a sixth of the
     /// front's time when the answers were forgotten after every hex).
     pub fn adjacents_cached(&self, mesh: &Mesh, f: FrontId) -> Adjacents {
-        if let Some(r) = self.adjacency.borrow().get(&f) {
+        if let Some(Some(r)) = self.adjacency.borrow().get(f as usize) {
             if self.still_valid(mesh, r) {
                 debug_assert!(
                     same_adjacents(&r.adjacents, &crate::state::adjacents(mesh, self, f)),
@@ -236,7 +237,11 @@ impl Fronts {
         }
         let adjacents = crate::state::adjacents(mesh, self, f);
         if let Some(r) = self.remember(mesh, f, adjacents) {
-            self.adjacency.borrow_mut().insert(f, r);
+            let mut memo = self.adjacency.borrow_mut();
+            if memo.len() <= f as usize {
+                memo.resize(self.fronts.len().max(f as usize + 1), None);
+            }
+            memo[f as usize] = Some(r);
         }
         adjacents
     }

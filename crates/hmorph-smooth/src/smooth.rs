@@ -8,7 +8,7 @@ use crate::frame::hex_frame;
 use crate::row::{edge_contribution, EdgeFan};
 use glam::DVec3;
 use hmorph_tetops::{plan_relocate, Refusal};
-use hmorph_topo::mesh::{edge_key, ElemKind, HeldPlanes, NodeId};
+use hmorph_topo::mesh::{edge_key, ElemKind, ElemRef, HeldPlanes, NodeId};
 use hmorph_topo::quality::{hex_scaled_jacobian, is_verdict_undefined};
 use hmorph_topo::{Mesh, NodeTag};
 
@@ -96,19 +96,48 @@ pub struct SmoothMove {
 /// The worst Verdict scaled Jacobian of the hexes at `n`, with `n` at `p`: `+inf` without hexes
 /// (or for a node that does not exist), `-inf` if one is degenerate (Verdict's `1e30`) or NaN.
 pub fn worst_hex_sj_at(mesh: &Mesh, n: NodeId, p: DVec3) -> f64 {
+    let mut hint = usize::MAX;
+    worst_hex_sj_at_least(mesh, n, p, f64::NEG_INFINITY, &mut hint)
+}
+
+/// [`worst_hex_sj_at`] where only a worst of at least `bar` is wanted exactly: it stops at the
+/// first hex below `bar` and returns that hex's value (so the result is below `bar` exactly when
+/// the worst is). The smoothing's quality back-off asks this at every fraction it tries, and
+/// most tries it refuses fail on one hex: the element of the star at index `*hint` (the one
+/// that fell below the bar last time) is measured first, and the index of the one that falls
+/// below is left there. The minimum does not depend on the order.
+fn worst_hex_sj_at_least(mesh: &Mesh, n: NodeId, p: DVec3, bar: f64, hint: &mut usize) -> f64 {
     let mut worst = f64::INFINITY;
     if !mesh.node_exists(n) {
         return worst;
     }
-    for e in mesh.star(n) {
-        if e.kind() != ElemKind::Hex {
-            continue;
-        }
+    let star = mesh.star(n);
+    let sj_of = |e: ElemRef| {
         let v = mesh.hex(e.slot()).v;
         let pts = v.map(|m| if m == n { p } else { mesh.pos(m) });
         let sj = hex_scaled_jacobian(&pts);
-        let sj = if is_verdict_undefined(sj) || sj.is_nan() { f64::NEG_INFINITY } else { sj };
-        worst = worst.min(sj);
+        if is_verdict_undefined(sj) || sj.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            sj
+        }
+    };
+    let first = star.get(*hint).copied().filter(|e| e.kind() == ElemKind::Hex);
+    if let Some(e) = first {
+        worst = sj_of(e);
+        if worst < bar {
+            return worst;
+        }
+    }
+    for (i, &e) in star.iter().enumerate() {
+        if e.kind() != ElemKind::Hex || i == *hint && first.is_some() {
+            continue;
+        }
+        worst = worst.min(sj_of(e));
+        if worst < bar {
+            *hint = i;
+            return worst;
+        }
     }
     worst
 }
@@ -301,8 +330,9 @@ fn move_towards_target(
     let at = |t: f64| from + (goal - from) * t;
     let mut fraction = safe;
     let mut found = None;
+    let mut hint = usize::MAX;
     for _ in 0..=QUALITY_BACKOFFS {
-        let worst = worst_hex_sj_at(mesh, n, at(fraction));
+        let worst = worst_hex_sj_at_least(mesh, n, at(fraction), before, &mut hint);
         if worst >= before {
             found = Some(worst);
             break;

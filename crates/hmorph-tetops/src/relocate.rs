@@ -19,8 +19,17 @@ pub const BISECTION_STEPS: u32 = 20;
 /// Whether every element at `n` (tets, and every corner of hexes and pyramids) would be positive
 /// with `n` at `p`, ignoring the tets in `skip`.
 pub fn star_positive_at(mesh: &Mesh, n: NodeId, p: DVec3, skip: &[TetId]) -> bool {
+    let mut hint = usize::MAX;
+    star_positive_hinted(mesh, n, p, skip, &mut hint)
+}
+
+/// [`star_positive_at`], testing first the element of the star at index `*hint` (the one that
+/// failed last), and leaving there the index of the element that fails, if one does. The answer
+/// is the same in any order (every test is exact); a bisection asks about the same star twenty
+/// times, and its failing halves mostly fail on the same element.
+fn star_positive_hinted(mesh: &Mesh, n: NodeId, p: DVec3, skip: &[TetId], hint: &mut usize) -> bool {
     let at = |m: NodeId| if m == n { p } else { mesh.pos(m) };
-    mesh.star(n).iter().all(|&e| {
+    let positive = |e: ElemRef| {
         let v = mesh.elem_nodes(e);
         let corners: &[[usize; 4]] = match e.kind() {
             ElemKind::Tet => {
@@ -33,7 +42,20 @@ pub fn star_positive_at(mesh: &Mesh, n: NodeId, p: DVec3, skip: &[TetId]) -> boo
             ElemKind::Pyramid => &PYRAMID_CORNERS,
         };
         corners.iter().all(|c| orient3d(at(v[c[0]]), at(v[c[1]]), at(v[c[2]]), at(v[c[3]])) > 0.0)
-    })
+    };
+    let star = mesh.star(n);
+    if let Some(&e) = star.get(*hint) {
+        if !positive(e) {
+            return false;
+        }
+    }
+    match star.iter().position(|&e| !positive(e)) {
+        Some(i) => {
+            *hint = i;
+            false
+        }
+        None => true,
+    }
 }
 
 /// A planned relocation of `n` towards `target`, and the fraction of the way it goes (1 when the
@@ -52,11 +74,12 @@ pub fn plan_relocate(mesh: &Mesh, n: NodeId, target: DVec3) -> Result<(Plan, f64
     let old = mesh.pos(n);
     let at = |t: f64| old + (target - old) * t;
     let mut fraction = 1.0;
-    if !star_positive_at(mesh, n, target, &[]) {
+    let mut hint = usize::MAX;
+    if !star_positive_hinted(mesh, n, target, &[], &mut hint) {
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..BISECTION_STEPS {
             let mid = 0.5 * (lo + hi);
-            if star_positive_at(mesh, n, at(mid), &[]) {
+            if star_positive_hinted(mesh, n, at(mid), &[], &mut hint) {
                 lo = mid;
             } else {
                 hi = mid;
