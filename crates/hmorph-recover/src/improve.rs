@@ -3,7 +3,10 @@
 //! planar boundary quads), and a flip is taken only if it raises the worst quality of the tets it
 //! replaces. Constrained faces are never lost (the transformations refuse), so the boundary stays.
 
-use hmorph_tetops::{plan_edge_suppress, plan_edge_suppress_improving, plan_swap22, plan_swap23, Plan, TetOps};
+use hmorph_tetops::{
+    plan_edge_suppress, plan_edge_suppress_improving, plan_edge_suppress_improving_above, plan_swap22, plan_swap23,
+    Plan, TetOps,
+};
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{tet_scaled_jacobian, tet_scaled_jacobian_unscaled};
 use hmorph_topo::Mesh;
@@ -114,6 +117,12 @@ pub fn flips_of(mesh: &Mesh, t: TetId, swap22: bool) -> Vec<Plan> {
 
 /// [`flips_of`], or with `improving` only those that raise the worst quality of the tets they
 /// replace (edge suppress then searches only for such ring triangulations).
+/// How far below the best flip so far a ring triangulation's worst quality may be and still be
+/// searched for ([`try_flips`]): far above the rounding by which a plan's quality (its tets' nodes
+/// in the plan's order) can differ from the search's (the ring's order), far below any difference
+/// that decides a choice.
+const PRUNE_MARGIN: f64 = 1e-9;
+
 fn flips_around(mesh: &Mesh, t: TetId, swap22: bool, improving: bool) -> Vec<Plan> {
     let v = mesh.tet(t).v;
     let keep = |p: &Plan| !improving || improves(mesh, p);
@@ -132,12 +141,33 @@ fn flips_around(mesh: &Mesh, t: TetId, swap22: bool, improving: bool) -> Vec<Pla
     out
 }
 
+/// The flips of [`flips_around`] (improving ones), in its order; the first of the best worst
+/// quality is applied. An edge suppress is only searched for among the ring triangulations that
+/// beat the best so far by more than [`PRUNE_MARGIN`]: one that does not could not be chosen,
+/// since its plan's quality is that triangulation's up to rounding.
 fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId, swap22: bool) -> bool {
     let mut best: Option<(f64, Plan)> = None;
-    for p in flips_around(mesh, t, swap22, true) {
+    let consider = |p: Plan, best: &mut Option<(f64, Plan)>| {
         let q = p.worst_quality(mesh);
         if best.as_ref().is_none_or(|(b, _)| q > *b) {
-            best = Some((q, p));
+            *best = Some((q, p));
+        }
+    };
+    let v = mesh.tet(t).v;
+    for f in 0..4u8 {
+        if let Some(p) = plan_swap23(mesh, t, f).ok().filter(|p| improves(mesh, p)) {
+            consider(p, &mut best);
+        }
+    }
+    for [i, j] in TET_EDGES {
+        let bar = best.as_ref().map_or(f64::NEG_INFINITY, |(b, _)| b - PRUNE_MARGIN);
+        if let Ok(p) = plan_edge_suppress_improving_above(mesh, v[i], v[j], bar) {
+            consider(p, &mut best);
+        }
+        if swap22 {
+            if let Some(p) = plan_swap22(mesh, v[i], v[j]).ok().filter(|p| improves(mesh, p)) {
+                consider(p, &mut best);
+            }
         }
     }
     match best {

@@ -47,7 +47,12 @@ fn hit(mesh: &Mesh, a: DVec3, b: DVec3, t: [NodeId; 3]) -> Option<Hit> {
     if sa == 0 || sb == 0 || sa == sb {
         return None;
     }
-    let s = [sign(orient3d(a, b, x, y)), sign(orient3d(a, b, y, z)), sign(orient3d(a, b, z, x))];
+    // Two sides of opposite strict signs already put the line outside the triangle.
+    let (s0, s1) = (sign(orient3d(a, b, x, y)), sign(orient3d(a, b, y, z)));
+    if s0 * s1 < 0 {
+        return None;
+    }
+    let s = [s0, s1, sign(orient3d(a, b, z, x))];
     let pos = s.iter().filter(|&&v| v > 0).count();
     let neg = s.iter().filter(|&&v| v < 0).count();
     if pos > 0 && neg > 0 {

@@ -48,7 +48,8 @@ pub use relocate::{plan_relocate, star_positive_at, Hold, BISECTION_STEPS};
 pub use split::{plan_edge_split, plan_face_split, plan_tet_split};
 pub use suppress::{
     best_ring_triangulation, best_ring_triangulation_with, plan_edge_suppress, plan_edge_suppress_improving,
-    plan_edge_suppress_requiring, plan_shell_chord, ring_triangle_quality, MAX_RING,
+    plan_edge_suppress_improving_above, plan_edge_suppress_requiring, plan_shell_chord, ring_triangle_quality,
+    MAX_RING,
 };
 
 use glam::DVec3;

@@ -118,10 +118,24 @@ impl crate::TetOps {
             ElemKind::Pyramid => pyramid_scaled_jacobian(&mesh.pyramid(e.slot()).v.map(|m| mesh.pos(m))),
             ElemKind::Tet => 0.0,
         };
-        let before: Vec<(ElemRef, f64)> =
-            mesh.star(n).iter().filter(|e| e.kind() != ElemKind::Tet).map(|&e| (e, quality(mesh, e))).collect();
+        // Only the whole move counts: where it inverts an element, the bisection that would find
+        // the fraction to back off to is not needed (`plan_relocate` goes the whole way exactly
+        // when this holds).
+        if hold.whole && target.is_finite() && mesh.node_exists(n) && !star_positive_at(mesh, n, target, &[]) {
+            return false;
+        }
         let Ok((plan, fraction)) = plan_relocate(mesh, n, target) else { return false };
-        if (hold.whole && fraction < 1.0) || self.apply(mesh, &plan).is_err() {
+        if hold.whole && fraction < 1.0 {
+            return false;
+        }
+        // A pyramid is held to the floor alone, so only the hexes' values before are needed.
+        let before: Vec<(ElemRef, f64)> = mesh
+            .star(n)
+            .iter()
+            .filter(|e| e.kind() != ElemKind::Tet)
+            .map(|&e| (e, if e.kind() == ElemKind::Hex { quality(mesh, e) } else { 0.0 }))
+            .collect();
+        if self.apply(mesh, &plan).is_err() {
             return false;
         }
         before.iter().all(|&(e, b)| {

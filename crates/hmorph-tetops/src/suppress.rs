@@ -129,9 +129,17 @@ pub fn plan_edge_suppress(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Ref
 /// the same plan when it does, a refusal otherwise, found with far fewer exact tests (a quality
 /// pass asks this of every edge of every bad tet, and most answers are no).
 pub fn plan_edge_suppress_improving(mesh: &Mesh, a: NodeId, b: NodeId) -> Result<Plan, Refusal> {
+    plan_edge_suppress_improving_above(mesh, a, b, f64::NEG_INFINITY)
+}
+
+/// [`plan_edge_suppress_improving`] where only a plan whose ring triangulation's worst scaled
+/// Jacobian is above `bar` too is wanted: the same plan when it is, a refusal otherwise. A caller
+/// choosing the best of several flips passes the best it has, so the search skips the
+/// triangulations that could not win.
+pub fn plan_edge_suppress_improving_above(mesh: &Mesh, a: NodeId, b: NodeId, bar: f64) -> Result<Plan, Refusal> {
     let s = suppressible_shell(mesh, a, b)?;
     let now = s.tets.iter().map(|&t| tet_scaled_jacobian(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
-    let (tris, worst) = best_ring_triangulation_above(mesh, &s, &[], now);
+    let (tris, worst) = best_ring_triangulation_above(mesh, &s, &[], now.max(bar));
     if worst == f64::NEG_INFINITY {
         return Err(Refusal::NotApplicable("no ring triangulation raises the shell's worst quality"));
     }

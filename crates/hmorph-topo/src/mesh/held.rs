@@ -47,7 +47,15 @@ impl HeldPlanes {
                 {
                     continue;
                 }
-                let others: Vec<DVec3> = face.iter().filter(|&&m| m != n).map(|&m| mesh.pos(m)).collect();
+                // The face's other three nodes, in order (the node is one of the four).
+                let mut others = [DVec3::ZERO; 3];
+                let mut k = 0;
+                for &m in &face {
+                    if m != n && k < 3 {
+                        others[k] = mesh.pos(m);
+                        k += 1;
+                    }
+                }
                 held.faces.push(face);
                 match (others[1] - others[0]).cross(others[2] - others[0]).try_normalize() {
                     Some(normal) => held.planes.push((normal, others[0])),
