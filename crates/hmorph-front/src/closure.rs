@@ -24,7 +24,7 @@ pub enum Category {
 
 /// The category of edge `k-m` (both ends nodes of the mesh).
 pub fn category(fronts: &Fronts, k: NodeId, m: NodeId) -> Category {
-    if !fronts.with_edge(k, m).is_empty() {
+    if fronts.fronts_with_edge(k, m).next().is_some() {
         Category::FrontEdge
     } else if fronts.node_on_front(m) {
         Category::FrontNode
@@ -174,8 +174,8 @@ impl Search {
 pub fn chi(mesh: &Mesh, fronts: &Fronts, lambda: &Lambda, cat: Category, k: NodeId, m: NodeId) -> f64 {
     match cat {
         Category::FrontEdge => {
-            let on = fronts.with_edge(k, m);
-            if !on.is_empty() && on.iter().all(|&f| lambda.is_zero(mesh, fronts, f)) {
+            let mut on = fronts.fronts_with_edge(k, m).peekable();
+            if on.peek().is_some() && on.all(|f| lambda.is_zero(mesh, fronts, f)) {
                 1.0
             } else {
                 0.0

@@ -334,7 +334,13 @@ impl Fronts {
 
     /// The live fronts having `a-b` as one of their four edges (ascending id).
     pub fn with_edge(&self, a: NodeId, b: NodeId) -> Vec<FrontId> {
-        self.at_node(a).iter().copied().filter(|&f| self.fronts[f as usize].has_edge(a, b)).collect()
+        self.fronts_with_edge(a, b).collect()
+    }
+
+    /// [`Fronts::with_edge`] without the list: edge determination asks this of every candidate
+    /// edge.
+    pub fn fronts_with_edge(&self, a: NodeId, b: NodeId) -> impl Iterator<Item = FrontId> + '_ {
+        self.at_node(a).iter().copied().filter(move |&f| self.fronts[f as usize].has_edge(a, b))
     }
 
     /// The live front on the four nodes of `q` in any order, if any.
