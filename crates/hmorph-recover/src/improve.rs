@@ -3,10 +3,7 @@
 //! planar boundary quads), and a flip is taken only if it raises the worst quality of the tets it
 //! replaces. Constrained faces are never lost (the transformations refuse), so the boundary stays.
 
-use hmorph_tetops::{
-    plan_edge_suppress, plan_edge_suppress_improving, plan_edge_suppress_improving_above, plan_swap22, plan_swap23,
-    Plan, TetOps,
-};
+use hmorph_tetops::{plan_edge_suppress, plan_edge_suppress_improving_above, plan_swap22, plan_swap23, Plan, TetOps};
 use hmorph_topo::mesh::*;
 use hmorph_topo::quality::{tet_scaled_jacobian, tet_scaled_jacobian_unscaled};
 use hmorph_topo::Mesh;
@@ -112,37 +109,25 @@ pub fn improve_listed(
 /// constrained quad's diagonal). Only those the transformations accept (checked plans); what each
 /// caller keeps is its own measure.
 pub fn flips_of(mesh: &Mesh, t: TetId, swap22: bool) -> Vec<Plan> {
-    flips_around(mesh, t, swap22, false)
+    let v = mesh.tet(t).v;
+    let mut out: Vec<Plan> = (0..4u8).filter_map(|f| plan_swap23(mesh, t, f).ok()).collect();
+    for [i, j] in TET_EDGES {
+        out.extend(plan_edge_suppress(mesh, v[i], v[j]).ok());
+        if swap22 {
+            out.extend(plan_swap22(mesh, v[i], v[j]).ok());
+        }
+    }
+    out
 }
 
-/// [`flips_of`], or with `improving` only those that raise the worst quality of the tets they
-/// replace (edge suppress then searches only for such ring triangulations).
 /// How far below the best flip so far a ring triangulation's worst quality may be and still be
 /// searched for ([`try_flips`]): far above the rounding by which a plan's quality (its tets' nodes
 /// in the plan's order) can differ from the search's (the ring's order), far below any difference
 /// that decides a choice.
 const PRUNE_MARGIN: f64 = 1e-9;
 
-fn flips_around(mesh: &Mesh, t: TetId, swap22: bool, improving: bool) -> Vec<Plan> {
-    let v = mesh.tet(t).v;
-    let keep = |p: &Plan| !improving || improves(mesh, p);
-    let mut out: Vec<Plan> = (0..4u8).filter_map(|f| plan_swap23(mesh, t, f).ok()).filter(keep).collect();
-    for [i, j] in TET_EDGES {
-        let suppress = if improving {
-            plan_edge_suppress_improving(mesh, v[i], v[j])
-        } else {
-            plan_edge_suppress(mesh, v[i], v[j])
-        };
-        out.extend(suppress.ok());
-        if swap22 {
-            out.extend(plan_swap22(mesh, v[i], v[j]).ok().filter(keep));
-        }
-    }
-    out
-}
-
-/// The flips of [`flips_around`] (improving ones), in its order; the first of the best worst
-/// quality is applied. An edge suppress is only searched for among the ring triangulations that
+/// The flips of [`flips_of`] that raise the worst quality of the tets they replace, in its order;
+/// the first of the best worst quality is applied. An edge suppress is only searched for among the ring triangulations that
 /// beat the best so far by more than [`PRUNE_MARGIN`]: one that does not could not be chosen,
 /// since its plan's quality is that triangulation's up to rounding.
 fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId, swap22: bool) -> bool {

@@ -423,4 +423,51 @@ mod tests {
         assert_eq!(s0.c(3, 7), 1.0);
         assert_eq!(ProtoHex::default().c(3, 7), 1.0);
     }
+
+    /// The early exit of the back-off: below the bar exactly when the worst is, the worst itself
+    /// otherwise, whatever hex the hint names first. Four hexes round a corner node, moved to
+    /// points that spoil one hex or another.
+    #[test]
+    fn worst_at_least_a_bar_agrees_with_the_worst() {
+        let mut m = Mesh::new();
+        let mut id = std::collections::HashMap::new();
+        for x in 0..3 {
+            for y in 0..3 {
+                for z in 0..2 {
+                    let p = DVec3::new(x as f64, y as f64, z as f64);
+                    id.insert((x, y, z), m.add_node(p, NodeTag::Interior));
+                }
+            }
+        }
+        for (x, y) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let c = |dx: usize, dy: usize, z: usize| id[&(x + dx, y + dy, z)];
+            m.add_hex(
+                [c(0, 0, 0), c(1, 0, 0), c(1, 1, 0), c(0, 1, 0), c(0, 0, 1), c(1, 0, 1), c(1, 1, 1), c(0, 1, 1)],
+                0,
+            )
+            .unwrap();
+        }
+        let n = id[&(1, 1, 0)];
+        let mut tried = 0;
+        for p in [
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(1.4, 0.9, 0.1),
+            DVec3::new(0.5, 1.6, -0.2),
+            DVec3::new(1.9, 1.9, 0.3),
+        ] {
+            let worst = worst_hex_sj_at(&m, n, p);
+            for bar in [-2.0, worst - 1e-9, worst, worst + 1e-9, 2.0] {
+                for start in [usize::MAX, 0, 1, 2, 3] {
+                    let mut hint = start;
+                    let w = worst_hex_sj_at_least(&m, n, p, bar, &mut hint);
+                    assert_eq!(w < bar, worst < bar, "at {p}, bar {bar}, hint {start}");
+                    if worst >= bar {
+                        assert_eq!(w, worst, "at {p}, bar {bar}, hint {start}");
+                    }
+                    tried += 1;
+                }
+            }
+        }
+        assert_eq!(tried, 100);
+    }
 }

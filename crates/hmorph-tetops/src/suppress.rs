@@ -272,4 +272,47 @@ mod tests {
         }
         assert!(improving > 0 && refused > 0, "{improving} improving, {refused} refused");
     }
+
+    /// With a bar, the improving search gives the same plan where that plan's worst quality is
+    /// above the bar, and refuses where it is not: over every interior edge of a jittered grid,
+    /// at bars below, between and above the plans' qualities.
+    #[test]
+    fn improving_suppress_above_a_bar_keeps_only_the_plans_above_it() {
+        let mut mesh = kuhn_grid(4);
+        for n in mesh.node_ids().collect::<Vec<_>>() {
+            let p = mesh.pos(n);
+            if mesh.node(n).tag == NodeTag::Interior {
+                let k = n as f64;
+                let d = hmorph_topo::DVec3::new((k * 0.53).cos(), (k * 0.29).sin(), (k * 0.91).cos()) * 0.3;
+                mesh.set_pos(n, p + d);
+            }
+        }
+        let mut edges: Vec<(NodeId, NodeId)> =
+            mesh.tet_ids().flat_map(|t| TET_EDGES.map(|[i, j]| (mesh.tet(t).v[i], mesh.tet(t).v[j]))).collect();
+        edges.iter_mut().for_each(|e| *e = (e.0.min(e.1), e.0.max(e.1)));
+        edges.sort_unstable();
+        edges.dedup();
+        let (mut kept, mut cut) = (0, 0);
+        for (a, b) in edges {
+            let Ok(plan) = plan_edge_suppress_improving(&mesh, a, b) else {
+                assert!(plan_edge_suppress_improving_above(&mesh, a, b, -1.0).is_err(), "edge {a}-{b}");
+                continue;
+            };
+            let q = plan.worst_quality(&mesh);
+            for bar in [-1.0, q - 1e-6, q + 1e-6, 2.0] {
+                match plan_edge_suppress_improving_above(&mesh, a, b, bar) {
+                    Ok(p) => {
+                        assert!(q > bar, "edge {a}-{b}: a plan of {q} kept at bar {bar}");
+                        assert_eq!((&p.remove, &p.create), (&plan.remove, &plan.create), "edge {a}-{b}");
+                        kept += 1;
+                    }
+                    Err(_) => {
+                        assert!(q <= bar, "edge {a}-{b}: a plan of {q} refused at bar {bar}");
+                        cut += 1;
+                    }
+                }
+            }
+        }
+        assert!(kept > 0 && cut > 0, "{kept} kept, {cut} cut");
+    }
 }
