@@ -81,9 +81,13 @@ impl Lambda {
     /// The traversal from `base` (a 0-1 breadth-first search, at most [`LAMBDA_VISITS`] fronts),
     /// not yet run: it runs as the questions need.
     pub fn from_base(base: FrontId) -> Lambda {
-        let mut values = FxHashMap::default();
+        // Sized for a typical search (a few dozen fronts popped, four neighbours each), so that
+        // it seldom grows.
+        let mut values = FxHashMap::with_capacity_and_hasher(128, Default::default());
         values.insert(base, 0);
-        let search = Search { values, queue: VecDeque::from([(base, 0u8)]), ..Search::default() };
+        let mut queue = VecDeque::with_capacity(64);
+        queue.push_back((base, 0u8));
+        let search = Search { values, queue, ..Search::default() };
         Lambda { search: RefCell::new(search) }
     }
 
