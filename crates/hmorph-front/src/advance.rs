@@ -80,6 +80,10 @@ pub struct Advancer {
     /// Hexes refused because a new face of fixed nodes folds onto an input quad along an edge
     /// (counted where the refusal is decided, which only reads the mesh).
     edge_folds: std::cell::Cell<u64>,
+    /// Reclassification's scratch: per front, the last gathering that listed it, so that the
+    /// fronts round a hex are collected once each rather than sorted with their repeats.
+    listed: Vec<u64>,
+    gathering: u64,
 }
 
 /// A hex formed inside the checkpoint, before the front store is updated.
@@ -131,6 +135,8 @@ impl Advancer {
             keep_out: Vec::new(),
             conflict: std::cell::Cell::new(None),
             edge_folds: std::cell::Cell::new(0),
+            listed: Vec::new(),
+            gathering: 0,
         }
     }
 
@@ -822,23 +828,31 @@ impl Advancer {
     /// state again; those whose state changed go on top of their new list (a failed one gets
     /// another try, up to `max_attempts`). The new fronts go on top last, to be next.
     fn reclassify(&mut self, mesh: &Mesh, hex_nodes: &[NodeId], moved: &[NodeId], new_ids: &[FrontId]) {
-        let mut near: Vec<FrontId> = Vec::new();
-        for &n in hex_nodes.iter().chain(moved) {
-            near.extend_from_slice(self.fronts.at_node(n));
+        if self.listed.len() < self.fronts.len() {
+            self.listed.resize(self.fronts.len(), 0);
         }
-        near.sort_unstable();
-        near.dedup();
-        // One ring further: a neighbour's normal changes when any of its nodes moved.
-        let mut ring: Vec<FrontId> = near.clone();
-        for &f in &near {
-            if let Some(front) = self.fronts.get(f) {
-                for n in front.quad {
-                    ring.extend_from_slice(self.fronts.at_node(n));
+        // Each gathering lists a front once (ascending ids after the sort, as a sort and dedup
+        // of every mention would give).
+        let (fronts, listed) = (&self.fronts, &mut self.listed);
+        let mut gather = |gathering: u64, from: &mut dyn Iterator<Item = NodeId>, out: &mut Vec<FrontId>| {
+            for n in from {
+                for &f in fronts.at_node(n) {
+                    if listed[f as usize] != gathering {
+                        listed[f as usize] = gathering;
+                        out.push(f);
+                    }
                 }
             }
-        }
+        };
+        self.gathering += 2;
+        let (first, second) = (self.gathering, self.gathering + 1);
+        let mut near: Vec<FrontId> = Vec::new();
+        gather(first, &mut hex_nodes.iter().chain(moved).copied(), &mut near);
+        near.sort_unstable();
+        // One ring further: a neighbour's normal changes when any of its nodes moved.
+        let mut ring: Vec<FrontId> = Vec::new();
+        gather(second, &mut near.iter().filter_map(|&f| fronts.get(f)).flat_map(|fr| fr.quad), &mut ring);
         ring.sort_unstable();
-        ring.dedup();
         for &f in &ring {
             if new_ids.contains(&f) {
                 continue;

@@ -79,7 +79,7 @@ pub fn walk(mesh: &Mesh, a: NodeId, b: NodeId) -> Walk {
     }
     let (pa, pb) = (mesh.pos(a), mesh.pos(b));
     // The first crossing: a face opposite `a` in one of its tets.
-    let mut current: Option<(TetId, [NodeId; 3])> = None;
+    let mut current: Option<(TetId, u8, [NodeId; 3])> = None;
     for t in mesh.tets_around(a) {
         let v = mesh.tet(t).v;
         let Some(i) = v.iter().position(|&x| x == a) else {
@@ -88,7 +88,7 @@ pub fn walk(mesh: &Mesh, a: NodeId, b: NodeId) -> Walk {
         let f = mesh.tet_face(t, i as u8);
         match hit(mesh, pa, pb, f) {
             Some(Hit::Interior) => {
-                current = Some((t, f));
+                current = Some((t, i as u8, f));
                 break;
             }
             Some(Hit::Edge(x, y)) => return Walk::ThroughEdge([x, y]),
@@ -96,7 +96,7 @@ pub fn walk(mesh: &Mesh, a: NodeId, b: NodeId) -> Walk {
             None => {}
         }
     }
-    let Some((mut t, mut face)) = current else {
+    let Some((mut t, mut local, mut face)) = current else {
         // No tet at `a` opens towards `b`: the segment leaves along a face of a tet at `a`.
         for t in mesh.tets_around(a) {
             let v = mesh.tet(t).v;
@@ -123,9 +123,9 @@ pub fn walk(mesh: &Mesh, a: NodeId, b: NodeId) -> Walk {
     let mut faces = vec![face];
     for _ in 0..mesh.tet_count() + 1 {
         let key = tri_key(face);
-        let (same, opp) = mesh.tets_on_face(face);
-        let next = [same, opp].into_iter().flatten().filter_map(|r| r.tet()).find(|&u| u != t);
-        let Some(u) = next else { return Walk::Lost };
+        // The tet beyond the face, by the adjacency (symmetric in a valid mesh, so the tet the
+        // face's star would name): none where the face is on a hex, a pyramid or the outside.
+        let Some(u) = mesh.tet(t).adj[local as usize].tet().filter(|&u| u != t) else { return Walk::Lost };
         let v = mesh.tet(u).v;
         if v.contains(&b) {
             return Walk::Faces(faces);
@@ -140,6 +140,7 @@ pub fn walk(mesh: &Mesh, a: NodeId, b: NodeId) -> Walk {
                 Some(Hit::Interior) => {
                     faces.push(g);
                     t = u;
+                    local = f;
                     face = g;
                     moved = true;
                     break;
