@@ -122,8 +122,14 @@ fn worst_at(mesh: &Mesh, p: PyramidId) -> f64 {
     let v = mesh.pyramid(p).v;
     let pts = v.map(|n| mesh.pos(n));
     let mut w = pyramid_scaled_jacobian(&pts);
-    for &n in &v {
+    for (i, &n) in v.iter().enumerate() {
         for t in mesh.tets_around(n) {
+            // A tet at an earlier node of the pyramid was measured there already (the minimum
+            // is the same without it).
+            let tv = mesh.tet(t).v;
+            if v[..i].iter().any(|m| tv.contains(m)) {
+                continue;
+            }
             w = w.min(tet_scaled_jacobian(&mesh.tet_points(t)));
         }
     }

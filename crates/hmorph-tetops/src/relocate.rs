@@ -58,6 +58,145 @@ fn star_positive_hinted(mesh: &Mesh, n: NodeId, p: DVec3, skip: &[TetId], hint: 
     }
 }
 
+/// A corner (tet, or corner tet of a hex or pyramid) at the relocated node that the bisection of
+/// [`plan_relocate`] has to look at, with the fractions below which it is surely positive and
+/// above which it surely is not: only between the two does a step test it exactly.
+#[derive(Clone, Copy, Debug)]
+struct OpenCorner {
+    ids: [NodeId; 4],
+    /// For `t` below this, positive by the exact predicate at the bisection's point for `t`.
+    positive_below: f64,
+    /// For `t` above this, negative by the exact predicate there.
+    negative_above: f64,
+}
+
+/// The corners of the elements at `n` for a move from `old` to `target`, each with where along
+/// the segment it is surely positive or surely negative at the points the bisection computes
+/// (`old + (target - old) * t`, rounded); the corners surely positive all along are left out.
+///
+/// Why the bounds hold: a corner's orientation is affine in `n`'s position, so on the exact
+/// segment it is `(1 - t) o0 + t o1`, between the values at the two ends. Each end's value lies
+/// within the floating-point filter's error bound (Shewchuk's, which `orient3d` uses; twice it
+/// here) of the filter's value. A rounded point lies within `delta` of the exact segment in each
+/// coordinate (three roundings, each at most half an ulp of values below `|old| + |target -
+/// old|`), which moves the orientation by at most `sum |g_i| delta_i` (`drift`), `g` its gradient
+/// in `n` (the other three points' face normal, bounded by absolute products). So where the
+/// lower bound of `(1 - t) o0 + t o1` exceeds the drift the exact test passes, and where its upper
+/// bound is below minus the drift it fails; the fractions are widened by a relative 1e-9 for
+/// their own rounding. Every test a step skips would have given the answer it assumes, so the
+/// bisection finds the same fraction.
+fn open_corners(mesh: &Mesh, n: NodeId, old: DVec3, target: DVec3) -> Vec<OpenCorner> {
+    let delta = ((old.abs() + (target - old).abs()) * (2.0 * f64::EPSILON)).map(|x| x + f64::MIN_POSITIVE);
+    let mut open = Vec::new();
+    for &e in mesh.star(n) {
+        let v = mesh.elem_nodes(e);
+        let corners: &[[usize; 4]] = match e.kind() {
+            ElemKind::Tet => &[[0, 1, 2, 3]],
+            ElemKind::Hex => &HEX_CORNERS,
+            ElemKind::Pyramid => &PYRAMID_CORNERS,
+        };
+        for c in corners {
+            let ids = c.map(|i| v[i]);
+            let here = ids.map(|m| mesh.pos(m));
+            let mut slots = (0..4).filter(|&i| ids[i] == n);
+            let (positive_below, negative_above) = match (slots.next(), slots.next()) {
+                // Not a node of this corner: its orientation is the same everywhere.
+                (None, _) => {
+                    let (lo, hi) = orient3d_bounds(here);
+                    if lo > 0.0 {
+                        continue;
+                    }
+                    if hi < 0.0 {
+                        (f64::NEG_INFINITY, f64::NEG_INFINITY)
+                    } else {
+                        (f64::NEG_INFINITY, f64::INFINITY)
+                    }
+                }
+                (Some(k), None) => {
+                    let [q1, q2, q3] = [(k + 1) % 4, (k + 2) % 4, (k + 3) % 4].map(|i| here[i]);
+                    let (u, w) = (q2 - q1, q3 - q1);
+                    let g = DVec3::new(
+                        (u.y * w.z).abs() + (u.z * w.y).abs(),
+                        (u.z * w.x).abs() + (u.x * w.z).abs(),
+                        (u.x * w.y).abs() + (u.y * w.x).abs(),
+                    ) * (1.0 + 1e-12);
+                    let drift = g.dot(delta) * (1.0 + 1e-12) + f64::MIN_POSITIVE;
+                    let (mut from, mut to) = (here, here);
+                    from[k] = old;
+                    to[k] = target;
+                    let ((l0, u0), (l1, u1)) = (orient3d_bounds(from), orient3d_bounds(to));
+                    if l0 > drift && l1 > drift {
+                        continue;
+                    }
+                    let below = if l0 > drift { (l0 - drift) / (l0 - l1) * (1.0 - 1e-9) } else { f64::NEG_INFINITY };
+                    let above = if u1 < -drift {
+                        if u0 < -drift {
+                            f64::NEG_INFINITY
+                        } else {
+                            (u0 + drift) / (u0 - u1) * (1.0 + 1e-9) + f64::MIN_POSITIVE
+                        }
+                    } else {
+                        f64::INFINITY
+                    };
+                    (below, above)
+                }
+                // `n` twice in one corner: no such element is valid; test it every time.
+                _ => (f64::NEG_INFINITY, f64::INFINITY),
+            };
+            open.push(OpenCorner { ids, positive_below, negative_above });
+        }
+    }
+    open
+}
+
+/// Whether every corner of `open` is positive by the exact predicate with `n` at `p`, the
+/// bisection's point for fraction `t`: by its bounds where they decide, by the exact test where
+/// they do not. The one at `*first` goes first, and `*first` is left at the one that fails (the
+/// answer does not depend on the order).
+fn open_corners_positive(mesh: &Mesh, n: NodeId, open: &[OpenCorner], t: f64, p: DVec3, first: &mut usize) -> bool {
+    let positive = |c: &OpenCorner| {
+        if t < c.positive_below {
+            return true;
+        }
+        if t > c.negative_above {
+            return false;
+        }
+        let q = c.ids.map(|m| if m == n { p } else { mesh.pos(m) });
+        orient3d(q[0], q[1], q[2], q[3]) > 0.0
+    };
+    if let Some(c) = open.get(*first) {
+        if !positive(c) {
+            return false;
+        }
+    }
+    match open.iter().position(|c| !positive(c)) {
+        Some(i) => {
+            *first = i;
+            false
+        }
+        None => true,
+    }
+}
+
+/// Bounds of the exact value of [`orient3d`] of these points: the floating-point filter's value
+/// less and plus its error bound (the same arithmetic as `orient3d`'s first stage, whose bound
+/// holds for every input; twice it, for margin).
+fn orient3d_bounds([a, b, c, d]: [DVec3; 4]) -> (f64, f64) {
+    let (adx, bdx, cdx) = (a.x - d.x, b.x - d.x, c.x - d.x);
+    let (ady, bdy, cdy) = (a.y - d.y, b.y - d.y, c.y - d.y);
+    let (adz, bdz, cdz) = (a.z - d.z, b.z - d.z, c.z - d.z);
+    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
+    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
+    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    // `orient3d` is `-det`; the bound is `(7 + 56 eps) eps` with eps = 2^-53, taken twice.
+    let err = 2.0 * (7.0 + 56.0 * f64::EPSILON) * (0.5 * f64::EPSILON) * permanent * (1.0 + 1e-12);
+    (-det - err, -det + err)
+}
+
 /// A planned relocation of `n` towards `target`, and the fraction of the way it goes (1 when the
 /// whole move is valid). Refused for a fixed node, a non-finite target, or when no fraction above
 /// `2^-BISECTION_STEPS` keeps every element positive.
@@ -76,10 +215,13 @@ pub fn plan_relocate(mesh: &Mesh, n: NodeId, target: DVec3) -> Result<(Plan, f64
     let mut fraction = 1.0;
     let mut hint = usize::MAX;
     if !star_positive_hinted(mesh, n, target, &[], &mut hint) {
+        // The corners provably positive all along the segment need no test at any step.
+        let open = open_corners(mesh, n, old, target);
+        let mut first = 0;
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..BISECTION_STEPS {
             let mid = 0.5 * (lo + hi);
-            if star_positive_hinted(mesh, n, at(mid), &[], &mut hint) {
+            if open_corners_positive(mesh, n, &open, mid, at(mid), &mut first) {
                 lo = mid;
             } else {
                 hi = mid;
@@ -145,5 +287,77 @@ impl crate::TetOps {
                 _ => a > hold.pyramid_floor,
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmorph_topo::mesh::build::kuhn_grid;
+
+    /// The bisection as it was before the open corners: every element tested exactly at every
+    /// step.
+    fn reference_fraction(mesh: &Mesh, n: NodeId, target: DVec3) -> Option<f64> {
+        let old = mesh.pos(n);
+        let at = |t: f64| old + (target - old) * t;
+        if star_positive_at(mesh, n, target, &[]) {
+            return Some(1.0);
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if star_positive_at(mesh, n, at(mid), &[]) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (lo > 0.0).then_some(lo)
+    }
+
+    /// The open corners' bounds leave the bisection's answer as it was: every interior node of a
+    /// jittered grid moved towards far, near and nearly degenerate targets (along its star's
+    /// edges and faces, where corners turn flat exactly at dyadic fractions).
+    #[test]
+    fn the_bisection_with_open_corners_finds_the_same_fraction() {
+        let mut mesh = kuhn_grid(4);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let interior: Vec<NodeId> =
+            mesh.node_ids().filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior).collect();
+        for &n in &interior {
+            let p = mesh.pos(n);
+            mesh.set_pos(n, p + DVec3::new(next(), next(), next()) * 0.3);
+        }
+        let (mut whole, mut part) = (0, 0);
+        for &n in &interior {
+            let old = mesh.pos(n);
+            let neighbours: Vec<DVec3> =
+                mesh.tets_around(n).flat_map(|t| mesh.tet(t).v).filter(|&m| m != n).map(|m| mesh.pos(m)).collect();
+            let mut targets: Vec<DVec3> = (0..12).map(|_| old + DVec3::new(next(), next(), next()) * 3.0).collect();
+            // Through a neighbour, and to twice and exactly four times past it: corners turn
+            // flat at fractions 1/2 and 1/4.
+            for &q in neighbours.iter().take(6) {
+                targets.push(old + (q - old) * 2.0);
+                targets.push(old + (q - old) * 4.0);
+                targets.push(q);
+            }
+            for target in targets {
+                let want = reference_fraction(&mesh, n, target);
+                let got = plan_relocate(&mesh, n, target).ok().map(|(_, f)| f);
+                assert_eq!(got, want, "node {n} towards {target}");
+                match want {
+                    Some(1.0) => whole += 1,
+                    Some(_) => part += 1,
+                    None => {}
+                }
+            }
+        }
+        assert!(whole > 0 && part > 100, "{whole} whole, {part} partial");
     }
 }
