@@ -459,9 +459,15 @@ fn star_angles_within(
     let (mut cos, mut sj) = (-1.0f64, f64::INFINITY);
     for k in round_from(star.len(), *first) {
         let q = mesh.tet(star[k]).v.map(|m| if m == n { p } else { mesh.pos(m) });
+        // Each measure is tested as soon as it is known: a tet that fails on its angle needs no
+        // scaled Jacobian.
         cos = cos.max(min_dihedral_cos(&q));
+        if cos >= cos_bar {
+            *first = k;
+            return None;
+        }
         sj = sj.min(tet_scaled_jacobian_unscaled(&q));
-        if cos >= cos_bar || sj <= sj_bar {
+        if sj <= sj_bar {
             *first = k;
             return None;
         }

@@ -210,15 +210,22 @@ impl Star {
     fn judge(&self, mesh: &Mesh, n: NodeId, p: DVec3, above: f64, first: Option<usize>) -> Option<Judged> {
         // NaN is not above either.
         let not_above = |q: f64| q.partial_cmp(&above.max(0.0)) != Some(std::cmp::Ordering::Greater);
-        if let Some(&e) = first.and_then(|i| self.elems.get(i)) {
-            if not_above(element_quality(mesh, e, n, p)) {
+        // The first element's measure, kept for the look below (the same value).
+        let mut known: Option<(usize, f64)> = None;
+        if let Some((i, &e)) = first.and_then(|i| self.elems.get(i).map(|e| (i, e))) {
+            let q = element_quality(mesh, e, n, p);
+            if not_above(q) {
                 return None;
             }
+            known = Some((i, q));
         }
         let at = |m: NodeId| if m == n { p } else { mesh.pos(m) };
         let mut j = Judged { worst: f64::INFINITY, index: 0, sum: 0.0 };
         for (i, &e) in self.elems.iter().enumerate() {
-            let q = element_quality(mesh, e, n, p);
+            let q = match known {
+                Some((k, q)) if k == i => q,
+                _ => element_quality(mesh, e, n, p),
+            };
             let floor = match e.kind() {
                 ElemKind::Hex => self.hex_floor[e.slot() as usize],
                 ElemKind::Tet => self.tet_floor,
