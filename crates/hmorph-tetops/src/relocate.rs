@@ -8,7 +8,7 @@
 use crate::outcome::{OpKind, Refusal};
 use crate::plan::Plan;
 use glam::DVec3;
-use hmorph_topo::geom::orient3d;
+use hmorph_topo::geom::{orient3d, orient3d_filter};
 use hmorph_topo::mesh::*;
 use hmorph_topo::Mesh;
 
@@ -19,17 +19,8 @@ pub const BISECTION_STEPS: u32 = 20;
 /// Whether every element at `n` (tets, and every corner of hexes and pyramids) would be positive
 /// with `n` at `p`, ignoring the tets in `skip`.
 pub fn star_positive_at(mesh: &Mesh, n: NodeId, p: DVec3, skip: &[TetId]) -> bool {
-    let mut hint = usize::MAX;
-    star_positive_hinted(mesh, n, p, skip, &mut hint)
-}
-
-/// [`star_positive_at`], testing first the element of the star at index `*hint` (the one that
-/// failed last), and leaving there the index of the element that fails, if one does. The answer
-/// is the same in any order (every test is exact); a bisection asks about the same star twenty
-/// times, and its failing halves mostly fail on the same element.
-fn star_positive_hinted(mesh: &Mesh, n: NodeId, p: DVec3, skip: &[TetId], hint: &mut usize) -> bool {
     let at = |m: NodeId| if m == n { p } else { mesh.pos(m) };
-    let positive = |e: ElemRef| {
+    mesh.star(n).iter().all(|&e| {
         let v = mesh.elem_nodes(e);
         let corners: &[[usize; 4]] = match e.kind() {
             ElemKind::Tet => {
@@ -42,20 +33,7 @@ fn star_positive_hinted(mesh: &Mesh, n: NodeId, p: DVec3, skip: &[TetId], hint: 
             ElemKind::Pyramid => &PYRAMID_CORNERS,
         };
         corners.iter().all(|c| orient3d(at(v[c[0]]), at(v[c[1]]), at(v[c[2]]), at(v[c[3]])) > 0.0)
-    };
-    let star = mesh.star(n);
-    if let Some(&e) = star.get(*hint) {
-        if !positive(e) {
-            return false;
-        }
-    }
-    match star.iter().position(|&e| !positive(e)) {
-        Some(i) => {
-            *hint = i;
-            false
-        }
-        None => true,
-    }
+    })
 }
 
 /// A corner (tet, or corner tet of a hex or pyramid) at the relocated node that the bisection of
@@ -179,28 +157,42 @@ fn open_corners_positive(mesh: &Mesh, n: NodeId, open: &[OpenCorner], t: f64, p:
 }
 
 /// Bounds of the exact value of [`orient3d`] of these points: the floating-point filter's value
-/// less and plus its error bound (the same arithmetic as `orient3d`'s first stage, whose bound
-/// holds for every input; twice it, for margin).
+/// less and plus twice its error bound (`orient3d_filter`; twice, for margin).
 fn orient3d_bounds([a, b, c, d]: [DVec3; 4]) -> (f64, f64) {
-    let (adx, bdx, cdx) = (a.x - d.x, b.x - d.x, c.x - d.x);
-    let (ady, bdy, cdy) = (a.y - d.y, b.y - d.y, c.y - d.y);
-    let (adz, bdz, cdz) = (a.z - d.z, b.z - d.z, c.z - d.z);
-    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
-    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
-    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
-    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
-    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
-        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
-        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
-    // `orient3d` is `-det`; the bound is `(7 + 56 eps) eps` with eps = 2^-53, taken twice.
-    let err = 2.0 * (7.0 + 56.0 * f64::EPSILON) * (0.5 * f64::EPSILON) * permanent * (1.0 + 1e-12);
-    (-det - err, -det + err)
+    let (value, bound) = orient3d_filter(a, b, c, d);
+    let err = 2.0 * bound * (1.0 + 1e-12);
+    (value - err, value + err)
 }
 
 /// A planned relocation of `n` towards `target`, and the fraction of the way it goes (1 when the
 /// whole move is valid). Refused for a fixed node, a non-finite target, or when no fraction above
 /// `2^-BISECTION_STEPS` keeps every element positive.
 pub fn plan_relocate(mesh: &Mesh, n: NodeId, target: DVec3) -> Result<(Plan, f64), Refusal> {
+    relocatable(mesh, n, target)?;
+    if star_positive_at(mesh, n, target, &[]) {
+        return relocation(mesh, n, target, 1.0);
+    }
+    let old = mesh.pos(n);
+    // The corners provably positive all along the segment need no test at any step.
+    let open = open_corners(mesh, n, old, target);
+    let mut first = 0;
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..BISECTION_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if open_corners_positive(mesh, n, &open, mid, along(old, target, mid), &mut first) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    if lo == 0.0 {
+        return Err(Refusal::InvertedElement(n));
+    }
+    relocation(mesh, n, target, lo)
+}
+
+/// The refusals of [`plan_relocate`] that do not depend on where the node goes.
+fn relocatable(mesh: &Mesh, n: NodeId, target: DVec3) -> Result<(), Refusal> {
     if !mesh.node_exists(n) {
         return Err(Refusal::NotApplicable("no such node"));
     }
@@ -210,30 +202,19 @@ pub fn plan_relocate(mesh: &Mesh, n: NodeId, target: DVec3) -> Result<(Plan, f64
     if !target.is_finite() {
         return Err(Refusal::NotApplicable("target is not finite"));
     }
-    let old = mesh.pos(n);
-    let at = |t: f64| old + (target - old) * t;
-    let mut fraction = 1.0;
-    let mut hint = usize::MAX;
-    if !star_positive_hinted(mesh, n, target, &[], &mut hint) {
-        // The corners provably positive all along the segment need no test at any step.
-        let open = open_corners(mesh, n, old, target);
-        let mut first = 0;
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..BISECTION_STEPS {
-            let mid = 0.5 * (lo + hi);
-            if open_corners_positive(mesh, n, &open, mid, at(mid), &mut first) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        if lo == 0.0 {
-            return Err(Refusal::InvertedElement(n));
-        }
-        fraction = lo;
-    }
+    Ok(())
+}
+
+/// The point a fraction `t` of the way from `old` to `target`, as the bisection computes it (the
+/// rounding [`open_corners`] bounds).
+fn along(old: DVec3, target: DVec3, t: f64) -> DVec3 {
+    old + (target - old) * t
+}
+
+/// The checked plan moving `n` the fraction `fraction` of the way to `target`.
+fn relocation(mesh: &Mesh, n: NodeId, target: DVec3, fraction: f64) -> Result<(Plan, f64), Refusal> {
     let mut plan = Plan::new(OpKind::Relocate);
-    plan.moves.push((n, at(fraction)));
+    plan.moves.push((n, along(mesh.pos(n), target, fraction)));
     Ok((plan.check(mesh)?, fraction))
 }
 
@@ -260,16 +241,21 @@ impl crate::TetOps {
             ElemKind::Pyramid => pyramid_scaled_jacobian(&mesh.pyramid(e.slot()).v.map(|m| mesh.pos(m))),
             ElemKind::Tet => 0.0,
         };
-        // Only the whole move counts: where it inverts an element, the bisection that would find
-        // the fraction to back off to is not needed (`plan_relocate` goes the whole way exactly
-        // when this holds).
-        if hold.whole && target.is_finite() && mesh.node_exists(n) && !star_positive_at(mesh, n, target, &[]) {
-            return false;
-        }
-        let Ok((plan, fraction)) = plan_relocate(mesh, n, target) else { return false };
-        if hold.whole && fraction < 1.0 {
-            return false;
-        }
+        // Where only the whole move counts, the bisection that would find the fraction to back
+        // off to is not needed: `plan_relocate` goes the whole way exactly when the star is
+        // positive at the target.
+        let planned = if hold.whole {
+            relocatable(mesh, n, target).and_then(|()| {
+                if star_positive_at(mesh, n, target, &[]) {
+                    relocation(mesh, n, target, 1.0)
+                } else {
+                    Err(Refusal::InvertedElement(n))
+                }
+            })
+        } else {
+            plan_relocate(mesh, n, target)
+        };
+        let Ok((plan, _)) = planned else { return false };
         // A pyramid is held to the floor alone, so only the hexes' values before are needed.
         let before: Vec<(ElemRef, f64)> = mesh
             .star(n)

@@ -233,18 +233,14 @@ mod tests {
     use super::*;
     use hmorph_topo::mesh::build::kuhn_grid;
 
-    /// The pruned search gives the full search's plan wherever that plan raises the shell's worst
-    /// quality, and refuses everywhere else: over every interior edge of a jittered grid.
-    #[test]
-    fn improving_suppress_is_the_full_one_where_it_improves() {
+    /// A 4x4x4 Kuhn grid whose interior nodes are moved by 0.3 times `jitter` of their id (so the
+    /// shells differ in quality, deterministically), and its edges, each once.
+    fn jittered_grid(jitter: impl Fn(f64) -> hmorph_topo::DVec3) -> (Mesh, Vec<(NodeId, NodeId)>) {
         let mut mesh = kuhn_grid(4);
-        // Jitter the interior nodes (deterministically) so the shells differ in quality.
         for n in mesh.node_ids().collect::<Vec<_>>() {
-            let p = mesh.pos(n);
             if mesh.node(n).tag == NodeTag::Interior {
-                let k = n as f64;
-                let d = hmorph_topo::DVec3::new((k * 0.37).sin(), (k * 0.71).cos(), (k * 1.13).sin()) * 0.3;
-                mesh.set_pos(n, p + d);
+                let p = mesh.pos(n);
+                mesh.set_pos(n, p + jitter(n as f64) * 0.3);
             }
         }
         let mut edges: Vec<(NodeId, NodeId)> =
@@ -252,6 +248,15 @@ mod tests {
         edges.iter_mut().for_each(|e| *e = (e.0.min(e.1), e.0.max(e.1)));
         edges.sort_unstable();
         edges.dedup();
+        (mesh, edges)
+    }
+
+    /// The pruned search gives the full search's plan wherever that plan raises the shell's worst
+    /// quality, and refuses everywhere else: over every interior edge of a jittered grid.
+    #[test]
+    fn improving_suppress_is_the_full_one_where_it_improves() {
+        let (mesh, edges) =
+            jittered_grid(|k| hmorph_topo::DVec3::new((k * 0.37).sin(), (k * 0.71).cos(), (k * 1.13).sin()));
         let (mut improving, mut refused) = (0, 0);
         for (a, b) in edges {
             let full = plan_edge_suppress(&mesh, a, b);
@@ -278,20 +283,8 @@ mod tests {
     /// at bars below, between and above the plans' qualities.
     #[test]
     fn improving_suppress_above_a_bar_keeps_only_the_plans_above_it() {
-        let mut mesh = kuhn_grid(4);
-        for n in mesh.node_ids().collect::<Vec<_>>() {
-            let p = mesh.pos(n);
-            if mesh.node(n).tag == NodeTag::Interior {
-                let k = n as f64;
-                let d = hmorph_topo::DVec3::new((k * 0.53).cos(), (k * 0.29).sin(), (k * 0.91).cos()) * 0.3;
-                mesh.set_pos(n, p + d);
-            }
-        }
-        let mut edges: Vec<(NodeId, NodeId)> =
-            mesh.tet_ids().flat_map(|t| TET_EDGES.map(|[i, j]| (mesh.tet(t).v[i], mesh.tet(t).v[j]))).collect();
-        edges.iter_mut().for_each(|e| *e = (e.0.min(e.1), e.0.max(e.1)));
-        edges.sort_unstable();
-        edges.dedup();
+        let (mesh, edges) =
+            jittered_grid(|k| hmorph_topo::DVec3::new((k * 0.53).cos(), (k * 0.29).sin(), (k * 0.91).cos()));
         let (mut kept, mut cut) = (0, 0);
         for (a, b) in edges {
             let Ok(plan) = plan_edge_suppress_improving(&mesh, a, b) else {

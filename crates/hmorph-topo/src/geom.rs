@@ -26,19 +26,9 @@ fn c(p: DVec3) -> Coord3D<f64> {
 pub fn orient3d(a: DVec3, b: DVec3, c_: DVec3, d: DVec3) -> f64 {
     // Shewchuk's floating-point filter first, the same arithmetic as `robust`'s own first stage
     // (so the value returned is the same to the bit): it decides nearly every call.
-    let (adx, bdx, cdx) = (a.x - d.x, b.x - d.x, c_.x - d.x);
-    let (ady, bdy, cdy) = (a.y - d.y, b.y - d.y, c_.y - d.y);
-    let (adz, bdz, cdz) = (a.z - d.z, b.z - d.z, c_.z - d.z);
-    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
-    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
-    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
-    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
-    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
-        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
-        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
-    let errbound = O3D_ERRBOUND_A * permanent;
-    if det > errbound || -det > errbound {
-        return -det;
+    let (value, errbound) = orient3d_filter(a, b, c_, d);
+    if value > errbound || -value > errbound {
+        return value;
     }
     // Where the filter cannot tell, the points are often exactly degenerate in a way plain
     // comparisons see: all four in an axis plane, or three on an axis-parallel line (the planar
@@ -49,6 +39,26 @@ pub fn orient3d(a: DVec3, b: DVec3, c_: DVec3, d: DVec3) -> f64 {
         return 0.0;
     }
     -robust::orient3d(c(a), c(b), c(c_), c(d))
+}
+
+/// The floating-point filter stage of [`orient3d`]: its value and a bound on how far the exact
+/// value can be from it (Shewchuk's, for any input). Where `|value| > bound` the sign is the
+/// exact one and `value` is what `orient3d` returns; in any case the exact value lies within
+/// `value ± bound`, which callers that need more than a sign (a bound along a segment) use.
+#[inline]
+pub fn orient3d_filter(a: DVec3, b: DVec3, c: DVec3, d: DVec3) -> (f64, f64) {
+    let (adx, bdx, cdx) = (a.x - d.x, b.x - d.x, c.x - d.x);
+    let (ady, bdy, cdy) = (a.y - d.y, b.y - d.y, c.y - d.y);
+    let (adz, bdz, cdz) = (a.z - d.z, b.z - d.z, c.z - d.z);
+    let (bdxcdy, cdxbdy) = (bdx * cdy, cdx * bdy);
+    let (cdxady, adxcdy) = (cdx * ady, adx * cdy);
+    let (adxbdy, bdxady) = (adx * bdy, bdx * ady);
+    let det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    let permanent = (bdxcdy.abs() + cdxbdy.abs()) * adz.abs()
+        + (cdxady.abs() + adxcdy.abs()) * bdz.abs()
+        + (adxbdy.abs() + bdxady.abs()) * cdz.abs();
+    // `orient3d` is `-det` (the right-hand normal convention above).
+    (-det, O3D_ERRBOUND_A * permanent)
 }
 
 /// Shewchuk's error bound of the filter stage of orient3d, `(7 + 56 eps) eps` with eps = 2^-53.
