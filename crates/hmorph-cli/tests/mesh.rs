@@ -243,7 +243,10 @@ fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
     let p = |n: &str| dir.path().join(n);
     let run = |name: &str, extra: &[&str]| {
         let (out, report) = (p(&format!("{name}.vtu")), p(&format!("{name}.json")));
-        let args = ["mesh", &fixture("cutblock.obj"), "-o", s(&out), "--report", s(&report), "--tries", "1"];
+        // The default four tries, as issue 9's bar is stated: with one, both runs' worst pyramid
+        // is one wedge between two hex faces at a surface edge, 0.0106 against 0.0113 at the
+        // pyramid stage's floor of 0.01, so the comparison would be of two of its floor's cases.
+        let args = ["mesh", &fixture("cutblock.obj"), "-o", s(&out), "--report", s(&report)];
         ok(&hmorph(&[&args[..], extra].concat()));
         read_json(&report)
     };
@@ -311,28 +314,31 @@ fn tries_are_listed_in_the_report_and_the_best_is_written() {
     let tries = r["tries"].as_array().unwrap();
     assert_eq!(tries.len(), 4, "four by default");
     assert_eq!(r["chosen_try"], 0);
-    // Blocky's second tet mesh gives a better mesh than its first: that try is kept, the report
-    // says so, and its tet snapshot resumes to the same mesh, byte for byte.
-    let (blocky, snap) = (dir.path().join("blocky.vtu"), dir.path().join("snap"));
-    let blocky_report = dir.path().join("blocky.json");
+    // The 4 x 4 cube-sphere's second tet mesh gives a better mesh than its first (80.0 % of the
+    // volume in hexes against 71.3 %): that try is kept, the report says so, and its tet snapshot
+    // resumes to the same mesh, byte for byte.
+    let sphere = dir.path().join("sphere.obj");
+    ok(&hmorph(&["generate", "sphere", "--n", "4", "-o", s(&sphere)]));
+    let (sphere_vtu, snap) = (dir.path().join("sphere.vtu"), dir.path().join("snap"));
+    let sphere_report = dir.path().join("sphere.json");
     ok(&hmorph(&[
         "mesh",
-        &fixture("blocky.obj"),
+        s(&sphere),
         "-o",
-        s(&blocky),
+        s(&sphere_vtu),
         "--report",
-        s(&blocky_report),
+        s(&sphere_report),
         "--tries",
         "2",
         "--snapshot",
         s(&snap),
     ]));
-    let b = read_json(&blocky_report);
+    let b = read_json(&sphere_report);
     assert_eq!(b["chosen_try"], 1);
     assert_eq!(b["tet_options"]["refine"]["radius_factor"], b["tries"][1]["radius_factor"]);
     let resumed = dir.path().join("resumed.vtu");
     ok(&hmorph(&["mesh", "--from", s(&snap.join("tetmesh.hmorph")), "-o", s(&resumed), "-q"]));
-    assert!(std::fs::read(&resumed).unwrap() == std::fs::read(&blocky).unwrap(), "the kept try resumed differs");
+    assert!(std::fs::read(&resumed).unwrap() == std::fs::read(&sphere_vtu).unwrap(), "the kept try resumed differs");
     // A run that stops before the pyramids takes one try.
     let tets_report = dir.path().join("tets.json");
     ok(&hmorph(&[

@@ -211,6 +211,10 @@ impl Advancer {
         // 6c: a new level starts with a cleanup of all remaining tets. Level 0 starts from the
         // tet mesh as the tet stage left it (already improved there).
         if let Some(l) = self.fronts.next_level() {
+            if self.level.is_some_and(|done| l > done) {
+                self.report.nodes_added +=
+                    crate::layer_seeds::seed_level(mesh, ops, &self.fronts, l, self.opts.level_seeds) as u64;
+            }
             if self.level.is_some_and(|done| l > done) && self.opts.level_cleanup {
                 let (flips, moves) = crate::cleanup::improve_all(mesh, ops, &mut self.unimproved);
                 self.report.cleanup_flips += flips as u64;

@@ -34,6 +34,7 @@ pub mod fold;
 pub mod front;
 pub mod hexform;
 pub mod keepout;
+pub mod layer_seeds;
 pub mod params;
 pub mod planar;
 pub mod proto;

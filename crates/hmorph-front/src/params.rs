@@ -120,6 +120,13 @@ pub struct FrontOptions {
     /// CLI all-hex, 750 hexes), cutblock 5.0, cube_cyls 4.7, the plate 17.5, the 8-cube 1.7
     /// (docs/front.md, "The picked front as the base").
     pub own_base_on_failure: bool,
+    /// At the start of each level above the first, an interior node is seeded this many front
+    /// sizes inward of each node of the level's live fronts (`crate::layer_seeds`); 0 seeds none.
+    /// Not in the paper; the tet stage seeds the first layer at the same 0.7. Over 36 tet meshes
+    /// each the final share gains 0.40 points on cutblock (standard error 0.15), 0.36 on
+    /// cube_cyls (0.17), 0.13 on blocky, 0.12 on the 8-cube, and loses 0.19 (0.14) on the plate
+    /// (docs/front.md, "Seeds for the later layers").
+    pub level_seeds: f64,
 }
 
 impl Default for FrontOptions {
@@ -151,6 +158,7 @@ impl Default for FrontOptions {
             flatten_either_numbering: true,
             own_base_on_failure: true,
             min_projection_ratio: 0.5,
+            level_seeds: 0.7,
         }
     }
 }

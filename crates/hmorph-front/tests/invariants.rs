@@ -33,8 +33,8 @@ fn open_tet_faces(mesh: &Mesh) -> Vec<[u32; 3]> {
 #[test]
 fn a_failed_proto_hex_leaves_the_mesh_exactly_as_it_was() {
     let (mut mesh, mut ops) = tet_mesh("cube.obj");
-    // Without the start-of-level cleanup a step is one proto-hex and nothing else.
-    let opts = FrontOptions { level_cleanup: false, cleanup: false, ..FrontOptions::default() };
+    // Without the start-of-level cleanup and seeds a step is one proto-hex and nothing else.
+    let opts = FrontOptions { level_cleanup: false, level_seeds: 0.0, cleanup: false, ..FrontOptions::default() };
     let mut adv = Advancer::new(&mesh, &ops, opts).unwrap();
     let mut failed = 0;
     loop {
