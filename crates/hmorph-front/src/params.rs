@@ -120,13 +120,18 @@ pub struct FrontOptions {
     /// CLI all-hex, 750 hexes), cutblock 5.0, cube_cyls 4.7, the plate 17.5, the 8-cube 1.7
     /// (docs/front.md, "The picked front as the base").
     pub own_base_on_failure: bool,
-    /// At the start of each level above the first, an interior node is seeded this many front
-    /// sizes inward of each node of the level's live fronts (`crate::layer_seeds`); 0 seeds none.
-    /// Not in the paper; the tet stage seeds the first layer at the same 0.7. Over 36 tet meshes
-    /// each the final share gains 0.40 points on cutblock (standard error 0.15), 0.36 on
-    /// cube_cyls (0.17), 0.13 on blocky, 0.12 on the 8-cube, and loses 0.19 (0.14) on the plate
-    /// (docs/front.md, "Seeds for the later layers").
+    /// At the start of each level from 1 to [`FrontOptions::last_seeded_level`], an interior node
+    /// is seeded this many front sizes inward of each node of the level's live fronts
+    /// (`crate::layer_seeds`); 0 seeds none. Not in the paper; the tet stage seeds the first
+    /// layer at the same 0.7. Over 36 tet meshes each the final share gains 0.46 points on
+    /// cutblock (standard error 0.13), 0.25 on cube_cyls (0.18), 0.13 on blocky, 0.15 on the
+    /// 8-cube, and loses 0.19 (0.14) on the plate (docs/front.md, "Seeds for the later layers").
     pub level_seeds: f64,
+    /// The last level whose start seeds nodes (`level_seeds`). 2 by default: on cutblock the
+    /// fronts of levels 1 and 2 find 0.39 and 0.54 nodes ahead of them per front, level 3 1.4;
+    /// seeding every level made cube_cyls_fine's run take 90 s instead of 33 (the pyramids then
+    /// had 6,500 quads facing tets to close instead of 4,600), for the same share elsewhere.
+    pub last_seeded_level: u32,
 }
 
 impl Default for FrontOptions {
@@ -159,6 +164,7 @@ impl Default for FrontOptions {
             own_base_on_failure: true,
             min_projection_ratio: 0.5,
             level_seeds: 0.7,
+            last_seeded_level: 2,
         }
     }
 }
