@@ -124,6 +124,8 @@ fn front_options(o: &mut hmorph_front::FrontOptions, spec: &str) -> Result<(), S
             "snap_folds" => o.snap_folds = flag()?,
             "split_by_parity" => o.split_by_parity = flag()?,
             "own_base_on_failure" => o.own_base_on_failure = flag()?,
+            "level_seeds" => o.level_seeds = num()?,
+            "last_seeded_level" => o.last_seeded_level = num()? as u32,
             _ => return Err(format!("PROBE_FRONT: no option {k}")),
         }
     }
