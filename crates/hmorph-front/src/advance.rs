@@ -211,6 +211,8 @@ impl Advancer {
         // 6c: a new level starts with a cleanup of all remaining tets. Level 0 starts from the
         // tet mesh as the tet stage left it (already improved there).
         if let Some(l) = self.fronts.next_level() {
+            // The next layer's seeds go in first, so that the cleanup's flips and smoothing shape
+            // their tets with the others (seeding after it was measured: no better).
             if self.level.is_some_and(|done| l > done) && l <= self.opts.last_seeded_level {
                 self.report.nodes_added +=
                     crate::layer_seeds::seed_level(mesh, ops, &self.fronts, l, self.opts.level_seeds) as u64;
