@@ -1,6 +1,6 @@
-//! Seeds for the next layer (not in the paper): at the start of each level above the first, an
-//! interior node a layer's height inward of each node of the level's live fronts, where no node
-//! stands near that point already. The tet stage seeds the first layer the same way
+//! Seeds for the next layer (not in the paper): at the start of levels 1 to
+//! `FrontOptions::last_seeded_level` (2), an interior node a layer's height inward of each node
+//! of the level's live fronts, where no node stands near that point already. The tet stage seeds the first layer the same way
 //! (`hmorph_recover::refine::seed_first_layer`); without seeds, the fronts of the later layers
 //! find half as many nodes ahead of them as the first, and fail for it (docs/front.md, "Seeds
 //! for the later layers").
