@@ -50,6 +50,20 @@ enum Command {
         /// Output mesh.
         output: PathBuf,
     },
+    /// Turn warped quads (list them from their second node: the same quad, its other diagonal as
+    /// 0-2) so that neighbouring warped quads' 0-2 diagonals meet, which lets the hexes on them
+    /// agree on their splits. Changes the volume the surface encloses by the turned quads'
+    /// slivers (printed); no node moves.
+    Diagonals {
+        /// The surface.
+        surface: PathBuf,
+        /// The surface to write (.obj, .vtk, .vtu).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Print the report as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Build the boundary-constrained tet mesh of a surface (the first stage of H-Morph).
     Tetmesh {
         /// The surface.
@@ -171,6 +185,7 @@ fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Check { surface, json, merge_tolerance } => commands::check::run(&surface, json, merge_tolerance),
         Command::Quality { mesh, json } => commands::quality::run(&mesh, json),
         Command::Convert { input, output } => commands::convert::run(&input, &output),
+        Command::Diagonals { surface, output, json } => commands::diagonals::run(&surface, &output, json),
         Command::Tetmesh { surface, output, json, grading, first_layer } => {
             commands::tetmesh::run(&surface, &output, json, &tet_options(grading, first_layer))
         }

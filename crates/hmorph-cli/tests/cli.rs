@@ -292,3 +292,48 @@ fn mesh_output_is_byte_identical_run_to_run() {
     }
     assert!(bytes[0] == bytes[1], "two runs on the same input differ");
 }
+
+#[test]
+fn diagonals_bring_cube_cyls_warped_quads_into_agreement() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("cube_cyls_d.obj");
+    let r = json(&hmorph(&["diagonals", &fixture("cube_cyls.obj"), "-o", out_path.to_str().unwrap(), "--json"]));
+    // Counted independently by tools/input_parity.py on the fixture: 327 warped quads, 622
+    // edges between two of them, 317 of which disagree.
+    assert_eq!((r["warped_quads"].as_u64(), r["warped_edges"].as_u64()), (Some(327), Some(622)));
+    assert_eq!(r["disagreeing_before"], 317);
+    assert_eq!(r["disagreeing_after"], 0, "the bores' warped quads form a two-colourable patch");
+    let before = hmorph_io::read_surface(Path::new(&fixture("cube_cyls.obj"))).unwrap();
+    let after = hmorph_io::read_surface(&out_path).unwrap();
+    // The reader numbers nodes by first use, so faces are compared by their nodes' positions.
+    let key = |p: hmorph_topo::DVec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+    let at = |s: &hmorph_topo::surface::SurfaceMesh| {
+        let mut pts: Vec<[u64; 3]> = s.points.iter().map(|&p| key(p)).collect();
+        pts.sort_unstable();
+        pts
+    };
+    assert_eq!(at(&after), at(&before), "no node moves");
+    assert_eq!(after.faces.len(), before.faces.len());
+    let mut turned = 0;
+    for (a, b) in after.faces.iter().zip(&before.faces) {
+        let x: Vec<[u64; 3]> = a.nodes().iter().map(|&i| key(after.points[i as usize])).collect();
+        let y: Vec<[u64; 3]> = b.nodes().iter().map(|&i| key(before.points[i as usize])).collect();
+        let k = (0..y.len()).find(|&k| (0..y.len()).all(|i| x[i] == y[(i + k) % y.len()]));
+        assert!(matches!(k, Some(0) | Some(1)), "the same quad, from its first or second node");
+        turned += usize::from(k == Some(1));
+    }
+    assert_eq!(r["turned_quads"].as_u64(), Some(turned as u64));
+    // `check` measures the turned surface's volume on its own: the one reported.
+    let v = json(&hmorph(&["check", "--json", out_path.to_str().unwrap()]))["enclosed_volume"].as_f64().unwrap();
+    let want = r["volume_after"].as_f64().unwrap();
+    assert!((v - want).abs() <= 1e-12 * want, "{v} vs {want}");
+    assert!((want - r["volume_before"].as_f64().unwrap()).abs() > 1e-4, "the turned slivers change it");
+    // A surface `mesh` refuses is refused here too, and nothing is written.
+    let bad = dir.path().join("open.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let bad_out = dir.path().join("open_d.obj");
+    let out = hmorph(&["diagonals", bad.to_str().unwrap(), "-o", bad_out.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1);
+    assert!(!bad_out.exists());
+}

@@ -8,7 +8,6 @@
 //! and only planar quads may have their diagonal chosen or flipped (see `docs/tetmesh.md`).
 
 use crate::split::best_diagonal;
-use hmorph_topo::geom::orient3d;
 use hmorph_topo::mesh::{BoundaryRecord, ConstrainedFace, ConstraintKind};
 use hmorph_topo::surface::{Face, SurfaceMesh};
 use hmorph_topo::{DVec3, Mesh, NodeTag};
@@ -55,20 +54,13 @@ pub fn mesh_of_surface(surface: &SurfaceMesh, enclosed_volume: f64) -> Mesh {
     mesh
 }
 
-/// Relative warp below which a quad counts as planar: `|orient3d|` (six times the volume of
-/// the tet of its four nodes) at most this times the cube of its longest edge.
-pub const PLANAR_WARP: f64 = 1e-10;
+pub use hmorph_topo::geom::PLANAR_WARP;
 
 /// Whether the quad is planar for the purpose of choosing its diagonal: exactly coplanar, or so
 /// nearly that either split encloses the same volume to within `PLANAR_WARP` of its size cubed
 /// (a difference far below what any volume check can see). The two splits of such a quad are
 /// the same shape, so its diagonal may be chosen or flipped; forcing one would leave a sliver
-/// tet of next to no volume between the two.
+/// tet of next to no volume between the two. (`hmorph_topo::geom::quad_diagonal_is_free`.)
 pub fn is_planar(q: [hmorph_topo::DVec3; 4]) -> bool {
-    let o = orient3d(q[0], q[1], q[2], q[3]);
-    if o == 0.0 {
-        return true;
-    }
-    let l = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).fold(0.0, f64::max);
-    o.abs() <= PLANAR_WARP * l * l * l
+    hmorph_topo::geom::quad_diagonal_is_free(q)
 }

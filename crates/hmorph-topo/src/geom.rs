@@ -185,6 +185,24 @@ pub fn quad_is_planar(q: [DVec3; 4]) -> bool {
     orient3d(q[0], q[1], q[2], q[3]).abs() <= PLANAR_TOLERANCE * e * e * e
 }
 
+/// Relative warp below which an input quad counts as planar for its diagonal: `|orient3d|` (six
+/// times the volume of the tet of its four nodes) at most this times the cube of its longest
+/// edge.
+pub const PLANAR_WARP: f64 = 1e-10;
+
+/// Whether an input quad's diagonal is free: exactly coplanar, or so nearly that either split
+/// encloses the same volume to within [`PLANAR_WARP`] of its size cubed (far below what any
+/// volume check can see). A quad that is not keeps its `0-2` split everywhere: the volume the
+/// surface encloses is defined on it (docs/tetmesh.md, "Warped quads and the enclosed volume").
+pub fn quad_diagonal_is_free(q: [DVec3; 4]) -> bool {
+    let o = orient3d(q[0], q[1], q[2], q[3]);
+    if o == 0.0 {
+        return true;
+    }
+    let l = (0..4).map(|i| q[i].distance(q[(i + 1) % 4])).fold(0.0, f64::max);
+    o.abs() <= PLANAR_WARP * l * l * l
+}
+
 /// Area of a quad as the sum of its two triangles on diagonal `d`.
 pub fn quad_area(q: [DVec3; 4], d: Diagonal) -> f64 {
     let [t0, t1] = d.triangles(q);

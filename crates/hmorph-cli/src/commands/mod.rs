@@ -9,6 +9,7 @@ macro_rules! out {
 
 pub mod check;
 pub mod convert;
+pub mod diagonals;
 pub mod generate;
 pub mod mesh;
 pub mod quality;

@@ -3,6 +3,7 @@
 
 mod bvh;
 pub mod check;
+pub mod diagonals;
 pub mod error;
 pub mod exact;
 pub mod generate;
@@ -13,6 +14,7 @@ pub mod report;
 pub mod topology;
 
 pub use check::{prepare_surface, CheckOptions, PreparedSurface};
+pub use diagonals::{orient_diagonals, DiagonalReport};
 pub use error::SurfaceError;
 pub use report::{ComponentReport, SurfaceReport};
 
