@@ -169,7 +169,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Write one of the generated fixture surfaces.
+    /// Write one of the generated fixture surfaces. The sphere's and the star's warped quads are
+    /// listed so that neighbouring quads' 0-2 diagonals meet (as `hmorph diagonals` does).
     Generate {
         /// Which surface.
         #[command(subcommand)]

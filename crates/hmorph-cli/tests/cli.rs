@@ -323,8 +323,13 @@ fn diagonals_bring_cube_cyls_warped_quads_into_agreement() {
         turned += usize::from(k == Some(1));
     }
     assert_eq!(r["turned_quads"].as_u64(), Some(turned as u64));
-    // `check` measures the turned surface's volume on its own: the one reported.
-    let v = json(&hmorph(&["check", "--json", out_path.to_str().unwrap()]))["enclosed_volume"].as_f64().unwrap();
+    // `check` counts them too, and measures the turned surface's volume on its own: the one
+    // reported.
+    let given = json(&hmorph(&["check", "--json", &fixture("cube_cyls.obj")]));
+    assert_eq!((given["warped_quads"].as_u64(), given["warped_edges_disagreeing"].as_u64()), (Some(327), Some(317)));
+    let checked = json(&hmorph(&["check", "--json", out_path.to_str().unwrap()]));
+    assert_eq!((checked["warped_quads"].as_u64(), checked["warped_edges_disagreeing"].as_u64()), (Some(327), Some(0)));
+    let v = checked["enclosed_volume"].as_f64().unwrap();
     let want = r["volume_after"].as_f64().unwrap();
     assert!((v - want).abs() <= 1e-12 * want, "{v} vs {want}");
     assert!((want - r["volume_before"].as_f64().unwrap()).abs() > 1e-4, "the turned slivers change it");

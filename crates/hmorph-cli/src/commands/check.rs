@@ -34,6 +34,13 @@ pub fn run(path: &Path, json: bool, merge_tolerance: Option<f64>) -> Result<Exit
         if r.flipped {
             out!("  note: the surface was inward and has been flipped (components {:?})", r.flipped_components);
         }
+        if r.warped_edges_disagreeing > 0 {
+            out!(
+                "  note: {} warped quads; on {} edges between two of them their 0-2 diagonals disagree, which the hexes on them must follow (`hmorph diagonals` turns them, changing the enclosed volume)",
+                r.warped_quads,
+                r.warped_edges_disagreeing
+            );
+        }
         if !r.even_quads {
             out!("  note: odd number of quads: no all-hex mesh exists (Mitchell), hex-dominant is still possible");
         }

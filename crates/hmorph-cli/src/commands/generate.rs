@@ -107,6 +107,14 @@ pub fn run(shape: &Shape, output: &Path) -> Result<ExitCode, CliError> {
         Shape::Boxes { seed, count } => generated(output, generate::random_boxes(seed, count))?,
         Shape::Star { seed, n } => generated(output, generate::star_shaped(seed, n))?,
     };
+    let mut surface = surface;
+    // The curved generated surfaces (the cube-sphere and the star) come with their warped quads
+    // listed so that neighbouring quads' 0-2 diagonals meet, which lets the hexes on them agree
+    // on their splits: on the 4 x 4 cube-sphere the final hex share over 36 tet meshes is
+    // 90.7 % instead of 73.8 % (docs/surface.md). The library's generators keep their own order.
+    if matches!(shape, Shape::Sphere { .. } | Shape::Star { .. }) {
+        hmorph_topo::surface::orient_diagonals(&mut surface);
+    }
     hmorph_io::write_surface(output, &surface)?;
     out!("{}: {} nodes, {} faces", output.display(), surface.points.len(), surface.faces.len());
     Ok(ExitCode::SUCCESS)

@@ -42,7 +42,8 @@ pub struct DiagonalReport {
     pub volume_after: f64,
 }
 
-/// Edges between two warped quads whose `0-2` diagonals end at different nodes of it.
+/// The edges shared by two warped quads, and how many of them have the two quads' `0-2`
+/// diagonals ending at different nodes.
 pub fn disagreeing_edges(surface: &SurfaceMesh) -> (usize, usize) {
     let constraints = constraints(surface, &warped_quads(surface));
     let disagree = constraints.iter().filter(|c| c.differ).count();
@@ -77,6 +78,11 @@ pub fn orient_diagonals(surface: &mut SurfaceMesh) -> DiagonalReport {
         volume_before,
         volume_after: enclosed_volume(surface),
     }
+}
+
+/// Quads whose diagonal is not free (each keeps its 0-2 split).
+pub fn warped_quad_count(surface: &SurfaceMesh) -> usize {
+    warped_quads(surface).iter().filter(|&&w| w).count()
 }
 
 /// Per face: a quad whose diagonal is not free.

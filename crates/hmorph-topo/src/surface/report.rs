@@ -48,6 +48,15 @@ pub struct SurfaceReport {
     /// Whether the number of quads is even: Mitchell's necessary condition for a hex mesh bounded
     /// by them (every hex has 6 faces, inner faces count twice).
     pub even_quads: bool,
+    /// Quads whose diagonal is not free (`crate::geom::quad_diagonal_is_free`): each keeps its
+    /// 0-2 split, and so fixes the split of the hex on it.
+    #[serde(default)]
+    pub warped_quads: usize,
+    /// Edges between two warped quads whose 0-2 diagonals end at different nodes of it: the
+    /// hexes on the two cannot split their shared face alike unless it is planar
+    /// ([`super::diagonals`]; `hmorph diagonals` turns them, changing the enclosed volume).
+    #[serde(default)]
+    pub warped_edges_disagreeing: usize,
     /// Smallest quad beta ([`crate::quality::quad_beta`]); `None` without quads.
     pub quad_beta_min: Option<f64>,
     /// Mean quad beta; `None` without quads.
