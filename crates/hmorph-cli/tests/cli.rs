@@ -333,6 +333,21 @@ fn diagonals_bring_cube_cyls_warped_quads_into_agreement() {
     let want = r["volume_after"].as_f64().unwrap();
     assert!((v - want).abs() <= 1e-12 * want, "{v} vs {want}");
     assert!((want - r["volume_before"].as_f64().unwrap()).abs() > 1e-4, "the turned slivers change it");
+    // `mesh` reports them too: the twisted prism's six edges between warped quads all disagree
+    // (tools/input_parity.py), and none once turned.
+    let twisted = dir.path().join("twisted.obj");
+    assert!(hmorph(&["generate", "twisted", "-o", twisted.to_str().unwrap()]).status.success());
+    let turned = dir.path().join("twisted_d.obj");
+    assert!(hmorph(&["diagonals", twisted.to_str().unwrap(), "-o", turned.to_str().unwrap()]).status.success());
+    for (surface, want) in [(&twisted, 6), (&turned, 0)] {
+        let report = dir.path().join("twisted.json");
+        let vtu = dir.path().join("twisted.vtu");
+        let (s, v, r) = (surface.to_str().unwrap(), vtu.to_str().unwrap(), report.to_str().unwrap());
+        let out = hmorph(&["mesh", s, "-o", v, "--report", r, "--stop-after", "tetmesh", "-q"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        assert_eq!(summary["warped_edges_disagreeing"], want, "{s}");
+    }
     // A surface `mesh` refuses is refused here too, and nothing is written.
     let bad = dir.path().join("open.obj");
     std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();

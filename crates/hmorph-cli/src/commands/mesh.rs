@@ -115,6 +115,10 @@ pub struct MeshSummary {
     pub seconds: Seconds,
     /// Hexes formed per second of the front stage (0 when it did not run here).
     pub hexes_per_second: f64,
+    /// Edges between two warped input quads whose 0-2 diagonals disagree, so that the hexes on
+    /// the two cannot split their shared face alike unless it is planar (0 when resumed from a
+    /// snapshot; `hmorph diagonals`, docs/surface.md).
+    pub warped_edges_disagreeing: usize,
     /// Every try's figures (one entry per tet mesh run from, in try order; none when resumed
     /// from a snapshot).
     pub tries: Vec<hmorph_pipeline::TryOutcome>,
@@ -255,11 +259,13 @@ fn mesh_one(
         hole_passes: args.hole_passes,
     };
     let keep = args.snapshot_dir.is_some();
+    let mut warped_edges_disagreeing = 0;
     let (snap, tries, chosen_try) = match input {
         Input::Surface(path) => {
             bar.set_message(format!("{}: checking the surface", path.display()));
             let surface = hmorph_pipeline::read_surface(path)?;
             seconds.read = start.elapsed().as_secs_f64();
+            warped_edges_disagreeing = surface.prepared.report.warped_edges_disagreeing;
             let name = path.display().to_string();
             // The tries are judged on the finished mesh: a run that stops before the pyramids
             // takes one (its snapshot then resumes to what one try gives).
@@ -342,6 +348,7 @@ fn mesh_one(
         smoothing: snap.smoothing,
         seconds,
         hexes_per_second,
+        warped_edges_disagreeing,
         tries,
         chosen_try,
     };
@@ -471,6 +478,12 @@ fn print_summary(s: &MeshSummary) -> Result<(), CliError> {
             f.own_base_hexes,
             f.fronts_left,
             f.max_level
+        );
+    }
+    if s.warped_edges_disagreeing > 0 && s.front.is_some() {
+        out!(
+            "  note: on {} edges between warped input quads the quads' 0-2 diagonals disagree, and the hexes there must follow them; `hmorph diagonals` lists them so they meet (more hexes, another enclosed volume)",
+            s.warped_edges_disagreeing
         );
     }
     if let Some(p) = &s.pyramids {
