@@ -11,10 +11,11 @@
 //! between warped quads disagree.
 //!
 //! [`orient_diagonals`] lists some quads from their second node instead (the same quad, the same
-//! orientation, the other diagonal as its `0-2`) so that as many of those edges agree as the
-//! surface allows. It changes the volume the surface encloses by the slivers between the two
-//! splits of the quads it turns, which it reports: it is a change of the input's definition
-//! that the caller opts into, never made by the pipeline itself.
+//! orientation, the other diagonal as its `0-2`) so that those edges agree (all of them where
+//! each patch of warped quads is two-colourable, as on every bundled fixture). It changes the
+//! volume the surface encloses by the slivers between the two splits of the quads it turns,
+//! which it reports: it is a change of the input's definition that the caller opts into, never
+//! made by the pipeline itself.
 
 use super::{Face, SurfaceMesh};
 use crate::geom::quad_diagonal_is_free;
@@ -50,11 +51,14 @@ pub fn disagreeing_edges(surface: &SurfaceMesh) -> (usize, usize) {
     (constraints.len(), disagree)
 }
 
-/// Turns warped quads (lists them from their second node) so that as many edges between two
-/// warped quads as the surface allows have both quads' `0-2` diagonals ending at the same node;
-/// of two ways to reach the same count, the one that turns fewer quads. Triangles, quads whose
+/// Turns warped quads (lists them from their second node) so that the edges between two warped
+/// quads have both quads' `0-2` diagonals ending at the same node: every such edge where each
+/// patch of warped quads is two-colourable, else those a breadth-first assignment and single
+/// turns that lower the count reach; of a patch's two equivalent assignments, the one that turns
+/// fewer quads. Triangles, quads whose
 /// diagonal is free and every node stay as they are; so does each face's orientation.
-/// Deterministic (face order decides every tie). A second call turns nothing.
+/// Deterministic (face order decides every tie). Where no edge disagrees afterwards (every
+/// patch two-colourable), a second call turns nothing.
 pub fn orient_diagonals(surface: &mut SurfaceMesh) -> DiagonalReport {
     let warped = warped_quads(surface);
     let cons = constraints(surface, &warped);
