@@ -314,8 +314,8 @@ fn tries_are_listed_in_the_report_and_the_best_is_written() {
     let tries = r["tries"].as_array().unwrap();
     assert_eq!(tries.len(), 4, "four by default");
     assert_eq!(r["chosen_try"], 0);
-    // The 4 x 4 cube-sphere's second tet mesh gives a better mesh than its first (92.15 % of the
-    // volume in hexes against 89.66 %): that try is kept, the report says so, and its tet snapshot
+    // The 4 x 4 cube-sphere's second tet mesh gives a better mesh than its first (92.28 % of the
+    // volume in hexes against 91.16 %): that try is kept, the report says so, and its tet snapshot
     // resumes to the same mesh, byte for byte.
     let sphere = dir.path().join("sphere.obj");
     ok(&hmorph(&["generate", "sphere", "--n", "4", "-o", s(&sphere)]));

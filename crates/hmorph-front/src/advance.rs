@@ -55,6 +55,10 @@ pub enum Step {
     },
 }
 
+/// The least tet scaled Jacobian the flattening of the fronts left may leave at a face's nodes
+/// (or the least there before, if lower): `--stop-after front` writes the front's mesh as it is.
+const LEFT_FLATTEN_TET_FLOOR: f64 = 1e-3;
+
 /// The advancing front over one mesh: the fronts, the options and the counters so far.
 #[derive(Clone, Debug)]
 pub struct Advancer {
@@ -80,6 +84,8 @@ pub struct Advancer {
     /// Hexes refused because a new face of fixed nodes folds onto an input quad along an edge
     /// (counted where the refusal is decided, which only reads the mesh).
     edge_folds: std::cell::Cell<u64>,
+    /// Whether the fronts left were flattened at the end (`FrontOptions::flatten_left`).
+    left_flattened: bool,
     /// Reclassification's scratch: per front, the last gathering that listed it, so that the
     /// fronts round a hex are collected once each rather than sorted with their repeats.
     listed: Vec<u64>,
@@ -135,6 +141,7 @@ impl Advancer {
             keep_out: Vec::new(),
             conflict: std::cell::Cell::new(None),
             edge_folds: std::cell::Cell::new(0),
+            left_flattened: false,
             listed: Vec::new(),
             gathering: 0,
         }
@@ -233,7 +240,13 @@ impl Advancer {
         if let Some(seamed) = self.seam_pending(mesh, ops) {
             return Some(seamed);
         }
-        let picked = self.fronts.pop()?;
+        let Some(picked) = self.fronts.pop() else {
+            if self.opts.flatten_left && !self.left_flattened {
+                self.left_flattened = true;
+                self.report.left_flattened += self.flatten_left(mesh, ops);
+            }
+            return None;
+        };
         // 6c: a front that failed before gets the tets near it improved first.
         if self.opts.cleanup && self.fronts.get(picked).is_some_and(|f| f.failures > 0) {
             let nodes = self.fronts.get(picked).map(|f| f.quad).unwrap_or_default();
@@ -828,6 +841,41 @@ impl Advancer {
             }
         }
         self.reclassify(mesh, &proto.nodes, &moved, &new_ids);
+    }
+
+    /// At the end (`FrontOptions::flatten_left`): every live front inside the volume that is
+    /// warped and has a movable node is made planar where its movable nodes can go onto a plane
+    /// within the flattening's bounds (`planar::flatten_leaving_free`), so that the pyramid on
+    /// it has room above both its splits. In front id order; returns how many.
+    fn flatten_left(&mut self, mesh: &mut Mesh, ops: &mut TetOps) -> u64 {
+        let left: Vec<[NodeId; 4]> =
+            self.fronts.all().iter().filter(|f| f.is_live() && f.level > 0).map(|f| f.quad).collect();
+        let mut done = 0;
+        for q in left {
+            if planar::is_planar(mesh, q) || !q.iter().any(|&n| mesh.node(n).tag.is_movable()) {
+                continue;
+            }
+            // The relocations keep every tet positive by the exact predicate; the front's mesh is
+            // also handed on as it is (`--stop-after front`), so no tet may end flatter than
+            // Verdict reads as positive, nor flatter than it was where it was already that flat.
+            let worst_tet = |mesh: &Mesh| {
+                q.iter()
+                    .flat_map(|&n| mesh.tets_around(n))
+                    .map(|t| hmorph_topo::quality::tet_scaled_jacobian(&mesh.tet_points(t)))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let floor = worst_tet(mesh).min(LEFT_FLATTEN_TET_FLOOR);
+            let cp = mesh.checkpoint();
+            let counters = ops.counters;
+            if planar::flatten_leaving_free(mesh, ops, q, self.opts.min_hex_quality) && worst_tet(mesh) >= floor {
+                mesh.commit(cp);
+                done += 1;
+            } else {
+                mesh.rollback(cp);
+                ops.counters = counters;
+            }
+        }
+        done
     }
 
     /// 3.13: the fronts at the hex's nodes and at moved nodes, and their neighbours, get their

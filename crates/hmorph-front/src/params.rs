@@ -132,6 +132,14 @@ pub struct FrontOptions {
     /// seeding every level made cube_cyls_fine's run take 90 s instead of 33 (the pyramids then
     /// had 6,500 quads facing tets to close instead of 4,600), for the same share elsewhere.
     pub last_seeded_level: u32,
+    /// Whether, when no front is left to try, the live fronts inside the volume that are warped
+    /// are made planar where their free nodes can go onto a plane within the flattening's bounds
+    /// (`planar::flatten_leaving_free`; the nodes stay free): the pyramids on them then have
+    /// room above both splits. Not in the paper, which had no pyramid stage of this kind. On by
+    /// default: over 36 tet meshes the final share gains 0.67 points on cutblock (standard error
+    /// 0.11), 0.61 on cube_cyls (0.15), 0.18 on cutblock_qs (0.06), with blocky, the plate and
+    /// the 8-cube unchanged (docs/front.md, "The fronts left made planar").
+    pub flatten_left: bool,
 }
 
 impl Default for FrontOptions {
@@ -165,6 +173,7 @@ impl Default for FrontOptions {
             min_projection_ratio: 0.5,
             level_seeds: 0.7,
             last_seeded_level: 2,
+            flatten_left: true,
         }
     }
 }

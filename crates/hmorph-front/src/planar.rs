@@ -28,6 +28,12 @@ pub const MAX_FLATTEN_MOVE: f64 = 0.15;
 /// (0.03); 0.5 over 36 was no better (docs/front.md).
 pub const MAX_FLATTEN_MOVE_OTHER_NUMBERING: f64 = 0.3;
 
+/// [`MAX_FLATTEN_MOVE`] for [`flatten_leaving_free`], the fronts left at the end: their nodes
+/// stay free, so the later smoothing can give back what a larger move costs. Final share over
+/// 36 tet meshes against 0.15: cutblock +0.20 (0.11), cube_cyls +0.23 (0.15), cutblock_qs
+/// +0.04, blocky, the plate and the 8-cube unchanged (docs/front.md).
+pub const MAX_FLATTEN_MOVE_LEFT: f64 = 0.3;
+
 /// Whether the four nodes of `q` are coplanar ([`hmorph_topo::geom::quad_is_planar`]).
 pub fn is_planar(mesh: &Mesh, q: [NodeId; 4]) -> bool {
     hmorph_topo::geom::quad_is_planar(q.map(|n| mesh.pos(n)))
@@ -80,6 +86,27 @@ pub fn flatten_and_pin_within(
     }
     for n in q {
         mesh.pin_node(n);
+    }
+    true
+}
+
+/// [`flatten_and_pin`] with the bound [`MAX_FLATTEN_MOVE_LEFT`], after which the nodes that were
+/// free to move before are free again
+/// (pinned ones stay pinned): the face is planar now, and later smoothing may warp it again.
+/// For a face whose diagonal does not matter, such as a front left at the end, whose tets
+/// split it on its hex's diagonal: a planar base gives the pyramid on it room above both
+/// splits, and nodes left free keep the global smoothing's and the pyramid stage's moves
+/// (pinned, they cost cutblock 4 points on one tet mesh). `false` as `flatten_and_pin`, the
+/// mesh then part-way, to be rolled back.
+pub fn flatten_leaving_free(mesh: &mut Mesh, ops: &mut TetOps, q: [NodeId; 4], hex_floor: f64) -> bool {
+    let free = q.map(|n| mesh.node(n).tag.is_movable());
+    if !flatten_and_pin_within(mesh, ops, q, hex_floor, MAX_FLATTEN_MOVE_LEFT) {
+        return false;
+    }
+    for (&n, was_free) in q.iter().zip(free) {
+        if was_free {
+            mesh.unpin_node(n);
+        }
     }
     true
 }
@@ -211,6 +238,26 @@ mod tests {
         assert!(is_planar(&mesh, q));
         assert!(q.iter().all(|&n| mesh.node(n).tag == NodeTag::Pinned));
         assert!(validate(&mesh).is_empty(), "{:?}", validate(&mesh));
+    }
+
+    #[test]
+    fn flattened_leaving_free_is_planar_with_its_free_nodes_free_and_the_fixed_ones_unmoved() {
+        let mut mesh = kuhn_grid(3);
+        let q = warped_quad(&mut mesh, [[0., 1., 1.], [1., 1., 1.], [1., 2., 1.], [0., 2., 1.]], 0.05);
+        let fixed = [q[0], q[3]].map(|n| mesh.pos(n));
+        let mut ops = TetOps::default();
+        assert!(flatten_leaving_free(&mut mesh, &mut ops, q, 0.2));
+        assert!(is_planar(&mesh, q));
+        assert_eq!([q[0], q[3]].map(|n| mesh.pos(n)), fixed, "input nodes never move");
+        assert_eq!([q[0], q[3]].map(|n| mesh.node(n).tag), [NodeTag::Boundary; 2]);
+        assert!([q[1], q[2]].iter().all(|&n| mesh.node(n).tag.is_movable()), "free nodes stay free");
+        assert!(validate(&mesh).is_empty());
+        // A face whose free nodes would move more than `MAX_FLATTEN_MOVE_LEFT` of an edge is refused.
+        let far = warped_quad(&mut mesh, [[0., 1., 2.], [1., 1., 2.], [1., 2., 2.], [0., 2., 2.]], 0.9);
+        let cp = mesh.checkpoint();
+        assert!(!flatten_leaving_free(&mut mesh, &mut ops, far, 0.2));
+        mesh.rollback(cp);
+        assert!(!is_planar(&mesh, far));
     }
 
     #[test]

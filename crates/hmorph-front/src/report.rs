@@ -62,6 +62,9 @@ pub struct FrontReport {
     /// Side fronts of kept hexes left out of their proto-hex because a neighbouring side front
     /// gave their shared corner another top node (`FrontOptions::drop_conflicting_sides`).
     pub dropped_sides: u64,
+    /// Warped live fronts made planar when the front ended (`FrontOptions::flatten_left`).
+    #[serde(default)]
+    pub left_flattened: u64,
     /// Nodes relocated by edge determination to shorten an edge (3.8.1).
     pub relocations: u64,
     /// Nodes added by edge determination (edge split, face split).
@@ -135,6 +138,7 @@ impl FrontReport {
             fold_snaps: self.fold_snaps + later.fold_snaps,
             edge_folds: self.edge_folds + later.edge_folds,
             dropped_sides: self.dropped_sides + later.dropped_sides,
+            left_flattened: self.left_flattened + later.left_flattened,
             relocations: self.relocations + later.relocations,
             nodes_added: self.nodes_added + later.nodes_added,
             nodes_removed: self.nodes_removed + later.nodes_removed,

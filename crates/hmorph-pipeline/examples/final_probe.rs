@@ -126,6 +126,7 @@ fn front_options(o: &mut hmorph_front::FrontOptions, spec: &str) -> Result<(), S
             "own_base_on_failure" => o.own_base_on_failure = flag()?,
             "level_seeds" => o.level_seeds = num()?,
             "last_seeded_level" => o.last_seeded_level = num()? as u32,
+            "flatten_left" => o.flatten_left = flag()?,
             _ => return Err(format!("PROBE_FRONT: no option {k}")),
         }
     }
