@@ -136,8 +136,8 @@ pub struct FrontOptions {
     /// are made planar where their free nodes can go onto a plane within the flattening's bounds
     /// (`planar::flatten_leaving_free`; the nodes stay free): the pyramids on them then have
     /// room above both splits. Not in the paper, which had no pyramid stage of this kind. On by
-    /// default: over 36 tet meshes the final share gains 0.67 points on cutblock (standard error
-    /// 0.11), 0.61 on cube_cyls (0.15), 0.18 on cutblock_qs (0.06), with blocky, the plate and
+    /// default: over 36 tet meshes the final share gains 0.57 points on cutblock (standard error
+    /// 0.11), 0.58 on cube_cyls (0.17), 0.11 on cutblock_qs (0.05), with blocky, the plate and
     /// the 8-cube unchanged (docs/front.md, "The fronts left made planar").
     pub flatten_left: bool,
 }
