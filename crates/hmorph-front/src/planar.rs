@@ -91,8 +91,8 @@ pub fn flatten_and_pin_within(
 }
 
 /// [`flatten_and_pin`] with the bound [`MAX_FLATTEN_MOVE_LEFT`], after which the nodes that were
-/// free to move before are free again
-/// (pinned ones stay pinned): the face is planar now, and later smoothing may warp it again.
+/// free to move before are free again (pinned ones stay pinned): the face is planar now, and
+/// later smoothing may warp it again.
 /// For a face whose diagonal does not matter, such as a front left at the end, whose tets
 /// split it on its hex's diagonal: a planar base gives the pyramid on it room above both
 /// splits, and nodes left free keep the global smoothing's and the pyramid stage's moves

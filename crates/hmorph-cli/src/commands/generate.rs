@@ -85,7 +85,7 @@ pub enum Shape {
 
 /// Writes the chosen surface to `output`.
 pub fn run(shape: &Shape, output: &Path) -> Result<ExitCode, CliError> {
-    let surface = match *shape {
+    let mut surface = match *shape {
         Shape::Cube { n, size } => {
             if n == 0 || n > 2000 {
                 return Err(CliError::input(output, format!("--n must be between 1 and 2000, not {n}")));
@@ -107,7 +107,6 @@ pub fn run(shape: &Shape, output: &Path) -> Result<ExitCode, CliError> {
         Shape::Boxes { seed, count } => generated(output, generate::random_boxes(seed, count))?,
         Shape::Star { seed, n } => generated(output, generate::star_shaped(seed, n))?,
     };
-    let mut surface = surface;
     // The curved generated surfaces (the cube-sphere and the star) come with their warped quads
     // listed so that neighbouring quads' 0-2 diagonals meet, which lets the hexes on them agree
     // on their splits: on the 4 x 4 cube-sphere the final hex share over 36 tet meshes is

@@ -158,8 +158,7 @@ pub fn prepare_surface(mesh: SurfaceMesh, opts: &CheckOptions) -> Result<Prepare
         })
         .collect();
     let flipped_components: Vec<usize> = (0..topo.components).filter(|&c| orient.flipped[c]).collect();
-    let warped = super::diagonals::warped_quad_count(&mesh);
-    let (_, disagreeing) = super::diagonals::disagreeing_edges(&mesh);
+    let diagonals = super::diagonals::diagonal_counts(&mesh);
     let report = SurfaceReport {
         nodes: mesh.points.len(),
         quads: quads.len(),
@@ -170,8 +169,8 @@ pub fn prepare_surface(mesh: SurfaceMesh, opts: &CheckOptions) -> Result<Prepare
         genus: details.iter().map(|d| d.genus).sum(),
         enclosed_volume: orient.volumes.iter().sum(),
         even_quads: quads.len() % 2 == 0,
-        warped_quads: warped,
-        warped_edges_disagreeing: disagreeing,
+        warped_quads: diagonals.warped_quads,
+        warped_edges_disagreeing: diagonals.disagreeing,
         quad_beta_min: beta_min,
         quad_beta_mean: beta_mean,
         merged_nodes: merged.merged,

@@ -43,22 +43,36 @@ pub struct DiagonalReport {
     pub volume_after: f64,
 }
 
-/// The edges shared by two warped quads, and how many of them have the two quads' `0-2`
-/// diagonals ending at different nodes.
-pub fn disagreeing_edges(surface: &SurfaceMesh) -> (usize, usize) {
-    let constraints = constraints(surface, &warped_quads(surface));
-    let disagree = constraints.iter().filter(|c| c.differ).count();
-    (constraints.len(), disagree)
+/// How many quads are warped, how many edges two warped quads share, and on how many of those
+/// the two quads' `0-2` diagonals end at different nodes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DiagonalCounts {
+    /// Quads whose diagonal is not free (each keeps its 0-2 split).
+    pub warped_quads: usize,
+    /// Edges shared by two warped quads.
+    pub warped_edges: usize,
+    /// Of those, the ones whose two quads' `0-2` diagonals end at different nodes.
+    pub disagreeing: usize,
+}
+
+/// The counts of [`DiagonalCounts`] for `surface`, as it stands.
+pub fn diagonal_counts(surface: &SurfaceMesh) -> DiagonalCounts {
+    let warped = warped_quads(surface);
+    let constraints = constraints(surface, &warped);
+    DiagonalCounts {
+        warped_quads: warped.iter().filter(|&&w| w).count(),
+        warped_edges: constraints.len(),
+        disagreeing: constraints.iter().filter(|c| c.differ).count(),
+    }
 }
 
 /// Turns warped quads (lists them from their second node) so that the edges between two warped
 /// quads have both quads' `0-2` diagonals ending at the same node: every such edge where each
 /// patch of warped quads is two-colourable, else those a breadth-first assignment and single
 /// turns that lower the count reach; of a patch's two equivalent assignments, the one that turns
-/// fewer quads. Triangles, quads whose
-/// diagonal is free and every node stay as they are; so does each face's orientation.
-/// Deterministic (face order decides every tie). Where no edge disagrees afterwards (every
-/// patch two-colourable), a second call turns nothing.
+/// fewer quads. Triangles, quads whose diagonal is free and every node stay as they are; so does
+/// each face's orientation. Deterministic (face order decides every tie). Where no edge
+/// disagrees afterwards (every patch two-colourable), a second call turns nothing.
 pub fn orient_diagonals(surface: &mut SurfaceMesh) -> DiagonalReport {
     let warped = warped_quads(surface);
     let cons = constraints(surface, &warped);
@@ -82,11 +96,6 @@ pub fn orient_diagonals(surface: &mut SurfaceMesh) -> DiagonalReport {
         volume_before,
         volume_after: enclosed_volume(surface),
     }
-}
-
-/// Quads whose diagonal is not free (each keeps its 0-2 split).
-pub fn warped_quad_count(surface: &SurfaceMesh) -> usize {
-    warped_quads(surface).iter().filter(|&&w| w).count()
 }
 
 /// Per face: a quad whose diagonal is not free.
@@ -243,12 +252,17 @@ mod tests {
         // graph is bipartite (a sphere of quads), so every edge between warped quads can agree.
         let mut s = scrambled(generate::sphere(6).unwrap());
         let before = s.clone();
-        let (edges, disagree) = disagreeing_edges(&s);
+        let DiagonalCounts { warped_edges: edges, disagreeing: disagree, .. } = diagonal_counts(&s);
         assert!(edges > 100 && disagree > edges / 4, "the scramble must leave work: {disagree} of {edges}");
         let r = orient_diagonals(&mut s);
         assert_eq!((r.warped_edges, r.disagreeing_before), (edges, disagree));
         assert_eq!(r.disagreeing_after, 0);
-        assert_eq!(disagreeing_edges(&s), (edges, 0), "counted again on the turned surface");
+        let again = diagonal_counts(&s);
+        assert_eq!(
+            (again.warped_quads, again.warped_edges, again.disagreeing),
+            (r.warped_quads, edges, 0),
+            "counted again"
+        );
         assert_eq!(s.points, before.points, "no node moves");
         assert!(s.faces.iter().zip(&before.faces).all(|(a, b)| same_quad(a, b)));
         let turned = s.faces.iter().zip(&before.faces).filter(|(a, b)| a != b).count();
@@ -264,10 +278,10 @@ mod tests {
     fn on_a_random_star_every_warped_edge_comes_to_agree() {
         // The torus of revolution has planar quads only; a star-shaped surface's are warped.
         let mut s = scrambled(generate::star_shaped(7, 5).unwrap());
-        let (edges, disagree) = disagreeing_edges(&s);
+        let DiagonalCounts { warped_edges: edges, disagreeing: disagree, .. } = diagonal_counts(&s);
         assert!(edges > 100 && disagree > edges / 4, "{disagree} of {edges}");
         let r = orient_diagonals(&mut s);
         assert_eq!(r.disagreeing_after, 0, "{r:?}");
-        assert_eq!(disagreeing_edges(&s), (edges, 0));
+        assert_eq!((diagonal_counts(&s).warped_edges, diagonal_counts(&s).disagreeing), (edges, 0));
     }
 }
