@@ -12,9 +12,12 @@ use hmorph_topo::{DVec3, Mesh};
 
 /// Recovery inside the front: flips, perturbations, and only then a few Steiner points towards
 /// the inside of the proto-hex (3.8.3 prefers perturbation; a point that lands inside the hex is
-/// deleted with its tets in 3.10, one beyond it stays an interior node of the tets).
+/// deleted with its tets in 3.10, one beyond it stays an interior node of the tets). No node is
+/// moved back across a triangle (`RecoveryOptions::move_back_across`): with it, over 36 tet meshes
+/// each, the final share fell on the generated plate by 1.42 points (standard error 0.27) and
+/// moved by noise elsewhere (docs/tetmesh.md).
 pub fn recovery_options() -> RecoveryOptions {
-    RecoveryOptions { max_steiner: MAX_STEINER, ..RecoveryOptions::default() }
+    RecoveryOptions { max_steiner: MAX_STEINER, move_back_across: false, ..RecoveryOptions::default() }
 }
 
 /// Most Steiner points one edge or triangle recovery of the front may add.

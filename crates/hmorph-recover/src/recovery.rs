@@ -71,6 +71,10 @@ pub struct RecoveryOptions {
     /// little off it in a new direction each time (any side: in the tet stage a node outside the
     /// solid goes with the exterior tets). The tet stage's last try for an edge.
     pub steiner_around: bool,
+    /// Whether a triangle whose piercing edges all end at one interior node, which no flip
+    /// clears, may have that node moved back across its plane (as far as its tets stay
+    /// positive) before Steiner points are tried. Needs `allow_perturbation`.
+    pub move_back_across: bool,
 }
 
 impl Default for RecoveryOptions {
@@ -81,6 +85,7 @@ impl Default for RecoveryOptions {
             max_steiner: 5,
             steiner_hint: None,
             steiner_around: false,
+            move_back_across: true,
         }
     }
 }
@@ -414,6 +419,18 @@ fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3, near: NodeId) -> Result<
     Ok(n)
 }
 
+/// Most interior nodes one triangle recovery moves back across the triangle's plane.
+const MAX_TRIANGLE_PERTURBATIONS: u32 = 4;
+
+/// The interior node that ends the most of the edges piercing `tri` (lowest id on a tie), if
+/// it ends every one of them: moving it across the triangle's plane can clear them all.
+fn node_across(mesh: &Mesh, tri: [NodeId; 3], edges: &[[NodeId; 2]]) -> Option<NodeId> {
+    let mut ends: Vec<NodeId> = edges.iter().flatten().copied().filter(|n| !tri.contains(n)).collect();
+    ends.sort_unstable();
+    ends.dedup();
+    ends.into_iter().filter(|&n| mesh.node(n).tag == NodeTag::Interior).find(|&n| edges.iter().all(|e| e.contains(&n)))
+}
+
 /// Recovers triangle `tri` (its edges must exist). `inward` as in [`recover_edge`].
 pub fn recover_triangle(
     mesh: &mut Mesh,
@@ -462,6 +479,23 @@ pub(crate) fn triangle_steps(
         }
         if done {
             continue;
+        }
+        // An interior node at the far end of the piercing edges (a Steiner point the edges left
+        // just beyond the face, say) is moved back across the face's plane, as far as its tets
+        // stay positive; the flips may then go through.
+        if opts.allow_perturbation && opts.move_back_across && stats.perturbations < MAX_TRIANGLE_PERTURBATIONS {
+            if let Some(n) = node_across(mesh, tri, &edges) {
+                let (pa, pb, pc) = (mesh.pos(a), mesh.pos(b), mesh.pos(c));
+                let normal = (pb - pa).cross(pc - pa).normalize_or_zero();
+                let p = mesh.pos(n);
+                let target = p - normal * (2.0 * (p - pa).dot(normal));
+                if let Ok((plan, f)) = plan_relocate(mesh, n, target) {
+                    if f > 0.1 && ops.apply(mesh, &plan).is_ok() {
+                        stats.perturbations += 1;
+                        continue;
+                    }
+                }
+            }
         }
         if !edges.is_empty() && stats.steiner_points < opts.max_steiner && inward != DVec3::ZERO {
             let centroid = (mesh.pos(a) + mesh.pos(b) + mesh.pos(c)) / 3.0;

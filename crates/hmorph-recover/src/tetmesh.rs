@@ -52,6 +52,10 @@ pub struct TetMeshReport {
     pub flipped_diagonals: usize,
     /// What recovery did, in all.
     pub recovery: RecoveryStats,
+    /// Times the edge recovery started again with an edge it could not recover put first
+    /// ([`MAX_EDGE_RESTARTS`]); 0 on every fixture.
+    #[serde(default)]
+    pub edge_restarts: usize,
     /// Interior nodes in the final mesh that are not surface nodes (Steiner points added by
     /// recovery inside the volume; those added outside go with the exterior tets).
     pub steiner_points_kept: usize,
@@ -331,6 +335,10 @@ fn flipped_of(mesh: &Mesh, surface: &SurfaceMesh, volume: f64) -> Vec<Constraint
 /// How many times [`tetmesh`] reruns to recover warped quads on their own diagonal.
 pub const MAX_RERUNS: usize = 3;
 
+/// How many times the edge recovery of one run starts again from the Delaunay tets, each time
+/// with the edge it could not recover put first.
+pub const MAX_EDGE_RESTARTS: usize = 4;
+
 /// One run of the stage; also returns the warped quads it had to flip.
 /// `mesh` is the Delaunay tets of the surface nodes in the box with corners `corners`.
 fn tetmesh_once(
@@ -375,8 +383,19 @@ fn tetmesh_once(
             }
         }
     }
-    for &([a, b], inward) in &edges {
-        if !mesh.tet_edge_exists(a, b) {
+    // The edges recovered before an edge can box it in where flips and Steiner points cannot
+    // get it through (on a bore's rim, a chord between two others 0.07 of a quad away). Such an
+    // edge goes first and the edges start again from the Delaunay tets, at most
+    // `MAX_EDGE_RESTARTS` times. The first run is every fixture's.
+    let (delaunay, counters) = (mesh.clone(), ops.counters);
+    let mut first: Vec<usize> = Vec::new();
+    'restart: loop {
+        let order: Vec<usize> = first.iter().copied().chain((0..edges.len()).filter(|i| !first.contains(i))).collect();
+        for i in order {
+            let ([a, b], inward) = edges[i];
+            if mesh.tet_edge_exists(a, b) {
+                continue;
+            }
             report.missing_edges += 1;
             // Where the Steiner points inward of the edge leave the faces that cross it (a chord
             // of a concave surface, a bored cylinder's, is crossed by tets on the outside), the
@@ -384,10 +403,22 @@ fn tetmesh_once(
             // the crossing itself, on every side.
             let s = recover_edge(&mut mesh, ops, a, b, inward, &opts)
                 .or_else(|e| recover_edge(&mut mesh, ops, a, b, -inward, &opts).map_err(|_| e))
-                .or_else(|e| recover_edge(&mut mesh, ops, a, b, inward, &around).map_err(|_| e))
-                .map_err(TetMeshError::Recovery)?;
-            report.recovery += s;
+                .or_else(|e| recover_edge(&mut mesh, ops, a, b, inward, &around).map_err(|_| e));
+            match s {
+                Ok(s) => report.recovery += s,
+                Err(_) if first.len() < MAX_EDGE_RESTARTS && !first.contains(&i) => {
+                    first.push(i);
+                    mesh = delaunay.clone();
+                    ops.counters = counters;
+                    report.missing_edges = 0;
+                    report.recovery = RecoveryStats::default();
+                    report.edge_restarts = first.len();
+                    continue 'restart;
+                }
+                Err(e) => return Err(TetMeshError::Recovery(e)),
+            }
         }
+        break;
     }
     // Then faces, in three passes, each for what the one before could not do:
     // 1. flips only (a planar quad may instead take the diagonal the tets offer);

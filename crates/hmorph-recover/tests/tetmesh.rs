@@ -149,6 +149,23 @@ fn quasi_structured_surfaces() {
     run("cube_cyls_qs_fine.obj");
 }
 
+/// The finer quasi-structured bored cube with its warped quads listed so that their diagonals
+/// meet (`hmorph diagonals`): the same edges in another order within each quad. Recovered in
+/// the surface's order, a chord on a bore's rim is boxed in by the chords recovered before it,
+/// which no flip or Steiner point gets through: the edges start again with it first. A triangle
+/// there is then pierced by the edges of one Steiner point just beyond it, which is moved back
+/// across the triangle's plane.
+#[test]
+fn turned_diagonals_need_an_edge_first_and_a_node_moved_back() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/cube_cyls_qs_fine.obj");
+    let mut s = hmorph_io::read_surface(&path).unwrap();
+    let turned = hmorph_topo::surface::orient_diagonals(&mut s);
+    assert!(turned.turned_quads > 0);
+    let (_, r) = run_surface("cube_cyls_qs_fine_turned", s);
+    assert!(r.edge_restarts > 0, "{r:?}");
+    assert!(r.recovery.perturbations > 0, "{r:?}");
+}
+
 /// Schonhardt-like twisted prisms: no tet mesh of their nodes alone exists, so each needs an
 /// interior Steiner point, and none may lie on the boundary (the validator checks that the
 /// boundary is exactly the input faces, and `run` that the surface nodes are the input's).
