@@ -48,6 +48,33 @@ fn run(name: &str) -> (usize, hmorph_recover::TetMeshReport) {
 }
 
 fn run_surface(name: &str, s: hmorph_topo::SurfaceMesh) -> (usize, hmorph_recover::TetMeshReport) {
+    let (mesh, report, ops, (dmin, qmin, qmean)) = checked(name, s);
+    let stats = Stats {
+        nodes: mesh.node_count(),
+        tets: mesh.tet_count(),
+        steiner_points_kept: report.steiner_points_kept,
+        interior_nodes: report.interior_nodes,
+        sliver_nodes: report.sliver_nodes,
+        flat_tet_nodes: report.flat_tet_nodes,
+        missing_edges: report.missing_edges,
+        missing_faces: report.missing_faces,
+        flipped_diagonals: report.flipped_diagonals,
+        recovery: report.recovery,
+        min_dihedral_deg: format!("{dmin:.2}"),
+        min_sj: format!("{qmin:.4}"),
+        mean_sj: format!("{qmean:.4}"),
+        transformations: ops.counters,
+    };
+    insta::assert_yaml_snapshot!(format!("tetmesh_{}", name.replace('.', "_")), stats);
+    (mesh.tet_count(), report)
+}
+
+/// The stage on `s` with every check of [`run_surface`] but the pinned statistics: the mesh, the
+/// report, the counters and (min dihedral angle, min and mean scaled Jacobian).
+fn checked(
+    name: &str,
+    s: hmorph_topo::SurfaceMesh,
+) -> (hmorph_topo::Mesh, hmorph_recover::TetMeshReport, TetOps, (f64, f64, f64)) {
     let p = prepare_surface(s, &CheckOptions::default()).unwrap();
     let mut ops = TetOps::default();
     let (mesh, report) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -94,24 +121,7 @@ fn run_surface(name: &str, s: hmorph_topo::SurfaceMesh) -> (usize, hmorph_recove
     if name.ends_with(".obj") {
         assert!(dmin >= 10.0, "{name}: min dihedral {dmin}");
     }
-    let stats = Stats {
-        nodes: mesh.node_count(),
-        tets: mesh.tet_count(),
-        steiner_points_kept: report.steiner_points_kept,
-        interior_nodes: report.interior_nodes,
-        sliver_nodes: report.sliver_nodes,
-        flat_tet_nodes: report.flat_tet_nodes,
-        missing_edges: report.missing_edges,
-        missing_faces: report.missing_faces,
-        flipped_diagonals: report.flipped_diagonals,
-        recovery: report.recovery,
-        min_dihedral_deg: format!("{dmin:.2}"),
-        min_sj: format!("{qmin:.4}"),
-        mean_sj: format!("{qmean:.4}"),
-        transformations: ops.counters,
-    };
-    insta::assert_yaml_snapshot!(format!("tetmesh_{}", name.replace('.', "_")), stats);
-    (mesh.tet_count(), report)
+    (mesh, report, ops, (dmin, qmin, qmean))
 }
 
 #[test]
@@ -240,6 +250,37 @@ fn torus_plate_sphere() {
     run_surface("torus", generate::torus(24, 12, 1.0, 0.3).unwrap());
     run_surface("plate", generate::plate_with_holes(&generate::Plate::default()).unwrap());
     run_surface("sphere", generate::sphere(12).unwrap());
+}
+
+/// The same faces listed from other nodes (same orientation) reach the stage's recovery in
+/// another order, and a warped quad's `0-2` split may then be its other diagonal: the generated
+/// surfaces mesh within the bars whatever node each quad is listed from (`tools/rotate_listing.py`
+/// sweeps the fixtures the same way, docs/tetmesh.md).
+#[test]
+fn any_listing_of_the_generated_surfaces() {
+    use hmorph_topo::surface::generate;
+    let surfaces = [
+        ("torus", generate::torus(24, 12, 1.0, 0.3).unwrap()),
+        ("plate", generate::plate_with_holes(&generate::Plate::default()).unwrap()),
+        ("sphere", generate::sphere(6).unwrap()),
+        ("boxes", generate::random_boxes(3, 6).unwrap()),
+    ];
+    for (name, s) in surfaces {
+        for seed in 1..=2u64 {
+            let mut turned = s.clone();
+            let mut x = seed;
+            for f in &mut turned.faces {
+                if let hmorph_topo::surface::Face::Quad(q) = f {
+                    // A small LCG: the offset of each quad, the same on every run.
+                    x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    q.rotate_left((x >> 62) as usize);
+                }
+            }
+            let (_, _, _, (dmin, _, qmean)) = checked(&format!("{name}, listing {seed}"), turned);
+            assert!(dmin >= 10.0, "{name}, listing {seed}: min dihedral {dmin}");
+            assert!(qmean >= 0.5, "{name}, listing {seed}: mean scaled Jacobian {qmean}");
+        }
+    }
 }
 
 /// A graded size field fills the interior of a sphere with larger tets: fewer of them, the mesh
