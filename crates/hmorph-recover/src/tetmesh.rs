@@ -386,8 +386,10 @@ fn tetmesh_once(
     // The edges recovered before an edge can box it in where flips and Steiner points cannot
     // get it through (on a bore's rim, a chord between two others 0.07 of a quad away). Such an
     // edge goes first and the edges start again from the Delaunay tets, at most
-    // `MAX_EDGE_RESTARTS` times. The first run is every fixture's.
-    let (delaunay, counters) = (mesh.clone(), ops.counters);
+    // `MAX_EDGE_RESTARTS` times (a checkpoint takes the mesh back exactly). The first run is
+    // every fixture's.
+    let counters = ops.counters;
+    let mut delaunay = mesh.checkpoint();
     let mut first: Vec<usize> = Vec::new();
     'restart: loop {
         let order: Vec<usize> = first.iter().copied().chain((0..edges.len()).filter(|i| !first.contains(i))).collect();
@@ -408,7 +410,8 @@ fn tetmesh_once(
                 Ok(s) => report.recovery += s,
                 Err(_) if first.len() < MAX_EDGE_RESTARTS && !first.contains(&i) => {
                     first.push(i);
-                    mesh = delaunay.clone();
+                    mesh.rollback(delaunay);
+                    delaunay = mesh.checkpoint();
                     ops.counters = counters;
                     report.missing_edges = 0;
                     report.recovery = RecoveryStats::default();
@@ -418,6 +421,7 @@ fn tetmesh_once(
                 Err(e) => return Err(TetMeshError::Recovery(e)),
             }
         }
+        mesh.commit(delaunay);
         break;
     }
     // Then faces, in three passes, each for what the one before could not do:
