@@ -19,10 +19,7 @@ fn pairs(adv: &Advancer, mesh: &hmorph_topo::Mesh) -> BTreeSet<(u32, u32, usize)
             if g as usize <= id || alpha.to_degrees() >= 30.0 {
                 continue;
             }
-            let gf = fronts.get(g).unwrap();
-            if !gf.is_live() {
-                continue;
-            }
+            let Some(gf) = fronts.get(g).filter(|gf| gf.is_live()) else { continue };
             let shared = f.quad.iter().filter(|n| gf.quad.contains(n)).count();
             out.insert((id as u32, g, shared));
         }

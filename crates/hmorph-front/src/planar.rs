@@ -242,9 +242,7 @@ mod tests {
 
     #[test]
     fn flattened_leaving_free_is_planar_with_its_free_nodes_free_and_the_fixed_ones_unmoved() {
-        let mut mesh = kuhn_grid(3);
-        let q = warped_quad(&mut mesh, [[0., 1., 1.], [1., 1., 1.], [1., 2., 1.], [0., 2., 1.]], 0.05);
-        let fixed = [q[0], q[3]].map(|n| mesh.pos(n));
+        let (mut mesh, q, fixed) = grid_with_a_warped_face();
         let mut ops = TetOps::default();
         assert!(flatten_leaving_free(&mut mesh, &mut ops, q, 0.2));
         assert!(is_planar(&mesh, q));
@@ -262,9 +260,7 @@ mod tests {
 
     #[test]
     fn the_plane_holds_the_fixed_nodes() {
-        let mut mesh = kuhn_grid(3);
-        let q = warped_quad(&mut mesh, [[0., 1., 1.], [1., 1., 1.], [1., 2., 1.], [0., 2., 1.]], 0.05);
-        let fixed = [q[0], q[3]].map(|n| mesh.pos(n));
+        let (mut mesh, q, fixed) = grid_with_a_warped_face();
         let mut ops = TetOps::default();
         assert!(flatten_and_pin(&mut mesh, &mut ops, q, 0.2));
         assert!(is_planar(&mesh, q));
@@ -272,6 +268,15 @@ mod tests {
         assert_eq!(mesh.node(q[0]).tag, NodeTag::Boundary);
         assert_eq!(mesh.node(q[1]).tag, NodeTag::Pinned);
         assert!(validate(&mesh).is_empty());
+    }
+
+    /// `kuhn_grid(3)` with the face at `z = 1` over `0 <= x <= 1, 1 <= y <= 2` warped by 0.05,
+    /// its nodes at `x = 0` fixed, and the positions of those two.
+    fn grid_with_a_warped_face() -> (Mesh, [NodeId; 4], [DVec3; 2]) {
+        let mut mesh = kuhn_grid(3);
+        let q = warped_quad(&mut mesh, [[0., 1., 1.], [1., 1., 1.], [1., 2., 1.], [0., 2., 1.]], 0.05);
+        let fixed = [q[0], q[3]].map(|n| mesh.pos(n));
+        (mesh, q, fixed)
     }
 
     /// Cell `(1, 1, 1)` of `kuhn_grid(3)` as a hex (its six tets removed), and its corners in the

@@ -422,8 +422,8 @@ fn steiner(mesh: &mut Mesh, ops: &mut TetOps, p: DVec3, near: NodeId) -> Result<
 /// Most interior nodes one triangle recovery moves back across the triangle's plane.
 const MAX_TRIANGLE_PERTURBATIONS: u32 = 4;
 
-/// The interior node that ends the most of the edges piercing `tri` (lowest id on a tie), if
-/// it ends every one of them: moving it across the triangle's plane can clear them all.
+/// The interior node (the lowest id, if several) that ends every edge piercing `tri`: moving it
+/// across the triangle's plane can clear them all. `None` where no node ends them all.
 fn node_across(mesh: &Mesh, tri: [NodeId; 3], edges: &[[NodeId; 2]]) -> Option<NodeId> {
     let mut ends: Vec<NodeId> = edges.iter().flatten().copied().filter(|n| !tri.contains(n)).collect();
     ends.sort_unstable();
