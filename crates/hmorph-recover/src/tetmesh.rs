@@ -56,6 +56,12 @@ pub struct TetMeshReport {
     /// ([`MAX_EDGE_RESTARTS`]); 0 on every fixture.
     #[serde(default)]
     pub edge_restarts: usize,
+    /// Quads whose diagonal record was turned for the edge recovery only
+    /// ([`MAX_DIAGONAL_TURNS`]): where an edge stays stuck even when it goes first, the quads
+    /// next to it may lock the other diagonal than the one their listing names. Put back before
+    /// the faces, so every quad is still recovered on its own diagonal. 0 on every fixture.
+    #[serde(default)]
+    pub diagonals_turned_for_edges: usize,
     /// Interior nodes in the final mesh that are not surface nodes (Steiner points added by
     /// recovery inside the volume; those added outside go with the exterior tets).
     pub steiner_points_kept: usize,
@@ -339,6 +345,39 @@ pub const MAX_RERUNS: usize = 3;
 /// with the edge it could not recover put first.
 pub const MAX_EDGE_RESTARTS: usize = 4;
 
+/// Most edges for which the edge recovery may start again with the diagonal records of the
+/// quads round them turned (`blocking_quads`), each after it stayed stuck going first.
+pub const MAX_DIAGONAL_TURNS: usize = 4;
+
+/// The quads whose diagonal record may stand in the way of edge `a-b`: those holding a
+/// constrained edge of a face the segment crosses (as one of their four edges), and those holding
+/// `a-b` itself. A quad's current diagonal counts as a constrained edge from the start, and its
+/// triangles as constrained faces where the Delaunay tets have them, so which of its two
+/// diagonals the listing names changes which flips the edge recovery may make round it (on a
+/// bored cube listed from other nodes, one quad's record decided whether a rim edge 0.07 from
+/// another went in at all).
+fn blocking_quads(mesh: &Mesh, a: NodeId, b: NodeId, quads: &[ConstraintId]) -> Vec<ConstraintId> {
+    let mut blocking: Vec<[NodeId; 2]> = Vec::new();
+    if let crate::segment::Walk::Faces(faces) = crate::segment::walk(mesh, a, b) {
+        for f in faces {
+            for i in 0..3 {
+                let e = edge_key(f[i], f[(i + 1) % 3]);
+                if mesh.is_constrained_edge(e[0], e[1]) && !blocking.contains(&e) {
+                    blocking.push(e);
+                }
+            }
+        }
+    }
+    quads
+        .iter()
+        .copied()
+        .filter(|&id| match mesh.constraint(id).face {
+            Face::Quad(q) => (0..4).any(|i| blocking.contains(&edge_key(q[i], q[(i + 1) % 4]))),
+            Face::Tri(_) => false,
+        })
+        .collect()
+}
+
 /// One run of the stage; also returns the warped quads it had to flip.
 /// `mesh` is the Delaunay tets of the surface nodes in the box with corners `corners`.
 fn tetmesh_once(
@@ -388,10 +427,22 @@ fn tetmesh_once(
     // edge goes first and the edges start again from the Delaunay tets, at most
     // `MAX_EDGE_RESTARTS` times (a checkpoint takes the mesh back exactly). The first run is
     // every fixture's.
+    // Last, an edge still stuck when it goes first starts the edges again with the diagonal
+    // records of the quads round it turned, for the edge phase only (`MAX_DIAGONAL_TURNS`).
+    let quads: Vec<ConstraintId> =
+        ids.iter().copied().filter(|&id| matches!(mesh.constraint(id).face, Face::Quad(_))).collect();
     let counters = ops.counters;
     let mut delaunay = mesh.checkpoint();
     let mut first: Vec<usize> = Vec::new();
+    let mut turned_for: Vec<usize> = Vec::new();
+    let mut turned: Vec<ConstraintId> = Vec::new();
+    // The edge whose blocking quads are being turned one by one, and those not tried yet.
+    let mut trial: Option<(usize, Vec<ConstraintId>)> = None;
     'restart: loop {
+        // After the checkpoint, so that a rollback to the Delaunay tets undoes the turns too.
+        for &id in &turned {
+            mesh.flip_constraint_diagonal(id);
+        }
         let order: Vec<usize> = first.iter().copied().chain((0..edges.len()).filter(|i| !first.contains(i))).collect();
         for i in order {
             let ([a, b], inward) = edges[i];
@@ -407,19 +458,66 @@ fn tetmesh_once(
                 .or_else(|e| recover_edge(&mut mesh, ops, a, b, -inward, &opts).map_err(|_| e))
                 .or_else(|e| recover_edge(&mut mesh, ops, a, b, inward, &around).map_err(|_| e));
             match s {
-                Ok(s) => report.recovery += s,
-                Err(_) if first.len() < MAX_EDGE_RESTARTS && !first.contains(&i) => {
-                    first.push(i);
+                Ok(s) => {
+                    report.recovery += s;
+                    if trial.as_ref().is_some_and(|(edge, _)| *edge == i) {
+                        trial = None;
+                    }
+                }
+                Err(e) => {
+                    let restart = if let Some((edge, rest)) = trial.as_mut().filter(|(edge, _)| *edge == i) {
+                        // The quad turned last did not let edge `i` in: the next one instead.
+                        debug_assert_eq!(*edge, i);
+                        turned.pop();
+                        match rest.pop() {
+                            Some(next) => {
+                                turned.push(next);
+                                true
+                            }
+                            None => false,
+                        }
+                    } else if first.len() < MAX_EDGE_RESTARTS && !first.contains(&i) && !turned_for.contains(&i) {
+                        first.push(i);
+                        true
+                    } else if first.contains(&i) && turned_for.len() < MAX_DIAGONAL_TURNS && !turned_for.contains(&i) {
+                        // One quad at a time, lowest id first (popped from the end): turning
+                        // them all at once turns quads whose own recovery then fails.
+                        let mut rest: Vec<ConstraintId> =
+                            blocking_quads(&mesh, a, b, &quads).into_iter().filter(|id| !turned.contains(id)).collect();
+                        rest.reverse();
+                        turned_for.push(i);
+                        // Back in its own place among the edges: with the quads turned, what the
+                        // edges before it do is what let it in on the surface as listed.
+                        first.retain(|&j| j != i);
+                        match rest.pop() {
+                            Some(next) => {
+                                turned.push(next);
+                                trial = Some((i, rest));
+                                true
+                            }
+                            None => false,
+                        }
+                    } else {
+                        false
+                    };
+                    if !restart {
+                        return Err(TetMeshError::Recovery(e));
+                    }
                     mesh.rollback(delaunay);
                     delaunay = mesh.checkpoint();
                     ops.counters = counters;
                     report.missing_edges = 0;
                     report.recovery = RecoveryStats::default();
-                    report.edge_restarts = first.len();
+                    report.edge_restarts = first.len() + turned_for.len();
+                    report.diagonals_turned_for_edges = turned.len();
                     continue 'restart;
                 }
-                Err(e) => return Err(TetMeshError::Recovery(e)),
             }
+        }
+        // The records back as the listing has them: the faces are recovered on their own
+        // diagonals (the volume the surface encloses is defined on them).
+        for &id in &turned {
+            mesh.flip_constraint_diagonal(id);
         }
         mesh.commit(delaunay);
         break;

@@ -176,6 +176,22 @@ fn turned_diagonals_need_an_edge_first_and_a_node_moved_back() {
     assert!(r.recovery.perturbations > 0, "{r:?}");
 }
 
+/// The finer quasi-structured bored cube with one quad (face 2093, on a bore next to the cube's
+/// face) listed from its second node: the same surface but for that quad's `0-2` diagonal. Its
+/// record then locks the other diagonal from the start, and a rim edge 0.07 from one of its
+/// edges stays stuck even when it goes first: the edges start again with the quads round the
+/// stuck edge turned one at a time for the edge phase only, and every face is still recovered on
+/// its own diagonal (`run_surface` checks the boundary and the volume).
+#[test]
+fn one_quad_listed_from_another_node_needs_its_diagonal_turned_for_the_edges() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/cube_cyls_qs_fine.obj");
+    let mut s = hmorph_io::read_surface(&path).unwrap();
+    let hmorph_topo::surface::Face::Quad(q) = s.faces[2093] else { panic!("face 2093 is a quad") };
+    s.faces[2093] = hmorph_topo::surface::Face::Quad([q[1], q[2], q[3], q[0]]);
+    let (_, r) = run_surface("cube_cyls_qs_fine_one_quad_turned", s);
+    assert!(r.diagonals_turned_for_edges > 0, "{r:?}");
+}
+
 /// Schonhardt-like twisted prisms: no tet mesh of their nodes alone exists, so each needs an
 /// interior Steiner point, and none may lie on the boundary (the validator checks that the
 /// boundary is exactly the input faces, and `run` that the surface nodes are the input's).
