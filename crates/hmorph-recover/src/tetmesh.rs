@@ -62,6 +62,10 @@ pub struct TetMeshReport {
     /// the faces, so every quad is still recovered on its own diagonal. 0 on every fixture.
     #[serde(default)]
     pub diagonals_turned_for_edges: usize,
+    /// Faces recovered with Steiner points outside the solid, where those inside could not
+    /// clear the edges piercing them (the last try before a quad takes its other diagonal).
+    #[serde(default)]
+    pub faces_from_outside: usize,
     /// Interior nodes in the final mesh that are not surface nodes (Steiner points added by
     /// recovery inside the volume; those added outside go with the exterior tets).
     pub steiner_points_kept: usize,
@@ -611,6 +615,15 @@ fn tetmesh_once(
             }
             Err(e) => e,
         };
+        // The edges that pierce a face may lie outside the solid: where a quad bends over the
+        // rim of a small bore, chords across the bore pierce its triangles, and Steiner points
+        // inside the solid never reach them. The same from the outside, as the edges do (a node
+        // there goes with the exterior tets), before the quad gives up its own diagonal.
+        if let Ok(s) = recover_face(&mut mesh, ops, id, -inward, &opts) {
+            report.recovery += s;
+            report.faces_from_outside += 1;
+            continue;
+        }
         if !matches!(c.face, Face::Quad(_)) {
             return Err(TetMeshError::Recovery(err));
         }

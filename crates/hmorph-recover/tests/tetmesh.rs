@@ -192,6 +192,22 @@ fn one_quad_listed_from_another_node_needs_its_diagonal_turned_for_the_edges() {
     assert!(r.diagonals_turned_for_edges > 0, "{r:?}");
 }
 
+/// The plate with a small bore, with one quad on the bore's wall (face 1405: three nodes on the
+/// rim, one on the wall) listed from its wall node: its `0-2` diagonal then runs down the wall,
+/// while its mirror image across the bore (face 1409) keeps the chord across the rim. The edges
+/// that pierce that quad's triangles are chords across the bore, outside the solid, where the
+/// Steiner points inside it never reach: the face is recovered with points from the outside
+/// rather than on its other diagonal (which changed the volume by 7.4e-7 of it, over the limit).
+#[test]
+fn a_face_pierced_from_outside_the_solid_gets_its_steiner_points_there() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/smallhole.obj");
+    let mut s = hmorph_io::read_surface(&path).unwrap();
+    let hmorph_topo::surface::Face::Quad(q) = s.faces[1405] else { panic!("face 1405 is a quad") };
+    s.faces[1405] = hmorph_topo::surface::Face::Quad([q[3], q[0], q[1], q[2]]);
+    let (_, r) = run_surface("smallhole_one_quad_turned", s);
+    assert!(r.faces_from_outside > 0, "{r:?}");
+}
+
 /// Schonhardt-like twisted prisms: no tet mesh of their nodes alone exists, so each needs an
 /// interior Steiner point, and none may lie on the boundary (the validator checks that the
 /// boundary is exactly the input faces, and `run` that the surface nodes are the input's).
