@@ -698,9 +698,10 @@ pub fn insert_at_flat_tets_among(
         }
         let own: Vec<NodeId> = mesh.tet(t).v.into_iter().filter(|&n| movable(mesh, n)).collect();
         let mut best: Option<(f64, usize)> = None;
-        let candidates = flat_tet_candidates(&mesh.tet_points(t));
+        let mut candidates: Vec<Place> =
+            flat_tet_candidates(&mesh.tet_points(t)).into_iter().map(Place::Point).collect();
         let mut kept = false;
-        for (k, &c) in candidates.iter().enumerate() {
+        for (k, c) in candidates.iter().enumerate() {
             // A try that meets both goals ends the search, so it is kept on the spot rather than
             // rolled back and made again (the same mesh: a try is a function of the mesh, and a
             // rollback restores it exactly).
@@ -715,15 +716,75 @@ pub fn insert_at_flat_tets_among(
                 }
             }
         }
+        // Where no point helps a flat tet of surface nodes, the fans of its free edge's shell.
+        if !kept && best.is_none() {
+            let first = candidates.len();
+            candidates.extend(shell_fans(mesh, t));
+            for (k, c) in candidates.iter().enumerate().skip(first) {
+                if let Some((score, k_kept)) =
+                    try_flat_tet_node(mesh, ops, t, c, &own, aim, &dirs, &mut star, Keep::IfDone)
+                {
+                    if k_kept {
+                        kept = true;
+                        break;
+                    }
+                    if best.is_none_or(|(b, _)| score > b) {
+                        best = Some((score, k));
+                    }
+                }
+            }
+        }
         if kept {
             added += 1;
         } else if let Some((_, k)) = best {
-            if try_flat_tet_node(mesh, ops, t, candidates[k], &own, aim, &dirs, &mut star, Keep::Always).is_some() {
+            if try_flat_tet_node(mesh, ops, t, &candidates[k], &own, aim, &dirs, &mut star, Keep::Always).is_some() {
                 added += 1;
             }
         }
     }
     added
+}
+
+/// Where a try of [`insert_at_flat_tets`] puts its node: at a point, inserted Delaunay-style, or
+/// as the apex of a fan of given tets.
+#[derive(Clone, Debug)]
+enum Place {
+    Point(hmorph_topo::DVec3),
+    Fan(Plan),
+}
+
+/// For a flat tet of surface nodes only, the fans of the shell of its edge on no constrained
+/// face from points between that edge's middle and the shell's other nodes (as
+/// [`split_surface_slivers`] makes them, here each then polished and judged by the angle too).
+/// A cap over an edge between two surface triangles, its other two faces inside, has no node
+/// the polish may move, and the Delaunay cavities of the points next to it need not reach it in
+/// a mesh the flips have made non-Delaunay; a fan of the shell opposite the surface edge takes it
+/// whole.
+fn shell_fans(mesh: &Mesh, t: TetId) -> Vec<Place> {
+    let v = mesh.tet(t).v;
+    if !v.iter().all(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Boundary) {
+        return Vec::new();
+    }
+    let on_surface = |a: NodeId, b: NodeId| {
+        (0..4u8).any(|f| {
+            let tri = mesh.tet_face(t, f);
+            tri.contains(&a) && tri.contains(&b) && mesh.constraint_of_triangle(tri).is_some()
+        })
+    };
+    let Some([i, j]) = TET_EDGES.into_iter().find(|&[i, j]| !on_surface(v[i], v[j])) else { return Vec::new() };
+    let (e0, e1) = (v[i], v[j]);
+    let Some(shell) = mesh.shell(e0, e1).filter(|s| s.closed) else { return Vec::new() };
+    let others: Vec<NodeId> = shell.ring.iter().copied().filter(|&n| !v.contains(&n)).collect();
+    if others.is_empty() {
+        return Vec::new();
+    }
+    let mid = (mesh.pos(e0) + mesh.pos(e1)) * 0.5;
+    let c = others.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / others.len() as f64;
+    [0.5, 0.35, 0.2, 0.1, 0.05]
+        .into_iter()
+        .filter_map(|w| Plan::fan(mesh, &shell.tets, mid.lerp(c, w)).ok())
+        .map(Place::Fan)
+        .collect()
 }
 
 /// When a try of [`insert_at_flat_tets`] that improves is kept.
@@ -743,18 +804,23 @@ fn try_flat_tet_node(
     mesh: &mut Mesh,
     ops: &mut TetOps,
     t: TetId,
-    c: hmorph_topo::DVec3,
+    place: &Place,
     own: &[NodeId],
     aim: Aim,
     dirs: &[hmorph_topo::DVec3],
     star: &mut Vec<TetId>,
     keep: Keep,
 ) -> Option<(f64, bool)> {
-    let hint = match hmorph_tetops::locate_by_walk(mesh, c, t).ok()? {
-        hmorph_tetops::Location::Tet(u) => u,
-        hmorph_tetops::Location::Node(_) => return None,
+    let plan = match place {
+        Place::Point(c) => {
+            let hint = match hmorph_tetops::locate_by_walk(mesh, *c, t).ok()? {
+                hmorph_tetops::Location::Tet(u) => u,
+                hmorph_tetops::Location::Node(_) => return None,
+            };
+            hmorph_tetops::plan_insert(mesh, *c, hint).ok()?
+        }
+        Place::Fan(plan) => plan.clone(),
     };
-    let plan = hmorph_tetops::plan_insert(mesh, c, hint).ok()?;
     if own.is_empty() && !plan.remove.contains(&t) {
         return None;
     }

@@ -208,6 +208,50 @@ fn a_face_pierced_from_outside_the_solid_gets_its_steiner_points_there() {
     assert!(r.faces_from_outside > 0, "{r:?}");
 }
 
+/// The quasi-structured bored cube with every face listed from another node: the offsets of
+/// `tests/data/cube_cyls_qs_listing_3.txt` (one digit per face, in file order: how many places
+/// its listing turns; `tools/rotate_listing.py` seed 3). The quality pass there left a cap of four
+/// surface nodes over the edge between two surface triangles, at 9.04 degrees: no node of it may
+/// move, and the Delaunay cavities of the points next to it do not reach it. The fans of the shell
+/// of its free edge do. Named as a fixture, so the fixtures' bars hold (10 degrees, mean scaled
+/// Jacobian 0.57).
+#[test]
+fn a_cap_of_surface_nodes_gets_a_fan_of_its_free_edges_shell() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/cube_cyls_qs.obj");
+    let mut s = hmorph_io::read_surface(&path).unwrap();
+    let offsets = include_str!("data/cube_cyls_qs_listing_3.txt");
+    let offsets: Vec<usize> = offsets.chars().filter_map(|c| c.to_digit(10)).map(|d| d as usize).collect();
+    assert_eq!(offsets.len(), s.faces.len());
+    for (f, &k) in s.faces.iter_mut().zip(&offsets) {
+        *f = match *f {
+            hmorph_topo::surface::Face::Quad(q) => {
+                hmorph_topo::surface::Face::Quad(std::array::from_fn(|i| q[(i + k) % 4]))
+            }
+            hmorph_topo::surface::Face::Tri(t) => {
+                hmorph_topo::surface::Face::Tri(std::array::from_fn(|i| t[(i + k) % 3]))
+            }
+        };
+    }
+    // Numbered by first use, as the file read back would be (the OBJ reader's order).
+    let mut id = vec![u32::MAX; s.points.len()];
+    let mut points = Vec::with_capacity(s.points.len());
+    for f in s.faces.iter_mut() {
+        let renumber = |n: &mut u32| {
+            if id[*n as usize] == u32::MAX {
+                id[*n as usize] = points.len() as u32;
+                points.push(s.points[*n as usize]);
+            }
+            *n = id[*n as usize];
+        };
+        match f {
+            hmorph_topo::surface::Face::Quad(q) => q.iter_mut().for_each(renumber),
+            hmorph_topo::surface::Face::Tri(t) => t.iter_mut().for_each(renumber),
+        }
+    }
+    s.points = points;
+    run_surface("cube_cyls_qs_listing_3.obj", s);
+}
+
 /// Schonhardt-like twisted prisms: no tet mesh of their nodes alone exists, so each needs an
 /// interior Steiner point, and none may lie on the boundary (the validator checks that the
 /// boundary is exactly the input faces, and `run` that the surface nodes are the input's).
