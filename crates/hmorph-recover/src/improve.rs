@@ -161,23 +161,22 @@ fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId, swap22: bool) -> bool 
     }
 }
 
-/// The worst Verdict scaled Jacobian of tets `star` (those at node `n`) with `n` at `p`, if it is
-/// above `bar`; `None` as soon as one tet is at or below `bar` or not positive by the exact
-/// predicate (the test that rejects most candidates, so it runs last).
-/// `first` is where the look round the star starts, left at the tet that gave up (see
-/// `star_angles_within`; the answer does not depend on it).
+/// The worst Verdict scaled Jacobian of the tets at node `n`, given as `corners` (each tet's
+/// four points and the place of `n` among them), with `n` at `p`, if it is above `bar`; `None`
+/// as soon as one tet is at or below `bar` or not positive by the exact predicate (the test that
+/// rejects most candidates, so it runs last). `first` is where the look round the star starts,
+/// left at the tet that gave up (see `star_angles_within`; the answer does not depend on it).
+/// The points are read from the mesh once per node, not once per candidate.
 fn star_worst_above(
-    mesh: &Mesh,
-    star: &[TetId],
-    n: NodeId,
+    corners: &[([hmorph_topo::DVec3; 4], usize)],
     p: hmorph_topo::DVec3,
     bar: f64,
     first: &mut usize,
 ) -> Option<f64> {
     let mut w = f64::INFINITY;
-    for k in round_from(star.len(), *first) {
-        let v = mesh.tet(star[k]).v;
-        let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
+    for k in round_from(corners.len(), *first) {
+        let (mut q, i) = corners[k];
+        q[i] = p;
         let sj = tet_scaled_jacobian_unscaled(&q);
         if sj <= bar {
             *first = k;
@@ -185,9 +184,8 @@ fn star_worst_above(
         }
         w = w.min(sj);
     }
-    for &t in star {
-        let v = mesh.tet(t).v;
-        let q = v.map(|m| if m == n { p } else { mesh.pos(m) });
+    for &(mut q, i) in corners {
+        q[i] = p;
         if !hmorph_topo::geom::is_positive(q[0], q[1], q[2], q[3]) {
             return None;
         }
@@ -224,6 +222,7 @@ pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, me
         .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
         .collect();
     let mut star: Vec<TetId> = Vec::new();
+    let mut corners: Vec<([hmorph_topo::DVec3; 4], usize)> = Vec::new();
     let mut nb: Vec<NodeId> = Vec::new();
     let mut next: Vec<NodeId> = Vec::new();
     // The visit that last listed each node as a neighbour: a star names each neighbour five or
@@ -253,13 +252,17 @@ pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, me
             }
             let target = nb.iter().map(|&m| mesh.pos(m)).sum::<hmorph_topo::DVec3>() / nb.len() as f64;
             let old = mesh.pos(n);
-            let now =
-                star.iter().map(|&t| tet_scaled_jacobian_unscaled(&mesh.tet_points(t))).fold(f64::INFINITY, f64::min);
+            corners.clear();
+            corners.extend(star.iter().map(|&t| {
+                let v = mesh.tet(t).v;
+                (mesh.tet_points(t), v.iter().position(|&m| m == n).unwrap_or(0))
+            }));
+            let now = corners.iter().map(|(q, _)| tet_scaled_jacobian_unscaled(q)).fold(f64::INFINITY, f64::min);
             let mut best = (now, old);
             let mut first = 0;
             for f in [1.0, 0.5, 0.25] {
                 let p = old.lerp(target, f);
-                if let Some(q) = star_worst_above(mesh, &star, n, p, best.0 + 1e-12, &mut first) {
+                if let Some(q) = star_worst_above(&corners, p, best.0 + 1e-12, &mut first) {
                     best = (q, p);
                 }
             }
@@ -270,7 +273,7 @@ pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, me
                     let h = nb.iter().map(|&m| mesh.pos(m).distance(old)).fold(f64::INFINITY, f64::min);
                     for f in [0.3, 0.15, 0.05] {
                         let p = old + away * (f * h);
-                        if let Some(q) = star_worst_above(mesh, &star, n, p, best.0 + 1e-12, &mut first) {
+                        if let Some(q) = star_worst_above(&corners, p, best.0 + 1e-12, &mut first) {
                             best = (q, p);
                         }
                     }
