@@ -437,20 +437,40 @@ pub(crate) fn may_have_angle_below(p: &[hmorph_topo::DVec3; 4], degrees: f64) ->
     })
 }
 
-/// The cosine of the smallest dihedral angle of the tets `star` at node `n` with `n` at `p` (see
+/// A node's star read for a pattern search: its tets, and their points with the place of the
+/// node among them (read from the mesh once per move, not once per candidate position). Reused
+/// from node to node, so the searches allocate nothing.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Star {
+    tets: Vec<TetId>,
+    corners: Vec<([hmorph_topo::DVec3; 4], usize)>,
+}
+
+impl Star {
+    /// Reads the star of node `n`.
+    fn read(&mut self, mesh: &Mesh, n: NodeId) {
+        self.tets.clear();
+        self.tets.extend(mesh.tets_around(n));
+        self.corners.clear();
+        self.corners.extend(self.tets.iter().map(|&t| {
+            let v = mesh.tet(t).v;
+            (mesh.tet_points(t), v.iter().position(|&m| m == n).unwrap_or(0))
+        }));
+    }
+}
+
+/// The cosine of the smallest dihedral angle of the tets of `star` with its node at `p` (see
 /// [`min_dihedral_cos`]; smaller is better), with their worst scaled Jacobian; `None` if a tet
 /// would not be positive by the exact predicate.
-fn star_angles_at(mesh: &Mesh, star: &[TetId], n: NodeId, p: hmorph_topo::DVec3) -> Option<(f64, f64)> {
-    star_angles_within(mesh, star, n, p, f64::INFINITY, f64::NEG_INFINITY, &mut 0)
+fn star_angles_at(star: &Star, p: hmorph_topo::DVec3) -> Option<(f64, f64)> {
+    star_angles_within(star, p, f64::INFINITY, f64::NEG_INFINITY, &mut 0)
 }
 
 /// [`star_angles_at`], giving up (`None`) as soon as one tet's min-dihedral cosine reaches
 /// `cos_bar` or its scaled Jacobian falls to `sj_bar`: the pattern search's candidates that cannot
 /// beat the best so far, most of them, cost a tet or two instead of the whole star.
 fn star_angles_within(
-    mesh: &Mesh,
-    star: &[TetId],
-    n: NodeId,
+    star: &Star,
     p: hmorph_topo::DVec3,
     cos_bar: f64,
     sj_bar: f64,
@@ -459,9 +479,11 @@ fn star_angles_within(
     // The tets are looked at from `first` on, round the star, and `first` is left at the one
     // that gave up: the nearby candidates of a pattern search mostly fail on the same tet, so it
     // goes first next time. The answer does not depend on the order (a maximum and a minimum).
+    let corners = &star.corners;
     let (mut cos, mut sj) = (-1.0f64, f64::INFINITY);
-    for k in round_from(star.len(), *first) {
-        let q = mesh.tet(star[k]).v.map(|m| if m == n { p } else { mesh.pos(m) });
+    for k in round_from(corners.len(), *first) {
+        let (mut q, i) = corners[k];
+        q[i] = p;
         // Each measure is tested as soon as it is known: a tet that fails on its angle needs no
         // scaled Jacobian.
         cos = cos.max(min_dihedral_cos(&q));
@@ -475,8 +497,8 @@ fn star_angles_within(
             return None;
         }
     }
-    for &t in star {
-        let q = mesh.tet(t).v.map(|m| if m == n { p } else { mesh.pos(m) });
+    for &(mut q, i) in corners {
+        q[i] = p;
         if !hmorph_topo::geom::is_positive(q[0], q[1], q[2], q[3]) {
             return None;
         }
@@ -502,7 +524,7 @@ pub fn polish_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_fl
     nodes.sort_unstable();
     nodes.dedup();
     let dirs = lattice_directions();
-    let mut star: Vec<TetId> = Vec::new();
+    let mut star = Star::default();
     nodes.into_iter().map(|n| polish_node(mesh, ops, n, Aim::Angle { sj_floor }, &dirs, &mut star)).sum()
 }
 
@@ -586,15 +608,15 @@ fn polish_node(
     n: NodeId,
     aim: Aim,
     dirs: &[hmorph_topo::DVec3],
-    star: &mut Vec<TetId>,
+    star: &mut Star,
 ) -> usize {
     let mut moves = 0;
     for _ in 0..POLISH_MOVES {
-        star.clear();
-        star.extend(mesh.tets_around(n));
+        star.read(mesh, n);
         let old = mesh.pos(n);
-        let Some(now) = star_angles_at(mesh, star, n, old) else { break };
+        let Some(now) = star_angles_at(star, old) else { break };
         let h = star
+            .tets
             .iter()
             .flat_map(|&t| mesh.tet(t).v)
             .filter(|&m| m != n)
@@ -606,7 +628,7 @@ fn polish_node(
             for &d in dirs {
                 let p = old + d * (step * h);
                 let (cos_bar, sj_bar) = aim.bars(best.0);
-                if let Some(cand) = star_angles_within(mesh, star, n, p, cos_bar, sj_bar, &mut first) {
+                if let Some(cand) = star_angles_within(star, p, cos_bar, sj_bar, &mut first) {
                     let score = aim.score(cand);
                     if score > best.0 + 1e-12 && aim.allows(now, cand) {
                         best = (score, p);
@@ -674,6 +696,19 @@ pub fn insert_at_flat_tets(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj
     insert_at_flat_tets_among(mesh, ops, min_angle, sj_goal, &all)
 }
 
+/// [`insert_at_flat_tets`], and where no point helps a flat tet of surface nodes only, the fans
+/// of the shell of its edge on no surface face from points between that edge's middle and the
+/// shell's other nodes, each polished and judged like the points. A cap of four surface nodes
+/// over the edge between two surface triangles has no node the polish may move, and the Delaunay
+/// cavities of the points next to it need not reach it where flips have left the mesh
+/// non-Delaunay; such a fan takes it whole. For the tet stage on its own: in the pipeline (the
+/// front's tet mesh, the pyramid stage) it cost the final hex share of cube_cyls_qs 0.26 points
+/// (0.09) over 36 tet meshes, so those keep [`insert_at_flat_tets`].
+pub fn insert_at_flat_tets_or_fans(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_goal: f64) -> usize {
+    let all: Vec<TetId> = mesh.tet_ids().collect();
+    insert_flat(mesh, ops, min_angle, sj_goal, &all, true)
+}
+
 /// [`insert_at_flat_tets`] for the flat tets among `tets` only (those that still exist): for a
 /// caller that changed one region and knows the flat tets elsewhere were tried already.
 pub fn insert_at_flat_tets_among(
@@ -683,6 +718,11 @@ pub fn insert_at_flat_tets_among(
     sj_goal: f64,
     tets: &[TetId],
 ) -> usize {
+    insert_flat(mesh, ops, min_angle, sj_goal, tets, false)
+}
+
+/// The pass of [`insert_at_flat_tets_among`], with `fans` as in [`insert_at_flat_tets_or_fans`].
+fn insert_flat(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_goal: f64, tets: &[TetId], fans: bool) -> usize {
     let bar = min_angle.to_radians().cos();
     let mut bad: Vec<(f64, TetId)> = tets
         .iter()
@@ -693,7 +733,7 @@ pub fn insert_at_flat_tets_among(
     bad.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
     let dirs = lattice_directions();
     let aim = Aim::Balanced { angle: min_angle, sj: sj_goal };
-    let mut star: Vec<TetId> = Vec::new();
+    let mut star = Star::default();
     let mut added = 0;
     for (_, t) in bad {
         if !mesh.tet_exists(t) || min_dihedral_cos(&mesh.tet_points(t)) <= bar {
@@ -720,7 +760,7 @@ pub fn insert_at_flat_tets_among(
             }
         }
         // Where no point helps a flat tet of surface nodes, the fans of its free edge's shell.
-        if !kept && best.is_none() {
+        if fans && !kept && best.is_none() {
             let first = candidates.len();
             candidates.extend(shell_fans(mesh, t));
             for (k, c) in candidates.iter().enumerate().skip(first) {
@@ -757,12 +797,7 @@ enum Place {
 }
 
 /// For a flat tet of surface nodes only, the fans of the shell of its edge on no constrained
-/// face from points between that edge's middle and the shell's other nodes (as
-/// [`split_surface_slivers`] makes them, here each then polished and judged by the angle too).
-/// A cap over an edge between two surface triangles, its other two faces inside, has no node
-/// the polish may move, and the Delaunay cavities of the points next to it need not reach it in
-/// a mesh the flips have made non-Delaunay; a fan of the shell opposite the surface edge takes it
-/// whole.
+/// face (see [`insert_at_flat_tets_or_fans`]; [`split_surface_slivers`] makes them alike).
 fn shell_fans(mesh: &Mesh, t: TetId) -> Vec<Place> {
     let v = mesh.tet(t).v;
     if !v.iter().all(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Boundary) {
@@ -811,7 +846,7 @@ fn try_flat_tet_node(
     own: &[NodeId],
     aim: Aim,
     dirs: &[hmorph_topo::DVec3],
-    star: &mut Vec<TetId>,
+    star: &mut Star,
     keep: Keep,
 ) -> Option<(f64, bool)> {
     let plan = match place {
@@ -958,7 +993,7 @@ mod tests {
             }
         }
         let dirs = lattice_directions();
-        let mut star = Vec::new();
+        let mut star = Star::default();
         let (mut moved, mut checked) = (0, 0);
         for aim in [Aim::Angle { sj_floor: 0.2 }, Aim::Balanced { angle: 12.0, sj: 0.02 }] {
             let mut m = mesh.clone();

@@ -259,7 +259,14 @@ fn refine_and_improve(
     report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.improvement_flips += crate::improve::flip_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
     report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
-    report.flat_tet_nodes = crate::improve::insert_at_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, FLAT_TET_SJ_GOAL);
+    // The fans for caps of surface nodes in the stage's own mesh only, not the front's (see
+    // `insert_at_flat_tets_or_fans`).
+    let flat = if opts.refine.first_layer > 0.0 {
+        crate::improve::insert_at_flat_tets
+    } else {
+        crate::improve::insert_at_flat_tets_or_fans
+    };
+    report.flat_tet_nodes = flat(mesh, ops, POLISH_BELOW_DEGREES, FLAT_TET_SJ_GOAL);
     // Where a tet is still under the bar, the nodes just added give the moves and flips
     // new tets to work on: the same round again, a few times at most, while it gains. Not for a
     // seeded first layer, whose thin tets under the seeds are below the bar by design (1.6
@@ -284,7 +291,7 @@ fn refine_and_improve(
         report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
         report.improvement_flips += crate::improve::flip_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
         report.smoothing_moves += crate::improve::polish_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, 0.2);
-        report.flat_tet_nodes += crate::improve::insert_at_flat_tets(mesh, ops, POLISH_BELOW_DEGREES, FLAT_TET_SJ_GOAL);
+        report.flat_tet_nodes += flat(mesh, ops, POLISH_BELOW_DEGREES, FLAT_TET_SJ_GOAL);
     }
     report.seconds_improvement = t.elapsed().as_secs_f64();
 }
