@@ -361,12 +361,11 @@ pub const MAX_EDGE_RESTARTS: usize = 4;
 pub const MAX_DIAGONAL_TURNS: usize = 4;
 
 /// The quads whose diagonal record may stand in the way of edge `a-b`: those holding a
-/// constrained edge of a face the segment crosses (as one of their four edges), and those holding
-/// `a-b` itself. A quad's current diagonal counts as a constrained edge from the start, and its
-/// triangles as constrained faces where the Delaunay tets have them, so which of its two
-/// diagonals the listing names changes which flips the edge recovery may make round it (on a
-/// bored cube listed from other nodes, one quad's record decided whether a rim edge 0.07 from
-/// another went in at all).
+/// constrained edge of a face the segment crosses, as one of their four edges. A quad's current
+/// diagonal counts as a constrained edge from the start, and its triangles as constrained faces
+/// where the Delaunay tets have them, so which of its two diagonals the listing names changes
+/// which flips the edge recovery may make round it (on a bored cube listed from other nodes, one
+/// quad's record decided whether a rim edge 0.07 from another went in at all).
 fn blocking_quads(mesh: &Mesh, a: NodeId, b: NodeId, quads: &[ConstraintId]) -> Vec<ConstraintId> {
     let mut blocking: Vec<[NodeId; 2]> = Vec::new();
     if let crate::segment::Walk::Faces(faces) = crate::segment::walk(mesh, a, b) {
