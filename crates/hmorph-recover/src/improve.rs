@@ -799,30 +799,10 @@ enum Place {
 /// For a flat tet of surface nodes only, the fans of the shell of its edge on no constrained
 /// face (see [`insert_at_flat_tets_or_fans`]; [`split_surface_slivers`] makes them alike).
 fn shell_fans(mesh: &Mesh, t: TetId) -> Vec<Place> {
-    let v = mesh.tet(t).v;
-    if !v.iter().all(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Boundary) {
+    if !mesh.tet(t).v.iter().all(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Boundary) {
         return Vec::new();
     }
-    let on_surface = |a: NodeId, b: NodeId| {
-        (0..4u8).any(|f| {
-            let tri = mesh.tet_face(t, f);
-            tri.contains(&a) && tri.contains(&b) && mesh.constraint_of_triangle(tri).is_some()
-        })
-    };
-    let Some([i, j]) = TET_EDGES.into_iter().find(|&[i, j]| !on_surface(v[i], v[j])) else { return Vec::new() };
-    let (e0, e1) = (v[i], v[j]);
-    let Some(shell) = mesh.shell(e0, e1).filter(|s| s.closed) else { return Vec::new() };
-    let others: Vec<NodeId> = shell.ring.iter().copied().filter(|&n| !v.contains(&n)).collect();
-    if others.is_empty() {
-        return Vec::new();
-    }
-    let mid = (mesh.pos(e0) + mesh.pos(e1)) * 0.5;
-    let c = others.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / others.len() as f64;
-    [0.5, 0.35, 0.2, 0.1, 0.05]
-        .into_iter()
-        .filter_map(|w| Plan::fan(mesh, &shell.tets, mid.lerp(c, w)).ok())
-        .map(Place::Fan)
-        .collect()
+    free_edge_fans(mesh, t).into_iter().map(Place::Fan).collect()
 }
 
 /// When a try of [`insert_at_flat_tets`] that improves is kept.
@@ -917,30 +897,10 @@ fn try_flat_tet_node(
 }
 
 /// The best improving fan, from a new node, of the shell of sliver `t`'s edge that lies on none of
-/// its constrained faces.
+/// its constrained faces (the first of the best, in [`free_edge_fans`]' order).
 fn shell_fan(mesh: &Mesh, t: TetId) -> Option<Plan> {
-    let v = mesh.tet(t).v;
-    let on_surface = |a: NodeId, b: NodeId| {
-        (0..4u8).any(|f| {
-            let tri = mesh.tet_face(t, f);
-            tri.contains(&a) && tri.contains(&b) && mesh.constraint_of_triangle(tri).is_some()
-        })
-    };
-    let [i, j] = TET_EDGES.into_iter().find(|&[i, j]| !on_surface(v[i], v[j]))?;
-    let (e0, e1) = (v[i], v[j]);
-    let shell = mesh.shell(e0, e1)?;
-    if !shell.closed {
-        return None;
-    }
-    let mid = (mesh.pos(e0) + mesh.pos(e1)) * 0.5;
-    let others: Vec<NodeId> = shell.ring.iter().copied().filter(|&n| !v.contains(&n)).collect();
-    if others.is_empty() {
-        return None;
-    }
-    let c = others.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / others.len() as f64;
     let mut best: Option<(f64, Plan)> = None;
-    for w in [0.5, 0.35, 0.2, 0.1, 0.05] {
-        let Ok(plan) = Plan::fan(mesh, &shell.tets, mid.lerp(c, w)) else { continue };
+    for plan in free_edge_fans(mesh, t) {
         if !improves(mesh, &plan) {
             continue;
         }
@@ -950,6 +910,31 @@ fn shell_fan(mesh: &Mesh, t: TetId) -> Option<Plan> {
         }
     }
     best.map(|(_, p)| p)
+}
+
+/// The fans of the shell of tet `t`'s first edge (in [`TET_EDGES`] order) that lies on none of
+/// its constrained faces, from points between that edge's middle and the centroid of the shell's
+/// other nodes, at 0.5, 0.35, 0.2, 0.1 and 0.05 of the way (those [`Plan::fan`] accepts); none
+/// where every edge is on such a face or the shell is open. The shell is star-shaped from points
+/// of the edge, so from points near it too, and a fan takes the tet whole.
+fn free_edge_fans(mesh: &Mesh, t: TetId) -> Vec<Plan> {
+    let v = mesh.tet(t).v;
+    let on_surface = |a: NodeId, b: NodeId| {
+        (0..4u8).any(|f| {
+            let tri = mesh.tet_face(t, f);
+            tri.contains(&a) && tri.contains(&b) && mesh.constraint_of_triangle(tri).is_some()
+        })
+    };
+    let Some([i, j]) = TET_EDGES.into_iter().find(|&[i, j]| !on_surface(v[i], v[j])) else { return Vec::new() };
+    let (e0, e1) = (v[i], v[j]);
+    let Some(shell) = mesh.shell(e0, e1).filter(|s| s.closed) else { return Vec::new() };
+    let others: Vec<NodeId> = shell.ring.iter().copied().filter(|&n| !v.contains(&n)).collect();
+    if others.is_empty() {
+        return Vec::new();
+    }
+    let mid = (mesh.pos(e0) + mesh.pos(e1)) * 0.5;
+    let c = others.iter().map(|&n| mesh.pos(n)).sum::<hmorph_topo::DVec3>() / others.len() as f64;
+    [0.5, 0.35, 0.2, 0.1, 0.05].into_iter().filter_map(|w| Plan::fan(mesh, &shell.tets, mid.lerp(c, w)).ok()).collect()
 }
 
 /// The unit direction that moves node `n` away from the plane of the face opposite it in its
