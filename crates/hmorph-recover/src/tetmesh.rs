@@ -171,7 +171,7 @@ pub fn tetmesh_with(
     for _ in 0..=MAX_RERUNS {
         let mut run_ops = TetOps { counters: start };
         let (mesh, mut report, flipped) =
-            tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, false)?;
+            tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, DiagonalEdges::No)?;
         report.seconds_delaunay = seconds_delaunay;
         let done = flipped.is_empty();
         keep_better(&mut best, (mesh, report, run_ops.counters));
@@ -191,7 +191,27 @@ pub fn tetmesh_with(
     let over = |r: &TetMeshReport| r.volume_change.abs() > VOLUME_BUDGET * volume.abs();
     if best.as_ref().is_some_and(|(_, b, _)| over(b)) && !sliver_first.is_empty() {
         let mut run_ops = TetOps { counters: start };
-        let run = tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, true);
+        let run =
+            tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, DiagonalEdges::Last);
+        if let Ok((mesh, mut report, _)) = run {
+            report.seconds_delaunay = seconds_delaunay;
+            keep_better(&mut best, (mesh, report, run_ops.counters));
+        }
+    }
+    // Where even that run would be refused, one more with those diagonals before the surface's
+    // edges (on one listing of the finer bored cube the only run under the limit).
+    let refused = |r: &TetMeshReport| r.volume_change.abs() > VOLUME_LIMIT * volume.abs();
+    if best.as_ref().is_some_and(|(_, b, _)| refused(b)) && !sliver_first.is_empty() {
+        let mut run_ops = TetOps { counters: start };
+        let run = tetmesh_once(
+            surface,
+            volume,
+            delaunay.clone(),
+            &corners,
+            &mut run_ops,
+            &sliver_first,
+            DiagonalEdges::First,
+        );
         if let Ok((mesh, mut report, _)) = run {
             report.seconds_delaunay = seconds_delaunay;
             keep_better(&mut best, (mesh, report, run_ops.counters));
@@ -388,6 +408,18 @@ fn blocking_quads(mesh: &Mesh, a: NodeId, b: NodeId, quads: &[ConstraintId]) -> 
         .collect()
 }
 
+/// Whether a run recovers the own diagonals of the warped quads an earlier run had to flip as
+/// edges, with the surface's, and where among them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum DiagonalEdges {
+    /// Not as edges (the faces recover them).
+    No,
+    /// After the surface's edges.
+    Last,
+    /// Before the surface's edges.
+    First,
+}
+
 /// One run of the stage; also returns the warped quads it had to flip.
 /// `mesh` is the Delaunay tets of the surface nodes in the box with corners `corners`.
 fn tetmesh_once(
@@ -397,7 +429,7 @@ fn tetmesh_once(
     corners: &[NodeId; 8],
     ops: &mut TetOps,
     sliver_first: &[ConstraintId],
-    diagonals_first: bool,
+    diagonals: DiagonalEdges,
 ) -> Result<(Mesh, TetMeshReport, Vec<ConstraintId>), TetMeshError> {
     let mut flipped_warped = Vec::new();
     let mut report = TetMeshReport::default();
@@ -420,17 +452,27 @@ fn tetmesh_once(
             }
         }
     }
-    // With `diagonals_first`, the warped quads an earlier run had to flip get their own diagonals
+    // Unless `DiagonalEdges::No`, the warped quads an earlier run had to flip get their own diagonals
     // here too, as edges, while the tets are still the Delaunay ones: a surface of triangles gets
     // all its edges this way, and some quads it recovers that the face passes cannot.
-    for &id in sliver_first.iter().filter(|_| diagonals_first) {
+    let mut diagonal_edges: Vec<([NodeId; 2], DVec3)> = Vec::new();
+    for &id in sliver_first.iter().filter(|_| diagonals != DiagonalEdges::No) {
         let c = *mesh.constraint(id);
         if let Face::Quad(q) = c.face {
             let [a, b] = c.diagonal.ends(q);
             if seen.insert(edge_key(a, b)) {
-                edges.push((edge_key(a, b), inward_of(&mesh, &c.face)));
+                diagonal_edges.push((edge_key(a, b), inward_of(&mesh, &c.face)));
             }
         }
+    }
+    // With `DiagonalEdges::First`, before the surface's edges: recovered after them, the long
+    // diagonals of the warped quads along a bored cube's bore intersection (listed from other
+    // nodes) were boxed in by them, and one quad had to take its other diagonal, over
+    // `VOLUME_LIMIT`; first, every one went in. (Other listings of that surface need them last.)
+    if diagonals == DiagonalEdges::First {
+        edges.splice(0..0, diagonal_edges);
+    } else {
+        edges.extend(diagonal_edges);
     }
     // The edges recovered before an edge can box it in where flips and Steiner points cannot
     // get it through (on a bore's rim, a chord between two others 0.07 of a quad away). Such an
@@ -724,7 +766,7 @@ mod tests {
         let nodes: Vec<NodeId> = (0..p.mesh.points.len() as NodeId).collect();
         let (corners, _) = delaunay_of_nodes(&mut delaunay, &nodes, 0.5).unwrap();
         let mut ops = TetOps::default();
-        let (mesh, _, _) = tetmesh_once(&p.mesh, volume, delaunay, &corners, &mut ops, &[], false).unwrap();
+        let (mesh, _, _) = tetmesh_once(&p.mesh, volume, delaunay, &corners, &mut ops, &[], DiagonalEdges::No).unwrap();
         assert_eq!(mesh.node_count(), p.mesh.points.len());
         (mesh, p.mesh)
     }

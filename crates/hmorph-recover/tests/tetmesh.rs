@@ -208,31 +208,21 @@ fn a_face_pierced_from_outside_the_solid_gets_its_steiner_points_there() {
     assert!(r.faces_from_outside > 0, "{r:?}");
 }
 
-/// The quasi-structured bored cube with every face listed from another node: the offsets of
-/// `tests/data/cube_cyls_qs_listing_3.txt` (one digit per face, in file order: how many places
-/// its listing turns; `tools/rotate_listing.py` seed 3). The quality pass there left a cap of four
-/// surface nodes over the edge between two surface triangles, at 9.04 degrees: no node of it may
-/// move, and the Delaunay cavities of the points next to it do not reach it. The fans of the shell
-/// of its free edge do. Named as a fixture, so the fixtures' bars hold (10 degrees, mean scaled
-/// Jacobian 0.57).
-#[test]
-fn a_cap_of_surface_nodes_gets_a_fan_of_its_free_edges_shell() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/cube_cyls_qs.obj");
+/// Fixture `name` with every face listed from another node: `offsets` holds one digit per face,
+/// in file order, how many places its listing turns (`tools/rotate_listing.py`), and the points
+/// are numbered by first use, as the file written so and read back would be.
+fn listed(name: &str, offsets: &str) -> hmorph_topo::SurfaceMesh {
+    use hmorph_topo::surface::Face;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
     let mut s = hmorph_io::read_surface(&path).unwrap();
-    let offsets = include_str!("data/cube_cyls_qs_listing_3.txt");
     let offsets: Vec<usize> = offsets.chars().filter_map(|c| c.to_digit(10)).map(|d| d as usize).collect();
     assert_eq!(offsets.len(), s.faces.len());
     for (f, &k) in s.faces.iter_mut().zip(&offsets) {
         *f = match *f {
-            hmorph_topo::surface::Face::Quad(q) => {
-                hmorph_topo::surface::Face::Quad(std::array::from_fn(|i| q[(i + k) % 4]))
-            }
-            hmorph_topo::surface::Face::Tri(t) => {
-                hmorph_topo::surface::Face::Tri(std::array::from_fn(|i| t[(i + k) % 3]))
-            }
+            Face::Quad(q) => Face::Quad(std::array::from_fn(|i| q[(i + k) % 4])),
+            Face::Tri(t) => Face::Tri(std::array::from_fn(|i| t[(i + k) % 3])),
         };
     }
-    // Numbered by first use, as the file read back would be (the OBJ reader's order).
     let mut id = vec![u32::MAX; s.points.len()];
     let mut points = Vec::with_capacity(s.points.len());
     for f in s.faces.iter_mut() {
@@ -244,12 +234,35 @@ fn a_cap_of_surface_nodes_gets_a_fan_of_its_free_edges_shell() {
             *n = id[*n as usize];
         };
         match f {
-            hmorph_topo::surface::Face::Quad(q) => q.iter_mut().for_each(renumber),
-            hmorph_topo::surface::Face::Tri(t) => t.iter_mut().for_each(renumber),
+            Face::Quad(q) => q.iter_mut().for_each(renumber),
+            Face::Tri(t) => t.iter_mut().for_each(renumber),
         }
     }
     s.points = points;
+    s
+}
+
+/// The quasi-structured bored cube listed as `tools/rotate_listing.py` seed 3 does
+/// (`tests/data/cube_cyls_qs_listing_3.txt`). The quality pass there left a cap of four surface
+/// nodes over the edge between two surface triangles, at 9.04 degrees: no node of it may move,
+/// and the Delaunay cavities of the points next to it do not reach it. The fans of the shell of
+/// its free edge do. Named as a fixture, so the fixtures' bars hold (10 degrees, mean scaled
+/// Jacobian 0.57).
+#[test]
+fn a_cap_of_surface_nodes_gets_a_fan_of_its_free_edges_shell() {
+    let s = listed("cube_cyls_qs.obj", include_str!("data/cube_cyls_qs_listing_3.txt"));
     run_surface("cube_cyls_qs_listing_3.obj", s);
+}
+
+/// The finer quasi-structured bored cube listed as seed 1 does
+/// (`tests/data/cube_cyls_qs_fine_listing_1.txt`): the long warped quads along the bores'
+/// intersection cannot all keep their own diagonals when those are recovered after the
+/// surface's edges (the stage refused it, 7.6e-6 of the volume over `VOLUME_LIMIT`); before
+/// them, every one goes in. Under the fixtures' bars.
+#[test]
+fn long_warped_diagonals_go_in_before_the_surface_edges_where_after_fails() {
+    let s = listed("cube_cyls_qs_fine.obj", include_str!("data/cube_cyls_qs_fine_listing_1.txt"));
+    run_surface("cube_cyls_qs_fine_listing_1.obj", s);
 }
 
 /// Schonhardt-like twisted prisms: no tet mesh of their nodes alone exists, so each needs an
