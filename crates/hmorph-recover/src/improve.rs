@@ -161,18 +161,13 @@ fn try_flips(mesh: &mut Mesh, ops: &mut TetOps, t: TetId, swap22: bool) -> bool 
     }
 }
 
-/// The worst Verdict scaled Jacobian of the tets at node `n`, given as `corners` (each tet's
-/// four points and the place of `n` among them), with `n` at `p`, if it is above `bar`; `None`
-/// as soon as one tet is at or below `bar` or not positive by the exact predicate (the test that
-/// rejects most candidates, so it runs last). `first` is where the look round the star starts,
-/// left at the tet that gave up (see `star_angles_within`; the answer does not depend on it).
-/// The points are read from the mesh once per node, not once per candidate.
-fn star_worst_above(
-    corners: &[([hmorph_topo::DVec3; 4], usize)],
-    p: hmorph_topo::DVec3,
-    bar: f64,
-    first: &mut usize,
-) -> Option<f64> {
+/// The worst Verdict scaled Jacobian of the tets of `star` with its node at `p`, if it is above
+/// `bar`; `None` as soon as one tet is at or below `bar` or not positive by the exact predicate
+/// (the test that rejects most candidates, so it runs last). `first` is where the look round the
+/// star starts, left at the tet that gave up (see `star_angles_within`; the answer does not
+/// depend on it).
+fn star_worst_above(star: &Star, p: hmorph_topo::DVec3, bar: f64, first: &mut usize) -> Option<f64> {
+    let corners = &star.corners;
     let mut w = f64::INFINITY;
     for k in round_from(corners.len(), *first) {
         let (mut q, i) = corners[k];
@@ -221,8 +216,7 @@ pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, me
         .filter(|&n| mesh.node(n).tag == hmorph_topo::NodeTag::Interior)
         .filter(|&n| mesh.star(n).iter().all(|e| e.kind() == ElemKind::Tet))
         .collect();
-    let mut star: Vec<TetId> = Vec::new();
-    let mut corners: Vec<([hmorph_topo::DVec3; 4], usize)> = Vec::new();
+    let mut star = Star::default();
     let mut nb: Vec<NodeId> = Vec::new();
     let mut next: Vec<NodeId> = Vec::new();
     // The visit that last listed each node as a neighbour: a star names each neighbour five or
@@ -236,11 +230,10 @@ pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, me
             if memo.node_still(mesh, n) {
                 continue;
             }
-            star.clear();
-            star.extend(mesh.tets_around(n));
+            star.read(mesh, n);
             visit += 1;
             nb.clear();
-            for m in star.iter().flat_map(|&t| mesh.tet(t).v) {
+            for m in star.tets.iter().flat_map(|&t| mesh.tet(t).v) {
                 if m != n && listed[m as usize] != visit {
                     listed[m as usize] = visit;
                     nb.push(m);
@@ -252,28 +245,23 @@ pub fn smooth_interior_with(mesh: &mut Mesh, ops: &mut TetOps, sweeps: usize, me
             }
             let target = nb.iter().map(|&m| mesh.pos(m)).sum::<hmorph_topo::DVec3>() / nb.len() as f64;
             let old = mesh.pos(n);
-            corners.clear();
-            corners.extend(star.iter().map(|&t| {
-                let v = mesh.tet(t).v;
-                (mesh.tet_points(t), v.iter().position(|&m| m == n).unwrap_or(0))
-            }));
-            let now = corners.iter().map(|(q, _)| tet_scaled_jacobian_unscaled(q)).fold(f64::INFINITY, f64::min);
+            let now = star.corners.iter().map(|(q, _)| tet_scaled_jacobian_unscaled(q)).fold(f64::INFINITY, f64::min);
             let mut best = (now, old);
             let mut first = 0;
             for f in [1.0, 0.5, 0.25] {
                 let p = old.lerp(target, f);
-                if let Some(q) = star_worst_above(&corners, p, best.0 + 1e-12, &mut first) {
+                if let Some(q) = star_worst_above(&star, p, best.0 + 1e-12, &mut first) {
                     best = (q, p);
                 }
             }
             // Where the centroid does not help, push the node away from the face opposite it in
             // its worst tet (the direction that fattens that tet), a few step lengths.
             if best.1 == old {
-                if let Some(away) = away_from_worst(mesh, &star, n) {
+                if let Some(away) = away_from_worst(mesh, &star.tets, n) {
                     let h = nb.iter().map(|&m| mesh.pos(m).distance(old)).fold(f64::INFINITY, f64::min);
                     for f in [0.3, 0.15, 0.05] {
                         let p = old + away * (f * h);
-                        if let Some(q) = star_worst_above(&corners, p, best.0 + 1e-12, &mut first) {
+                        if let Some(q) = star_worst_above(&star, p, best.0 + 1e-12, &mut first) {
                             best = (q, p);
                         }
                     }
@@ -437,9 +425,10 @@ pub(crate) fn may_have_angle_below(p: &[hmorph_topo::DVec3; 4], degrees: f64) ->
     })
 }
 
-/// A node's star read for a pattern search: its tets, and their points with the place of the
-/// node among them (read from the mesh once per move, not once per candidate position). Reused
-/// from node to node, so the searches allocate nothing.
+/// A node's star read for a search over its positions (the smoothing, the flat-tet polish): its
+/// tets, and their points with the place of the node among them, read from the mesh once per
+/// visit or move, not once per candidate position. Reused from node to node, so the searches
+/// allocate nothing.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Star {
     tets: Vec<TetId>,
@@ -744,26 +733,21 @@ fn insert_flat(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_goal: f64, 
         let mut candidates: Vec<Place> =
             flat_tet_candidates(&mesh.tet_points(t)).into_iter().map(Place::Point).collect();
         let mut kept = false;
-        for (k, c) in candidates.iter().enumerate() {
-            // A try that meets both goals ends the search, so it is kept on the spot rather than
-            // rolled back and made again (the same mesh: a try is a function of the mesh, and a
-            // rollback restores it exactly).
-            if let Some((score, k_kept)) = try_flat_tet_node(mesh, ops, t, c, &own, aim, &dirs, &mut star, Keep::IfDone)
-            {
-                if k_kept {
-                    kept = true;
+        // The points first; where none helps a flat tet of surface nodes, the fans of its free
+        // edge's shell.
+        let mut from = 0;
+        for round in 0..2 {
+            if round == 1 {
+                if !fans || kept || best.is_some() {
                     break;
                 }
-                if best.is_none_or(|(b, _)| score > b) {
-                    best = Some((score, k));
-                }
+                from = candidates.len();
+                candidates.extend(shell_fans(mesh, t));
             }
-        }
-        // Where no point helps a flat tet of surface nodes, the fans of its free edge's shell.
-        if fans && !kept && best.is_none() {
-            let first = candidates.len();
-            candidates.extend(shell_fans(mesh, t));
-            for (k, c) in candidates.iter().enumerate().skip(first) {
+            for (k, c) in candidates.iter().enumerate().skip(from) {
+                // A try that meets both goals ends the search, so it is kept on the spot rather
+                // than rolled back and made again (the same mesh: a try is a function of the
+                // mesh, and a rollback restores it exactly).
                 if let Some((score, k_kept)) =
                     try_flat_tet_node(mesh, ops, t, c, &own, aim, &dirs, &mut star, Keep::IfDone)
                 {

@@ -52,8 +52,9 @@ pub struct TetMeshReport {
     pub flipped_diagonals: usize,
     /// What recovery did, in all.
     pub recovery: RecoveryStats,
-    /// Times the edge recovery started again with an edge it could not recover put first
-    /// ([`MAX_EDGE_RESTARTS`]); 0 on every fixture.
+    /// Times the edge recovery started again from the Delaunay tets: with an edge it could not
+    /// recover put first ([`MAX_EDGE_RESTARTS`]), or with a quad's diagonal record turned
+    /// ([`MAX_DIAGONAL_TURNS`]); 0 on every fixture.
     #[serde(default)]
     pub edge_restarts: usize,
     /// Quads whose diagonal record was turned for the edge recovery only
@@ -184,41 +185,31 @@ pub fn tetmesh_with(
             }
         }
     }
+    // A run that recovers the flipped quads' own diagonals as edges, kept if it changes the
+    // volume less than the best so far.
+    let rerun = |diagonals: DiagonalEdges, best: &mut Option<Run>| {
+        let mut run_ops = TetOps { counters: start };
+        let run = tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, diagonals);
+        if let Ok((mesh, mut report, _)) = run {
+            report.seconds_delaunay = seconds_delaunay;
+            keep_better(best, (mesh, report, run_ops.counters));
+        }
+    };
+    let relative = |r: &TetMeshReport| r.volume_change.abs() / volume.abs().max(f64::MIN_POSITIVE);
     // Where even the best run changed the volume beyond the budget (a warped quad the face passes
     // could not recover on its own diagonal, flipped as the last resort), one more run recovers
     // those quads' own diagonals with the surface's edges, before any face. Only then: it changes
     // the tets everywhere, and the front is sensitive to them.
-    let over = |r: &TetMeshReport| r.volume_change.abs() > VOLUME_BUDGET * volume.abs();
-    if best.as_ref().is_some_and(|(_, b, _)| over(b)) && !sliver_first.is_empty() {
-        let mut run_ops = TetOps { counters: start };
-        let run =
-            tetmesh_once(surface, volume, delaunay.clone(), &corners, &mut run_ops, &sliver_first, DiagonalEdges::Last);
-        if let Ok((mesh, mut report, _)) = run {
-            report.seconds_delaunay = seconds_delaunay;
-            keep_better(&mut best, (mesh, report, run_ops.counters));
-        }
+    if best.as_ref().is_some_and(|(_, b, _)| relative(b) > VOLUME_BUDGET) && !sliver_first.is_empty() {
+        rerun(DiagonalEdges::Last, &mut best);
     }
     // Where even that run would be refused, one more with those diagonals before the surface's
     // edges (on one listing of the finer bored cube the only run under the limit).
-    let refused = |r: &TetMeshReport| r.volume_change.abs() > VOLUME_LIMIT * volume.abs();
-    if best.as_ref().is_some_and(|(_, b, _)| refused(b)) && !sliver_first.is_empty() {
-        let mut run_ops = TetOps { counters: start };
-        let run = tetmesh_once(
-            surface,
-            volume,
-            delaunay.clone(),
-            &corners,
-            &mut run_ops,
-            &sliver_first,
-            DiagonalEdges::First,
-        );
-        if let Ok((mesh, mut report, _)) = run {
-            report.seconds_delaunay = seconds_delaunay;
-            keep_better(&mut best, (mesh, report, run_ops.counters));
-        }
+    if best.as_ref().is_some_and(|(_, b, _)| relative(b) > VOLUME_LIMIT) && !sliver_first.is_empty() {
+        rerun(DiagonalEdges::First, &mut best);
     }
     let (mut mesh, mut report, counters) = best.ok_or(TetMeshError::Delaunay(Refusal::NotApplicable("no run")))?;
-    let relative = report.volume_change.abs() / volume.abs().max(f64::MIN_POSITIVE);
+    let relative = relative(&report);
     if relative > VOLUME_LIMIT {
         return Err(TetMeshError::VolumeChange { relative, faces: flipped_of(&mesh, surface, volume) });
     }
@@ -386,7 +377,7 @@ pub const MAX_DIAGONAL_TURNS: usize = 4;
 /// where the Delaunay tets have them, so which of its two diagonals the listing names changes
 /// which flips the edge recovery may make round it (on a bored cube listed from other nodes, one
 /// quad's record decided whether a rim edge 0.07 from another went in at all).
-fn blocking_quads(mesh: &Mesh, a: NodeId, b: NodeId, quads: &[ConstraintId]) -> Vec<ConstraintId> {
+fn blocking_quads(mesh: &Mesh, a: NodeId, b: NodeId) -> Vec<ConstraintId> {
     let mut blocking: Vec<[NodeId; 2]> = Vec::new();
     if let crate::segment::Walk::Faces(faces) = crate::segment::walk(mesh, a, b) {
         for f in faces {
@@ -398,9 +389,7 @@ fn blocking_quads(mesh: &Mesh, a: NodeId, b: NodeId, quads: &[ConstraintId]) -> 
             }
         }
     }
-    quads
-        .iter()
-        .copied()
+    mesh.constraint_ids()
         .filter(|&id| match mesh.constraint(id).face {
             Face::Quad(q) => (0..4).any(|i| blocking.contains(&edge_key(q[i], q[(i + 1) % 4]))),
             Face::Tri(_) => false,
@@ -481,8 +470,6 @@ fn tetmesh_once(
     // every fixture's.
     // Last, an edge still stuck when it goes first starts the edges again with the diagonal
     // records of the quads round it turned, for the edge phase only (`MAX_DIAGONAL_TURNS`).
-    let quads: Vec<ConstraintId> =
-        ids.iter().copied().filter(|&id| matches!(mesh.constraint(id).face, Face::Quad(_))).collect();
     let counters = ops.counters;
     let mut delaunay = mesh.checkpoint();
     let mut first: Vec<usize> = Vec::new();
@@ -517,17 +504,10 @@ fn tetmesh_once(
                     }
                 }
                 Err(e) => {
-                    let restart = if let Some((edge, rest)) = trial.as_mut().filter(|(edge, _)| *edge == i) {
+                    let restart = if let Some((_, rest)) = trial.as_mut().filter(|(edge, _)| *edge == i) {
                         // The quad turned last did not let edge `i` in: the next one instead.
-                        debug_assert_eq!(*edge, i);
                         turned.pop();
-                        match rest.pop() {
-                            Some(next) => {
-                                turned.push(next);
-                                true
-                            }
-                            None => false,
-                        }
+                        rest.pop().map(|next| turned.push(next)).is_some()
                     } else if first.len() < MAX_EDGE_RESTARTS && !first.contains(&i) && !turned_for.contains(&i) {
                         first.push(i);
                         true
@@ -535,20 +515,15 @@ fn tetmesh_once(
                         // One quad at a time, lowest id first (popped from the end): turning
                         // them all at once turns quads whose own recovery then fails.
                         let mut rest: Vec<ConstraintId> =
-                            blocking_quads(&mesh, a, b, &quads).into_iter().filter(|id| !turned.contains(id)).collect();
+                            blocking_quads(&mesh, a, b).into_iter().filter(|id| !turned.contains(id)).collect();
                         rest.reverse();
                         turned_for.push(i);
                         // Back in its own place among the edges: with the quads turned, what the
                         // edges before it do is what let it in on the surface as listed.
                         first.retain(|&j| j != i);
-                        match rest.pop() {
-                            Some(next) => {
-                                turned.push(next);
-                                trial = Some((i, rest));
-                                true
-                            }
-                            None => false,
-                        }
+                        let next = rest.pop();
+                        trial = Some((i, rest));
+                        next.map(|next| turned.push(next)).is_some()
                     } else {
                         false
                     };
@@ -560,7 +535,7 @@ fn tetmesh_once(
                     ops.counters = counters;
                     report.missing_edges = 0;
                     report.recovery = RecoveryStats::default();
-                    report.edge_restarts = first.len() + turned_for.len();
+                    report.edge_restarts += 1;
                     report.diagonals_turned_for_edges = turned.len();
                     continue 'restart;
                 }

@@ -186,8 +186,8 @@ fn turned_diagonals_need_an_edge_first_and_a_node_moved_back() {
 fn one_quad_listed_from_another_node_needs_its_diagonal_turned_for_the_edges() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/cube_cyls_qs_fine.obj");
     let mut s = hmorph_io::read_surface(&path).unwrap();
-    let hmorph_topo::surface::Face::Quad(q) = s.faces[2093] else { panic!("face 2093 is a quad") };
-    s.faces[2093] = hmorph_topo::surface::Face::Quad([q[1], q[2], q[3], q[0]]);
+    assert!(matches!(s.faces[2093], hmorph_topo::surface::Face::Quad(_)));
+    turn(&mut s.faces[2093], 1);
     let (_, r) = run_surface("cube_cyls_qs_fine_one_quad_turned", s);
     assert!(r.diagonals_turned_for_edges > 0, "{r:?}");
 }
@@ -202,10 +202,19 @@ fn one_quad_listed_from_another_node_needs_its_diagonal_turned_for_the_edges() {
 fn a_face_pierced_from_outside_the_solid_gets_its_steiner_points_there() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/smallhole.obj");
     let mut s = hmorph_io::read_surface(&path).unwrap();
-    let hmorph_topo::surface::Face::Quad(q) = s.faces[1405] else { panic!("face 1405 is a quad") };
-    s.faces[1405] = hmorph_topo::surface::Face::Quad([q[3], q[0], q[1], q[2]]);
+    assert!(matches!(s.faces[1405], hmorph_topo::surface::Face::Quad(_)));
+    turn(&mut s.faces[1405], 3);
     let (_, r) = run_surface("smallhole_one_quad_turned", s);
     assert!(r.faces_from_outside > 0, "{r:?}");
+}
+
+/// Face `f` listed from its `k`-th node on: the same face, the same orientation.
+fn turn(f: &mut hmorph_topo::surface::Face, k: usize) {
+    use hmorph_topo::surface::Face;
+    *f = match *f {
+        Face::Quad(q) => Face::Quad(std::array::from_fn(|i| q[(i + k) % 4])),
+        Face::Tri(t) => Face::Tri(std::array::from_fn(|i| t[(i + k) % 3])),
+    };
 }
 
 /// Fixture `name` with every face listed from another node: `offsets` holds one digit per face,
@@ -218,10 +227,7 @@ fn listed(name: &str, offsets: &str) -> hmorph_topo::SurfaceMesh {
     let offsets: Vec<usize> = offsets.chars().filter_map(|c| c.to_digit(10)).map(|d| d as usize).collect();
     assert_eq!(offsets.len(), s.faces.len());
     for (f, &k) in s.faces.iter_mut().zip(&offsets) {
-        *f = match *f {
-            Face::Quad(q) => Face::Quad(std::array::from_fn(|i| q[(i + k) % 4])),
-            Face::Tri(t) => Face::Tri(std::array::from_fn(|i| t[(i + k) % 3])),
-        };
+        turn(f, k);
     }
     let mut id = vec![u32::MAX; s.points.len()];
     let mut points = Vec::with_capacity(s.points.len());
