@@ -57,6 +57,41 @@ pub(crate) struct Constraints {
     pub(crate) edges: FxHashMap<[NodeId; 2], u32>,
     /// Sorted current diagonal of each constrained quad -> the quad.
     pub(crate) diagonals: FxHashMap<[NodeId; 2], ConstraintId>,
+    /// Per node, how many constrained triangles use it.
+    pub(crate) at_node: NodeUses,
+}
+
+/// Per node, how many constrained triangles currently use it: a node no constrained triangle
+/// uses ends no constrained edge and is on no constrained triangle, so the lookups below answer
+/// for it without a hash probe. Most lookups (the Delaunay kernel's and the plans' checks deep
+/// inside the volume) are of such nodes. Derived from the faces like the maps, so not part of
+/// the value: equal faces compare equal whatever slots the counts have grown to.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct NodeUses(Vec<u32>);
+
+impl PartialEq for NodeUses {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl NodeUses {
+    #[inline]
+    fn used(&self, n: NodeId) -> bool {
+        self.0.get(n as usize).is_some_and(|&k| k > 0)
+    }
+
+    fn add(&mut self, n: NodeId, add: bool) {
+        let i = n as usize;
+        if self.0.len() <= i {
+            self.0.resize(i + 1, 0);
+        }
+        if add {
+            self.0[i] += 1;
+        } else {
+            self.0[i] = self.0[i].saturating_sub(1);
+        }
+    }
 }
 
 /// What [`Constraints`] saves: the faces alone. The lookup maps are derived from them and are
@@ -108,6 +143,9 @@ impl Constraints {
                 self.by_triangle.insert(tri_key(t), id);
             } else {
                 self.by_triangle.remove(&tri_key(t));
+            }
+            for &n in &t {
+                self.at_node.add(n, add);
             }
             for i in 0..3 {
                 let e = edge_key(t[i], t[(i + 1) % 3]);
@@ -222,17 +260,26 @@ impl super::Mesh {
 
     /// The constrained face that triangle `tri` currently stands for, if any.
     pub fn constraint_of_triangle(&self, tri: [NodeId; 3]) -> Option<ConstraintId> {
-        self.constraints.by_triangle.get(&tri_key(tri)).copied()
+        let c = &self.constraints;
+        if !tri.iter().all(|&n| c.at_node.used(n)) {
+            return None;
+        }
+        c.by_triangle.get(&tri_key(tri)).copied()
     }
 
     /// Whether `a-b` is an edge of a constrained triangle (a quad's edge, or its current diagonal).
     pub fn is_constrained_edge(&self, a: NodeId, b: NodeId) -> bool {
-        self.constraints.edges.contains_key(&edge_key(a, b))
+        let c = &self.constraints;
+        c.at_node.used(a) && c.at_node.used(b) && c.edges.contains_key(&edge_key(a, b))
     }
 
     /// The quad constraint whose current diagonal is `a-b`, if any: the one edge of a
     /// constrained face that a flip (swap22) may remove.
     pub fn quad_with_diagonal(&self, a: NodeId, b: NodeId) -> Option<ConstraintId> {
-        self.constraints.diagonals.get(&edge_key(a, b)).copied()
+        let c = &self.constraints;
+        if !(c.at_node.used(a) && c.at_node.used(b)) {
+            return None;
+        }
+        c.diagonals.get(&edge_key(a, b)).copied()
     }
 }
