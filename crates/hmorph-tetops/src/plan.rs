@@ -62,6 +62,9 @@ impl Plan {
     pub fn fan(mesh: &Mesh, region: &[TetId], p: DVec3) -> Result<Plan, Refusal> {
         let mut plan = Plan::new_insertion(p);
         plan.remove = region.to_vec();
+        // A region that is a ball of k tets has 2k + 2 outside faces: room for them at once, not
+        // the doublings of a growing vec (the pyramid stage builds half a million fans per model).
+        plan.create.reserve(2 * region.len() + 2);
         for &t in region {
             for f in 0..4u8 {
                 if mesh.tet(t).adj[f as usize].tet().is_some_and(|u| region.contains(&u)) {
