@@ -112,6 +112,12 @@ fn bad_input_gets_one_clear_line() {
         }
     }
     assert_refused("nonmanifold.obj", s.as_bytes(), "non-manifold");
+    // The cube with the centre of its top face moved inside the triangle of the other three nodes
+    // of one of its quads: that quad has a reflex corner.
+    let cube = std::fs::read_to_string(fixture("cube.obj")).unwrap();
+    assert!(cube.contains("\nv 0.5 0.5 1.0\n"));
+    let concave = cube.replace("\nv 0.5 0.5 1.0\n", "\nv 0.7 0.7 1.0\n");
+    assert_refused("concave.obj", concave.as_bytes(), "not convex");
     assert_refused("mesh.foo", b"v 0 0 0\n", "unknown file extension");
     let out = hmorph(&["check", "/nonexistent/missing.obj"]);
     assert_eq!(out.status.code(), Some(1));

@@ -265,6 +265,26 @@ fn degenerate_quads() {
     assert!(e.to_string().contains("zero area"), "{e}");
 }
 
+/// A quad with a reflex corner: the top face's centre node of a 2 x 2 cube pushed, in the face's
+/// plane, inside the triangle of the other three nodes of the quad at corner (1, 1, 1). No hex or
+/// pyramid could stand on that quad, so the check names it and the pushed node.
+#[test]
+fn a_concave_quad_is_degenerate() {
+    let mut m = cube(2, 1.0);
+    let centre = m.points.iter().position(|p| *p == DVec3::new(0.5, 0.5, 1.0)).unwrap();
+    m.points[centre] = DVec3::new(0.9, 0.9, 1.0);
+    let corner = m.points.iter().position(|p| *p == DVec3::ONE).unwrap() as u32;
+    let e = err(m.clone());
+    let SurfaceError::ConcaveQuad { face, node } = e else { panic!("{e}") };
+    assert_eq!(node, centre, "{e}");
+    assert!(m.faces[face].nodes().contains(&corner), "{e}");
+    assert!(e.to_string().contains("not convex"), "{e}");
+    // Pushed less far, to (0.7, 0.7): every quad stays convex and the surface passes.
+    let mut m = cube(2, 1.0);
+    m.points[centre] = DVec3::new(0.7, 0.7, 1.0);
+    prepare_surface(m, &opts()).unwrap();
+}
+
 #[test]
 fn nan_and_index_and_empty() {
     let mut m = cube(1, 1.0);
@@ -408,11 +428,15 @@ fn err_with(m: SurfaceMesh, t: Option<f64>) -> SurfaceError {
 fn coplanar_fold_between_neighbours_is_caught() {
     // Pull a node of face z = 1 of a 4x4 cube sideways past its neighbour at x = 0.75, staying
     // in the plane and inside the face: the quads around it fold onto their neighbours.
+    // The quads folded over are not convex either, and the check of degenerate faces, which comes
+    // first, names one of them; the self-intersection test on its own still finds the fold.
     let mut m = cube(4, 1.0);
     let i = m.points.iter().position(|p| *p == DVec3::new(0.5, 0.5, 1.0)).unwrap();
     m.points[i] = DVec3::new(0.875, 0.5, 1.0);
-    let e = err(m);
-    assert!(matches!(e, SurfaceError::SelfIntersection { .. } | SurfaceError::FoldedQuad { .. }), "{e}");
+    assert!(hmorph_topo::surface::intersect::find_self_intersection(&m.points, &m.faces).is_some());
+    let e = err(m.clone());
+    let SurfaceError::ConcaveQuad { face, .. } = e else { panic!("{e}") };
+    assert!(m.faces[face].nodes().contains(&(i as u32)), "{e}: not a quad at the moved node");
 }
 
 #[test]

@@ -4,7 +4,8 @@
 //! 2. merge duplicate nodes ([`super::merge`]), drop unused ones;
 //! 3. no degenerate face: no repeated node, and no three nodes of a face exactly collinear (for a
 //!    quad, all four corner triangles, i.e. both triangles of both diagonals, must have non-zero
-//!    area); no two faces on the same node set;
+//!    area); every quad convex (each corner turns the way of the quad's normal); no two faces on
+//!    the same node set;
 //! 4. closed 2-manifold: every edge in exactly two faces; each edge running opposite ways in its
 //!    two faces (else the face with the most such edges is named as flipped); one fan per node;
 //! 5. no self-intersection ([`super::intersect`]);
@@ -81,6 +82,11 @@ fn check_degenerate(points: &[DVec3], faces: &[Face], orig: &[usize]) -> Result<
                 return Err(SurfaceError::ZeroArea { face, nodes: [o(a), o(b), o(c)] });
             }
         }
+        if let Face::Quad(q) = f {
+            if let Some(i) = reflex_corner(q.map(p)) {
+                return Err(SurfaceError::ConcaveQuad { face, node: o(q[i]) });
+            }
+        }
     }
     let mut keys: Vec<([u32; 4], usize)> = faces
         .iter()
@@ -99,6 +105,22 @@ fn check_degenerate(points: &[DVec3], faces: &[Face], orig: &[usize]) -> Result<
         return Err(SurfaceError::DuplicateFace { first: w[0].1, second: w[1].1 });
     }
     Ok(())
+}
+
+/// The first corner of quad `q` that turns against the quad's Newell normal (the cross product of
+/// its diagonals), or lies straight: `(q[i+1] - q[i]) x (q[i-1] - q[i])` not pointing the normal's
+/// way. At such a corner every hex or pyramid on the quad has a corner tet of the wrong sign (its
+/// third edge would have to point out of the volume), so the quad is degenerate input for a hex
+/// mesher. A warped quad passes as long as each corner still turns the quad's way; a corner
+/// nearly straight (179 degrees, as on a fine cylinder's rim) passes too. Floating point: the sign
+/// is what decides, and a corner this close to straight is rejected or not by rounding, either way
+/// a quad no element could stand on with any quality.
+fn reflex_corner(q: [DVec3; 4]) -> Option<usize> {
+    let normal = (q[2] - q[0]).cross(q[3] - q[1]);
+    (0..4).find(|&i| {
+        let (prev, here, next) = (q[(i + 3) % 4], q[i], q[(i + 1) % 4]);
+        (next - here).cross(prev - here).dot(normal) <= 0.0
+    })
 }
 
 /// Check `mesh` (see the module documentation for the checks and their order) and return it

@@ -49,6 +49,17 @@ pub enum SurfaceError {
         /// Three collinear nodes of the face.
         nodes: [usize; 3],
     },
+    /// A quad is not convex: at one corner it turns against its own (Newell) normal, so no hex
+    /// or pyramid standing on it can have a positive Jacobian there.
+    #[error(
+        "degenerate face {face}: not convex at node {node} (the corner turns against the face's normal, so no hex or pyramid on it can be positive)"
+    )]
+    ConcaveQuad {
+        /// The quad.
+        face: usize,
+        /// The node at the reflex (or straight) corner.
+        node: usize,
+    },
     /// Two faces have the same set of nodes.
     #[error("duplicate faces {first} and {second}: same nodes")]
     DuplicateFace {
