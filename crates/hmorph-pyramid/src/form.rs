@@ -917,43 +917,16 @@ fn form_pyramids_in(mesh: &mut Mesh, ops: &mut TetOps, order: Order) -> PyramidR
     // Where even that fails, the tets round the quad are carved to what an apex sees, over a
     // lattice of apex points (`form_pyramid_carved`).
     for id in crate::site::quads_facing_tets(mesh) {
-        // No rescue comes after these: a pyramid that leaves a tet at its nodes flat (under
-        // `TET_SJ_FLOOR`, and under the worst there before) is refused, and the carved fans get
-        // their turn; a flat tet is one the independent checker, which reads the points in
-        // single precision, may find inverted.
-        let Ok(s) = site(mesh, id) else { continue };
-        let before = s
-            .base
-            .iter()
-            .chain(&s.apex)
-            .flat_map(|&n| mesh.tets_around(n))
-            .map(|t| tet_scaled_jacobian(&mesh.tet_points(t)))
-            .fold(f64::INFINITY, f64::min);
-        let bar = TET_SJ_FLOOR.min(before);
-        let guarded =
-            |mesh: &mut Mesh,
-             ops: &mut TetOps,
-             form: fn(&mut Mesh, &mut TetOps, ConstraintId, f64) -> Result<PyramidOutcome, PyramidError>| {
-                let cp = mesh.checkpoint();
-                let counters = ops.counters;
-                match form(mesh, ops, id, LAST_RESORT_SJ_FLOOR) {
-                    Ok(o) if o.worst > bar => {
-                        mesh.commit(cp);
-                        Ok(o)
-                    }
-                    other => {
-                        mesh.rollback(cp);
-                        ops.counters = counters;
-                        other.and(Err(PyramidError::NoWay(id)))
-                    }
-                }
-            };
-        let formed = guarded(mesh, ops, form_pyramid_with_floor).or_else(|_| guarded(mesh, ops, form_pyramid_carved));
-        if let Ok(o) = formed {
+        if !mesh.constraint_exists(id) || !crate::site::quads_facing_tets(mesh).contains(&id) {
+            continue;
+        }
+        if let Ok(o) = last_resort(mesh, ops, id) {
             r.last_resort += 1;
             r.count(o.way);
             // It was one of the last round's failed quads, or a quad a rescue opened.
             r.failed = r.failed.saturating_sub(1);
+        } else {
+            joint_last_resort(mesh, ops, &mut r, id);
         }
     }
     r.quads_left = crate::site::quads_facing_tets(mesh).len();
@@ -973,6 +946,83 @@ fn form_pyramids_in(mesh: &mut Mesh, ops: &mut TetOps, order: Order) -> PyramidR
     }
     r.transformations = ops.counters.since(&start);
     r
+}
+
+/// The last resort of [`form_pyramids`] on quad constraint `id`: a pyramid at
+/// [`LAST_RESORT_SJ_FLOOR`], by the ways of the rounds or else by the carved fans of
+/// [`form_pyramid_carved`]. No rescue comes after it, so a pyramid that leaves a tet at its nodes
+/// flat (under [`TET_SJ_FLOOR`], and under the worst there before) is refused: a flat tet is one
+/// the independent checker, which reads the points in single precision, may find inverted. On
+/// failure the mesh and counters are as they were.
+fn last_resort(mesh: &mut Mesh, ops: &mut TetOps, id: ConstraintId) -> Result<PyramidOutcome, PyramidError> {
+    let s = site(mesh, id)?;
+    let before = s
+        .base
+        .iter()
+        .chain(&s.apex)
+        .flat_map(|&n| mesh.tets_around(n))
+        .map(|t| tet_scaled_jacobian(&mesh.tet_points(t)))
+        .fold(f64::INFINITY, f64::min);
+    let bar = TET_SJ_FLOOR.min(before);
+    let guarded =
+        |mesh: &mut Mesh,
+         ops: &mut TetOps,
+         form: fn(&mut Mesh, &mut TetOps, ConstraintId, f64) -> Result<PyramidOutcome, PyramidError>| {
+            let cp = mesh.checkpoint();
+            let counters = ops.counters;
+            match form(mesh, ops, id, LAST_RESORT_SJ_FLOOR) {
+                Ok(o) if o.worst > bar => {
+                    mesh.commit(cp);
+                    Ok(o)
+                }
+                other => {
+                    mesh.rollback(cp);
+                    ops.counters = counters;
+                    other.and(Err(PyramidError::NoWay(id)))
+                }
+            }
+        };
+    guarded(mesh, ops, form_pyramid_with_floor).or_else(|_| guarded(mesh, ops, form_pyramid_carved))
+}
+
+/// Where even [`last_resort`] finds nothing for quad `id`, the pyramids of the quads next to it
+/// may hold the room its apex needs (a strongly warped quad whose valid apexes lie where their
+/// side faces are): they go back to tets, `id` takes its pyramid first, and then each quad
+/// opened gets its own again, by the rounds' ways and else by the last resort. Kept only if
+/// fewer quads face tets than before, otherwise the mesh, the counters and `r` are put back.
+/// Returns whether it was kept. It undoes pyramids only, never a hex, and runs only for quads
+/// that every rescue and last resort left open (none on any fixture).
+fn joint_last_resort(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport, id: ConstraintId) -> bool {
+    let hmorph_topo::surface::Face::Quad(q) = mesh.constraint(id).face else { return false };
+    let open_before = crate::site::quads_facing_tets(mesh).len();
+    let (cp, counters, report) = (mesh.checkpoint(), ops.counters, r.clone());
+    let (undone, _) = pyramids_to_tets_at(mesh, &q);
+    let kept = undone > 0
+        && last_resort(mesh, ops, id).is_ok_and(|o| {
+            r.count(o.way);
+            true
+        })
+        && {
+            for other in crate::site::quads_facing_tets(mesh) {
+                let floor = form_pyramid_with_floor(mesh, ops, other, PYRAMID_SJ_FLOOR);
+                if let Ok(o) = floor.or_else(|_| last_resort(mesh, ops, other)) {
+                    r.count(o.way);
+                }
+            }
+            crate::site::quads_facing_tets(mesh).len() < open_before
+        };
+    if kept {
+        mesh.commit(cp);
+        r.pyramids_undone += undone;
+        r.last_resort += 1;
+        // Each quad closed was one of the failed ones.
+        r.failed = r.failed.saturating_sub(open_before - crate::site::quads_facing_tets(mesh).len());
+    } else {
+        mesh.rollback(cp);
+        ops.counters = counters;
+        *r = report;
+    }
+    kept
 }
 
 /// Pyramid rounds of [`form_pyramids`]: every quad facing tets; then each quad that failed gets

@@ -25,8 +25,11 @@ struct Stats {
 }
 
 fn run(name: &str) -> hmorph_pyramid::PyramidReport {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
-    let s = hmorph_io::read_surface(&path).unwrap();
+    run_at(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name), name)
+}
+
+fn run_at(path: &Path, name: &str) -> hmorph_pyramid::PyramidReport {
+    let s = hmorph_io::read_surface(path).unwrap();
     let p = prepare_surface(s, &CheckOptions::default()).unwrap();
     let mut ops = TetOps::default();
     let (mut mesh, _) = tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
@@ -101,4 +104,17 @@ fn cube_cyls() {
 fn a_thin_quad_at_a_small_hole_closes_in_the_last_resort() {
     let r = run("smallhole.obj");
     assert_eq!(r.last_resort, 1, "{r:?}");
+}
+
+/// The 4 x 4 cube with every node moved by up to 0.08 (edges of 0.25), a mutant of
+/// `tools/fuzz_cli.py --mode geometry`: its quads are warped by up to 55 degrees between their
+/// triangles. On its tet mesh two quads were left open: for each, every way and the carved fans
+/// failed while the pyramids of the quads next to it stood. Those pyramids go back to tets, the
+/// open quad takes its pyramid first and they take theirs again (`joint_last_resort`), and every
+/// quad closes.
+#[test]
+fn a_jittered_cube_closes_when_the_neighbours_pyramids_make_room() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cube_jittered.obj");
+    let r = run_at(&path, "cube_jittered.obj");
+    assert!(r.last_resort >= 1, "{r:?}");
 }
