@@ -109,9 +109,10 @@ fn check_degenerate(points: &[DVec3], faces: &[Face], orig: &[usize]) -> Result<
 
 /// The first corner of quad `q` that turns against the quad's Newell normal (the cross product of
 /// its diagonals), or lies straight: `(q[i+1] - q[i]) x (q[i-1] - q[i])` not pointing the normal's
-/// way. At such a corner every hex or pyramid on the quad has a corner tet of the wrong sign (its
-/// third edge would have to point out of the volume), so the quad is degenerate input for a hex
-/// mesher. A warped quad passes as long as each corner still turns the quad's way; a corner
+/// way. On a planar quad every hex or pyramid standing on it then has a corner tet of the wrong
+/// sign there (its third edge would have to point out of the volume); on a warped one only an
+/// element leaning far sideways could escape that, and none would have any quality. So the quad
+/// is degenerate input for a hex mesher. A warped quad passes as long as each corner still turns the quad's way; a corner
 /// nearly straight (179 degrees, as on a fine cylinder's rim) passes too. Floating point: the sign
 /// is what decides, and a corner this close to straight is rejected or not by rounding, either way
 /// a quad no element could stand on with any quality.

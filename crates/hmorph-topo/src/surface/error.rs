@@ -49,11 +49,10 @@ pub enum SurfaceError {
         /// Three collinear nodes of the face.
         nodes: [usize; 3],
     },
-    /// A quad is not convex: at one corner it turns against its own (Newell) normal, so no hex
-    /// or pyramid standing on it can have a positive Jacobian there.
-    #[error(
-        "degenerate face {face}: not convex at node {node} (the corner turns against the face's normal, so no hex or pyramid on it can be positive)"
-    )]
+    /// A quad is not convex: at one corner it turns against its own (Newell) normal. A hex or
+    /// pyramid standing on a planar such quad is inverted at that corner whatever its other nodes;
+    /// on a warped one only an element leaning far sideways could avoid it.
+    #[error("degenerate face {face}: not convex at node {node} (the corner turns against the face's normal)")]
     ConcaveQuad {
         /// The quad.
         face: usize,
