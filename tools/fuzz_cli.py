@@ -21,8 +21,8 @@ failure, says "internal error", or (geometry mode) fails after the surface check
 problem's mutant is kept in `--keep` (a temporary directory by default) and printed. The last
 lines count the exit codes per command and the messages, numbers masked.
 
-Measured on 2026-12-25 (docs/surface.md, "Degenerate faces"): bytes mode 3,800 runs, no
-problem; geometry mode found concave quads that the tet stage or the pyramids failed on, now
+Measured on 2026-12-25 (docs/surface.md, "Degenerate faces"): the same byte mutations from an
+earlier script of this session, 3,800 runs, and this tool's bytes mode, 300 runs: no problem; geometry mode found concave quads that the tet stage or the pyramids failed on, now
 refused by the check, and leaves quads warped by 55 to 95 degrees between their triangles, where
 `mesh` ends with "no pyramid fits ... the surface is too thin, warped or folded there".
 """

@@ -917,7 +917,8 @@ fn form_pyramids_in(mesh: &mut Mesh, ops: &mut TetOps, order: Order) -> PyramidR
     // Where even that fails, the tets round the quad are carved to what an apex sees, over a
     // lattice of apex points (`form_pyramid_carved`).
     for id in crate::site::quads_facing_tets(mesh) {
-        if !mesh.constraint_exists(id) || !crate::site::quads_facing_tets(mesh).contains(&id) {
+        // Skipped where it no longer faces two tets (a joint try before closed it too).
+        if site(mesh, id).is_err() {
             continue;
         }
         if let Ok(o) = last_resort(mesh, ops, id) {
@@ -997,26 +998,26 @@ fn joint_last_resort(mesh: &mut Mesh, ops: &mut TetOps, r: &mut PyramidReport, i
     let open_before = crate::site::quads_facing_tets(mesh).len();
     let (cp, counters, report) = (mesh.checkpoint(), ops.counters, r.clone());
     let (undone, _) = pyramids_to_tets_at(mesh, &q);
-    let kept = undone > 0
-        && last_resort(mesh, ops, id).is_ok_and(|o| {
+    let mut open_after = open_before;
+    if undone > 0 {
+        if let Ok(o) = last_resort(mesh, ops, id) {
             r.count(o.way);
-            true
-        })
-        && {
             for other in crate::site::quads_facing_tets(mesh) {
                 let floor = form_pyramid_with_floor(mesh, ops, other, PYRAMID_SJ_FLOOR);
                 if let Ok(o) = floor.or_else(|_| last_resort(mesh, ops, other)) {
                     r.count(o.way);
                 }
             }
-            crate::site::quads_facing_tets(mesh).len() < open_before
-        };
+            open_after = crate::site::quads_facing_tets(mesh).len();
+        }
+    }
+    let kept = open_after < open_before;
     if kept {
         mesh.commit(cp);
         r.pyramids_undone += undone;
         r.last_resort += 1;
         // Each quad closed was one of the failed ones.
-        r.failed = r.failed.saturating_sub(open_before - crate::site::quads_facing_tets(mesh).len());
+        r.failed = r.failed.saturating_sub(open_before - open_after);
     } else {
         mesh.rollback(cp);
         ops.counters = counters;
