@@ -8,7 +8,9 @@
 //! `cargo run --release -p hmorph-pipeline --example final_probe blocky.obj cutblock.obj`.
 //! `PROBE_LOG` prints the seconds of each run on stderr; `PROBE_RESUME` sets the resume passes;
 //! `PROBE_FRONT` changes front options, `name=value` separated by commas (see `front_options`), to
-//! measure a change of option against the defaults without building anything else.
+//! measure a change of option against the defaults without building anything else;
+//! `PROBE_STOP=front` stops each run after the front (the front's own share, no pyramids), and
+//! `PROBE_LOG` then also gives the front's seconds.
 
 use hmorph_pipeline::{read_surface, run_to, tetmesh_stage, RunOptions, Stage};
 use hmorph_recover::TetMeshOptions;
@@ -62,7 +64,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if let Ok(spec) = std::env::var("PROBE_FRONT") {
                 front_options(&mut opts.front, &spec)?;
             }
-            let done = run_to(tets, Stage::Smooth, &opts, &mut |_| {}).map_err(|e| e.to_string())?;
+            let stop = match std::env::var("PROBE_STOP").as_deref() {
+                Ok("front") => Stage::Front,
+                _ => Stage::Smooth,
+            };
+            let t_front = std::time::Instant::now();
+            let done = run_to(tets, stop, &opts, &mut |_| {}).map_err(|e| e.to_string())?;
+            if stop == Stage::Front && std::env::var_os("PROBE_LOG").is_some() {
+                eprintln!("rf {rf:.4}: front {:.3} s", t_front.elapsed().as_secs_f64());
+            }
             let m = &done.mesh;
             let hv: f64 = m.hex_ids().map(|h| hex_volume(&m.hex(h).v.map(|n| m.pos(n)))).sum();
             Ok((m.hex_count(), 100.0 * hv / done.enclosed_volume, done.front_retries))

@@ -1157,7 +1157,67 @@ pub const FLAT_TET_DEGREES: f64 = 5.0;
 pub const FLAT_TET_SJ_GOAL: f64 = 0.08;
 
 fn flat_tets(mesh: &mut Mesh, ops: &mut TetOps) -> usize {
-    hmorph_recover::improve::insert_at_flat_tets(mesh, ops, FLAT_TET_DEGREES, FLAT_TET_SJ_GOAL)
+    let all: Vec<TetId> = mesh.tet_ids().collect();
+    hmorph_recover::improve::insert_at_flat_tets_guarded(
+        mesh,
+        ops,
+        FLAT_TET_DEGREES,
+        FLAT_TET_SJ_GOAL,
+        &all,
+        &mut RoomGuard::default(),
+    )
+}
+
+/// The room over a quad still facing tets that a node added next to a flat tet may not take
+/// below this many mean edges of the quad, nor below the room it had before, where lower:
+/// the tets' own measures do not see it, and a node put at a flat tet's centroid on a quad can
+/// stand a hundredth of an edge over it, where no apex and no carved fan has room (smallhole's
+/// wall, where that left four quads open and cost a rerun of the front).
+pub const ROOM_GUARD: f64 = 0.05;
+
+/// The [`hmorph_recover::improve::FlatTetGuard`] of the pyramid stage: every quad still facing
+/// tets on a face of the tets a try changes keeps its [`room`] at `min(room before, ROOM_GUARD)`
+/// or more (a quad that faced no such tet before counts as having had `ROOM_GUARD`).
+#[derive(Default)]
+struct RoomGuard {
+    before: Vec<(ConstraintId, f64)>,
+    after: Vec<(ConstraintId, f64)>,
+    quads: Vec<ConstraintId>,
+}
+
+/// The quads facing tets on a face of `tets`, ascending, each with its room capped at
+/// [`ROOM_GUARD`], into `out`; `quads` is scratch.
+fn capped_rooms(mesh: &Mesh, tets: &[TetId], quads: &mut Vec<ConstraintId>, out: &mut Vec<(ConstraintId, f64)>) {
+    quads.clear();
+    for &t in tets {
+        for f in 0..4u8 {
+            if let Some(id) = mesh.constraint_of_triangle(mesh.tet_face(t, f)) {
+                quads.push(id);
+            }
+        }
+    }
+    quads.sort_unstable();
+    quads.dedup();
+    out.clear();
+    for &id in quads.iter() {
+        if let Ok(s) = site(mesh, id) {
+            out.push((id, room(mesh, &s).min(ROOM_GUARD)));
+        }
+    }
+}
+
+impl hmorph_recover::improve::FlatTetGuard for RoomGuard {
+    fn before(&mut self, mesh: &Mesh, tets: &[TetId]) {
+        capped_rooms(mesh, tets, &mut self.quads, &mut self.before);
+    }
+
+    fn allows(&mut self, mesh: &Mesh, tets: &[TetId]) -> bool {
+        capped_rooms(mesh, tets, &mut self.quads, &mut self.after);
+        self.after.iter().all(|&(id, r)| {
+            let was = self.before.binary_search_by_key(&id, |&(b, _)| b).map_or(ROOM_GUARD, |i| self.before[i].1);
+            r >= was
+        })
+    }
 }
 
 /// [`flat_tets`] among the tets a rescue opened: those at `nodes` (the corners of the elements it
@@ -1166,7 +1226,14 @@ fn flat_tets(mesh: &mut Mesh, ops: &mut TetOps) -> usize {
 /// round cost as much as the first.
 fn flat_tets_near(mesh: &mut Mesh, ops: &mut TetOps, nodes: &[hmorph_topo::mesh::NodeId]) -> usize {
     let tets = mesh.tets_near(nodes);
-    hmorph_recover::improve::insert_at_flat_tets_among(mesh, ops, FLAT_TET_DEGREES, FLAT_TET_SJ_GOAL, &tets)
+    hmorph_recover::improve::insert_at_flat_tets_guarded(
+        mesh,
+        ops,
+        FLAT_TET_DEGREES,
+        FLAT_TET_SJ_GOAL,
+        &tets,
+        &mut RoomGuard::default(),
+    )
 }
 
 /// Every pyramid at any of `nodes` back to its two tets (its base constrained again, to be redone
@@ -1239,6 +1306,37 @@ mod tests {
             mesh.rollback(cp);
         }
         best
+    }
+
+    /// The pyramid stage's flat-tet pass takes no room from a quad still facing tets: on the
+    /// front's mesh of a star-shaped surface, every such quad's room (capped at `ROOM_GUARD`) is at least what it
+    /// was, while the same pass without the guard (the tet stage's) lowers some, so this tests
+    /// the guard, and the guarded pass still adds nodes.
+    #[test]
+    fn the_flat_tet_pass_keeps_the_room_over_quads_facing_tets() {
+        use hmorph_topo::surface::{generate, prepare_surface, CheckOptions};
+        let p = prepare_surface(generate::star_shaped(3, 3).unwrap(), &CheckOptions::default()).unwrap();
+        let mut ops = TetOps::default();
+        let (mut mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+        hmorph_front::advance(&mut mesh, &mut ops, &hmorph_front::FrontOptions::default()).unwrap();
+        let rooms = |mesh: &Mesh| -> Vec<(ConstraintId, f64)> {
+            crate::site::quads_facing_tets(mesh)
+                .into_iter()
+                .map(|id| (id, room(mesh, &site(mesh, id).unwrap()).min(ROOM_GUARD)))
+                .collect()
+        };
+        let before = rooms(&mesh);
+        let fell = |after: &[(ConstraintId, f64)]| {
+            assert_eq!(after.len(), before.len(), "a flat-tet pass forms no pyramid and opens no quad");
+            before.iter().zip(after).filter(|(b, a)| a.0 == b.0 && a.1 < b.1).count()
+        };
+        let (mut plain, mut plain_ops) = (mesh.clone(), ops.clone());
+        hmorph_recover::improve::insert_at_flat_tets(&mut plain, &mut plain_ops, FLAT_TET_DEGREES, FLAT_TET_SJ_GOAL);
+        assert!(fell(&rooms(&plain)) > 0, "without the guard no room falls here, so this tests nothing");
+        let added = flat_tets(&mut mesh, &mut ops);
+        assert!(hmorph_topo::validate(&mesh).is_empty());
+        assert_eq!(fell(&rooms(&mesh)), 0, "the guarded pass took room from a quad facing tets");
+        assert!(added > 0, "the guarded pass added no node, so it was not put to the test");
     }
 
     /// The bounds of `best_way` only save work: on every quad the front leaves facing tets on

@@ -710,8 +710,49 @@ pub fn insert_at_flat_tets_among(
     insert_flat(mesh, ops, min_angle, sj_goal, tets, false)
 }
 
+/// What a try of [`insert_at_flat_tets_guarded`] must also keep, beyond the tets' angles and
+/// scaled Jacobian. A try replaces tets and moves nodes: every tet it changes is, before it, one
+/// it replaces or one at a node it polishes, and after it, one at its new node or at a node it
+/// polished. The guard is shown the first set before the try and the second after it, and says
+/// whether the try may stand.
+pub trait FlatTetGuard {
+    /// Notes what matters at `tets` (ascending, distinct) on the mesh before a try.
+    fn before(&mut self, mesh: &Mesh, tets: &[TetId]);
+    /// Whether the try, whose result `mesh` now is, may stand; `tets` (ascending, distinct) are
+    /// the tets at the nodes it added and polished.
+    fn allows(&mut self, mesh: &Mesh, tets: &[TetId]) -> bool;
+}
+
+/// [`insert_at_flat_tets_among`], where a try is also refused (rolled back, as one that does not
+/// improve) if it lowers `guard` over the nodes it changes. For a caller whose own goal the tets'
+/// angles and scaled Jacobian do not see: the pyramid stage's room over the quads still facing
+/// tets, which a node put next to a flat tet on such a quad can take away.
+pub fn insert_at_flat_tets_guarded(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    min_angle: f64,
+    sj_goal: f64,
+    tets: &[TetId],
+    guard: &mut dyn FlatTetGuard,
+) -> usize {
+    insert_flat_with(mesh, ops, min_angle, sj_goal, tets, false, Some(guard))
+}
+
 /// The pass of [`insert_at_flat_tets_among`], with `fans` as in [`insert_at_flat_tets_or_fans`].
 fn insert_flat(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_goal: f64, tets: &[TetId], fans: bool) -> usize {
+    insert_flat_with(mesh, ops, min_angle, sj_goal, tets, fans, None)
+}
+
+/// [`insert_flat`] with the guard of [`insert_at_flat_tets_guarded`], if any.
+fn insert_flat_with<'g>(
+    mesh: &mut Mesh,
+    ops: &mut TetOps,
+    min_angle: f64,
+    sj_goal: f64,
+    tets: &[TetId],
+    fans: bool,
+    mut guard: Option<&mut (dyn FlatTetGuard + 'g)>,
+) -> usize {
     let bar = min_angle.to_radians().cos();
     let mut bad: Vec<(f64, TetId)> = tets
         .iter()
@@ -749,7 +790,7 @@ fn insert_flat(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_goal: f64, 
                 // than rolled back and made again (the same mesh: a try is a function of the
                 // mesh, and a rollback restores it exactly).
                 if let Some((score, k_kept)) =
-                    try_flat_tet_node(mesh, ops, t, c, &own, aim, &dirs, &mut star, Keep::IfDone)
+                    try_flat_tet_node(mesh, ops, t, c, &own, aim, &dirs, &mut star, Keep::IfDone, guard.as_deref_mut())
                 {
                     if k_kept {
                         kept = true;
@@ -764,7 +805,10 @@ fn insert_flat(mesh: &mut Mesh, ops: &mut TetOps, min_angle: f64, sj_goal: f64, 
         if kept {
             added += 1;
         } else if let Some((_, k)) = best {
-            if try_flat_tet_node(mesh, ops, t, &candidates[k], &own, aim, &dirs, &mut star, Keep::Always).is_some() {
+            let again = guard.as_deref_mut();
+            if try_flat_tet_node(mesh, ops, t, &candidates[k], &own, aim, &dirs, &mut star, Keep::Always, again)
+                .is_some()
+            {
                 added += 1;
             }
         }
@@ -799,10 +843,11 @@ enum Keep {
 }
 
 /// One try of [`insert_at_flat_tets`]: the new node at `c`, then the polish of it and of `own`.
-/// Returns the try's score and whether it was kept, if the try is an improvement; kept as `keep`
-/// says, otherwise (and whenever it is no improvement) rolled back, counters included.
+/// Returns the try's score and whether it was kept, if the try is an improvement (and lowers
+/// `guard`, if any, nowhere); kept as `keep` says, otherwise (and whenever it is no improvement)
+/// rolled back, counters included.
 #[allow(clippy::too_many_arguments)]
-fn try_flat_tet_node(
+fn try_flat_tet_node<'g>(
     mesh: &mut Mesh,
     ops: &mut TetOps,
     t: TetId,
@@ -812,6 +857,7 @@ fn try_flat_tet_node(
     dirs: &[hmorph_topo::DVec3],
     star: &mut Star,
     keep: Keep,
+    mut guard: Option<&mut (dyn FlatTetGuard + 'g)>,
 ) -> Option<(f64, bool)> {
     let plan = match place {
         Place::Point(c) => {
@@ -833,6 +879,9 @@ fn try_flat_tet_node(
     region.sort_unstable();
     region.dedup();
     let before = angles_of(mesh, region.iter().copied());
+    if let Some(g) = guard.as_deref_mut() {
+        g.before(mesh, &region);
+    }
     let counters = ops.counters;
     let cp = mesh.checkpoint();
     let Ok(change) = ops.apply(mesh, &plan) else {
@@ -869,7 +918,8 @@ fn try_flat_tet_node(
     after.dedup();
     let now = angles_of(mesh, after.iter().copied());
     let score = aim.score(now);
-    let better = score > aim.score(before) + 1e-9;
+    let guarded = guard.is_none_or(|g| g.allows(mesh, &after));
+    let better = guarded && score > aim.score(before) + 1e-9;
     let keep = better && (keep == Keep::Always || score >= 1.0);
     if keep {
         mesh.commit(cp);
