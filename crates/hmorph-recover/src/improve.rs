@@ -469,30 +469,98 @@ fn star_angles_within(
     // that gave up: the nearby candidates of a pattern search mostly fail on the same tet, so it
     // goes first next time. The answer does not depend on the order (a maximum and a minimum).
     let corners = &star.corners;
-    let (mut cos, mut sj) = (-1.0f64, f64::INFINITY);
     for k in round_from(corners.len(), *first) {
         let (mut q, i) = corners[k];
         q[i] = p;
         // Each measure is tested as soon as it is known: a tet that fails on its angle needs no
-        // scaled Jacobian.
-        cos = cos.max(min_dihedral_cos(&q));
-        if cos >= cos_bar {
+        // scaled Jacobian. The star's largest cosine reaches the bar exactly where one tet's does
+        // (the largest starts at -1), so each tet is asked alone, mostly without roots.
+        if cos_bar <= -1.0 || dihedral_cos_reaches(&q, cos_bar) {
             *first = k;
             return None;
         }
-        sj = sj.min(tet_scaled_jacobian_unscaled(&q));
-        if sj <= sj_bar {
+        if sj_at_most(&q, sj_bar) {
             *first = k;
             return None;
         }
     }
+    // A candidate that passes (few do) gets both measures as [`min_dihedral_cos`] and
+    // `tet_scaled_jacobian_unscaled` give them.
+    let (mut cos, mut sj) = (-1.0f64, f64::INFINITY);
     for &(mut q, i) in corners {
         q[i] = p;
+        cos = cos.max(min_dihedral_cos(&q));
+        sj = sj.min(tet_scaled_jacobian_unscaled(&q));
         if !hmorph_topo::geom::is_positive(q[0], q[1], q[2], q[3]) {
             return None;
         }
     }
     Some((cos, sj))
+}
+
+/// Whether `tet_scaled_jacobian_unscaled(p) <= bar`, the same answer, decided where it can be
+/// without its root and division: that measure is `sqrt 2 J / sqrt(L)` (`J` the Jacobian, `L` the
+/// largest product of three squared edge lengths at a node) wherever `J^2 < L`, which holds for
+/// every tet whose edges are not collapsed (the measure is at most 1), and `x <= c sqrt(L)`
+/// exactly where `x |x| <= c |c| L`. Within `1e-9` of the bar, and for any other tet, it is
+/// measured as the function does.
+fn sj_at_most(p: &[hmorph_topo::DVec3; 4], bar: f64) -> bool {
+    if bar == f64::NEG_INFINITY {
+        return false;
+    }
+    const MARGIN: f64 = 1e-9;
+    let e = [p[1] - p[0], p[2] - p[1], p[0] - p[2], p[3] - p[0], p[3] - p[1], p[3] - p[2]];
+    let j = e[3].dot(e[2].cross(e[0]));
+    let l = e.map(|v| v.length_squared());
+    let largest = (l[0] * l[2] * l[3]).max(l[0] * l[1] * l[4]).max(l[1] * l[2] * l[5]).max(l[3] * l[4] * l[5]);
+    if !(largest > 0.0 && largest.is_finite() && j * j < 0.9 * largest) {
+        return tet_scaled_jacobian_unscaled(p) <= bar;
+    }
+    let signed_square = |x: f64| x * x.abs();
+    let c = bar / std::f64::consts::SQRT_2;
+    let a = signed_square(j);
+    if a < signed_square(c - MARGIN) * largest {
+        return true;
+    }
+    if a > signed_square(c + MARGIN) * largest {
+        return false;
+    }
+    tet_scaled_jacobian_unscaled(p) <= bar
+}
+
+/// Whether `min_dihedral_cos(p) >= bar`, the same answer, decided where it can be without the
+/// four roots and divisions of the unit normals: the cosine at the edge of faces `i` and `j` is
+/// `v = d / sqrt(l_i l_j)` (`d = -n_i . n_j`, `l` the squared lengths of the unnormalised
+/// normals), and `v >= c` exactly where `d |d| >= c |c| l_i l_j` (`x |x|` is increasing). A pair
+/// within `1e-9` of the bar, whose rounding could go either way, and a tet with a face of no
+/// area or not finite (where the unit normal is zero) are measured as `min_dihedral_cos` does.
+/// The margin is far beyond either measure's rounding (about `1e-16` in `v`).
+fn dihedral_cos_reaches(p: &[hmorph_topo::DVec3; 4], bar: f64) -> bool {
+    if bar == f64::INFINITY {
+        return false;
+    }
+    const MARGIN: f64 = 1e-9;
+    let cross = |a: usize, b: usize, c: usize| (p[b] - p[a]).cross(p[c] - p[a]);
+    let n = [cross(1, 2, 3), cross(0, 3, 2), cross(0, 1, 3), cross(0, 2, 1)];
+    let l = n.map(|v| v.length_squared());
+    if !l.iter().all(|&x| x > 0.0 && x.is_finite()) {
+        return min_dihedral_cos(p) >= bar;
+    }
+    let signed_square = |x: f64| x * x.abs();
+    let (hi, lo) = (signed_square(bar + MARGIN), signed_square(bar - MARGIN));
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let d = -n[i].dot(n[j]);
+            let (a, ll) = (signed_square(d), l[i] * l[j]);
+            if a > hi * ll {
+                return true;
+            }
+            if a >= lo * ll {
+                return min_dihedral_cos(p) >= bar;
+            }
+        }
+    }
+    false
 }
 
 /// Moves the interior nodes of each tet whose smallest dihedral angle is below `min_angle`
@@ -613,14 +681,16 @@ fn polish_node(
             .fold(f64::INFINITY, f64::min);
         let mut best = (aim.score(now), old);
         let mut first = 0;
+        // The bars change only with the best score (and cost a cosine each).
+        let (mut cos_bar, mut sj_bar) = aim.bars(best.0);
         for step in [0.25, 0.1, 0.04] {
             for &d in dirs {
                 let p = old + d * (step * h);
-                let (cos_bar, sj_bar) = aim.bars(best.0);
                 if let Some(cand) = star_angles_within(star, p, cos_bar, sj_bar, &mut first) {
                     let score = aim.score(cand);
                     if score > best.0 + 1e-12 && aim.allows(now, cand) {
                         best = (score, p);
+                        (cos_bar, sj_bar) = aim.bars(best.0);
                     }
                 }
             }
@@ -1028,5 +1098,42 @@ mod tests {
             }
         }
         assert!(moved > 20 && checked > 50, "too little to check: {moved} moves, {checked} nodes");
+    }
+
+    proptest::proptest! {
+        /// The rootless tests of the pattern search give `min_dihedral_cos(p) >= bar` and
+        /// `tet_scaled_jacobian_unscaled(p) <= bar` on every tet, flat, inverted and degenerate
+        /// ones included, for bars at the tet's own value, one rounding step either side of it,
+        /// and anywhere in [-1.2, 1.2].
+        #[test]
+        fn the_rootless_dihedral_test_answers_as_the_cosine_does(
+            coords in proptest::collection::vec(-1.0f64..1.0, 12),
+            squash in 0usize..4,
+            far in -1.2f64..1.2,
+        ) {
+            let mut p = [DVec3::ZERO; 4];
+            for (i, q) in p.iter_mut().enumerate() {
+                *q = DVec3::new(coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]);
+            }
+            // Flat and degenerate tets: a node pulled into the plane of the others, or onto one.
+            match squash {
+                1 => p[3] = (p[0] + p[1] + p[2]) / 3.0 + (p[3] - p[0]) * 1e-7,
+                2 => p[3] = p[0] * 0.5 + p[1] * 0.5,
+                3 => p[3] = p[2],
+                _ => {}
+            }
+            let c = min_dihedral_cos(&p);
+            let up = f64::from_bits(c.to_bits() + 1);
+            let down = if c > 0.0 { f64::from_bits(c.to_bits() - 1) } else { c - 1e-17 };
+            for bar in [c, up, down, c + 1e-8, c - 1e-8, far, 0.0, f64::INFINITY] {
+                proptest::prop_assert_eq!(dihedral_cos_reaches(&p, bar), c >= bar, "bar {}", bar);
+            }
+            let sj = tet_scaled_jacobian_unscaled(&p);
+            let up = f64::from_bits(sj.to_bits().wrapping_add(1));
+            let down = f64::from_bits(sj.to_bits().wrapping_sub(1));
+            for bar in [sj, up, down, sj + 1e-8, sj - 1e-8, far, 0.0, f64::NEG_INFINITY] {
+                proptest::prop_assert_eq!(sj_at_most(&p, bar), sj <= bar, "scaled Jacobian bar {}", bar);
+            }
+        }
     }
 }
