@@ -255,15 +255,17 @@ fn global_smoothing_raises_the_worst_tets_and_pyramids_and_no_hex_falls() {
     assert_eq!(on["stage"], "smooth");
     assert_eq!(off["stage"], "pyramids");
     assert!(off["smoothing"].is_null());
-    // The last stage's own before and after: the worst tet and pyramid rise, no hex falls. (Not
-    // against the run without smoothing: the smoothing before the pyramids makes that run's
-    // pyramid stage a different one.)
+    // The last stage's own before and after: the worst tet rises, the worst pyramid and hex do
+    // not fall. (Not against the run without smoothing: the smoothing before the pyramids makes
+    // that run's pyramid stage a different one.) The worst pyramid may stay: since the pyramid
+    // stage's room guards (2026-12-25) it is a wedge on a hex face with three input nodes at the
+    // edge x = 3, y = 2, 0.0107, whose shape those fixed nodes hold.
     let g = &on["smoothing"];
     let sj = |when: &str, k: &str| g[when][k]["min_sj"].as_f64().unwrap();
-    for k in ["tet", "pyramid"] {
-        assert!(sj("after", k) > sj("before", k), "{k}: {} against {}", sj("after", k), sj("before", k));
+    assert!(sj("after", "tet") > sj("before", "tet"), "tet: {} against {}", sj("after", "tet"), sj("before", "tet"));
+    for k in ["pyramid", "hex"] {
+        assert!(sj("after", k) >= sj("before", k), "{k}: {} against {}", sj("after", k), sj("before", k));
     }
-    assert!(sj("after", "hex") >= sj("before", "hex"));
     // Issue 9's bar, against the run without any global smoothing: the worst tet and pyramid are
     // better. (Not the worst hex: the two runs' pyramid stages push different quads into their
     // hexes, down to the push's floor of 0.2, so on blocky the smoothed run's worst hex, 0.549,

@@ -469,7 +469,12 @@ pub fn form_pyramid_with_floor(
     // Each way that could still win is tried in a checkpoint and measured (see `best_way`); the
     // best is redone (the plans are for the state the rollback restores exactly).
     let ways = candidates(mesh, &s);
-    let (best, _) = best_way(mesh, &s, &ways, id, floor);
+    // First the ways that leave every other quad facing tets nearby its room (`ApexGuard`),
+    // then, where none does, any.
+    let (mut best, _) = best_way_guarded(mesh, &s, &ways, id, floor, Some(&mut ApexGuard::default()));
+    if best.is_none() {
+        best = best_way(mesh, &s, &ways, id, floor).0;
+    }
     let Some(best) = best else {
         return two_flips(mesh, ops, &s, id, floor);
     };
@@ -522,6 +527,62 @@ fn best_way(
     id: ConstraintId,
     floor: f64,
 ) -> (Option<(f64, Way, Plan)>, usize) {
+    best_way_guarded(mesh, s, ways, id, floor, None)
+}
+
+/// The room the pyramid of a way may not take from the other quads still facing tets at the
+/// nodes of its site: each keeps its [`room`] capped at [`ROOM_GUARD`], or what it had where
+/// lower (a new apex stands over the neighbouring quads as well, and one put low there leaves
+/// them no apex; smallhole's wall).
+#[derive(Default)]
+struct ApexGuard {
+    before: Vec<(ConstraintId, f64)>,
+    after: Vec<(ConstraintId, f64)>,
+    quads: Vec<ConstraintId>,
+    tets: Vec<TetId>,
+}
+
+impl ApexGuard {
+    /// The tets at `nodes`, into `self.tets`.
+    fn gather(&mut self, mesh: &Mesh, nodes: &[NodeId]) {
+        self.tets.clear();
+        self.tets.extend(nodes.iter().flat_map(|&n| mesh.tets_around(n)));
+        self.tets.sort_unstable();
+        self.tets.dedup();
+    }
+
+    /// Notes the rooms round site `s` before any way.
+    fn note(&mut self, mesh: &Mesh, s: &QuadSite) {
+        let nodes = [s.base[0], s.base[1], s.base[2], s.base[3], s.apex[0], s.apex[1]];
+        self.gather(mesh, &nodes);
+        capped_rooms(mesh, &self.tets, &mut self.quads, &mut self.before);
+    }
+
+    /// Whether pyramid `p` (just formed on quad `id`) left every other quad at its nodes its room.
+    fn allows(&mut self, mesh: &Mesh, p: PyramidId, id: ConstraintId) -> bool {
+        let nodes = mesh.pyramid(p).v;
+        self.gather(mesh, &nodes);
+        capped_rooms(mesh, &self.tets, &mut self.quads, &mut self.after);
+        self.after.iter().filter(|&&(q, _)| q != id).all(|&(q, r)| {
+            let was = self.before.binary_search_by_key(&q, |&(b, _)| b).map_or(ROOM_GUARD, |i| self.before[i].1);
+            r >= was
+        })
+    }
+}
+
+/// [`best_way`], where `guard`, if any, also refuses ways whose pyramid takes room from a quad
+/// next to it.
+fn best_way_guarded(
+    mesh: &mut Mesh,
+    s: &QuadSite,
+    ways: &Candidates,
+    id: ConstraintId,
+    floor: f64,
+    mut guard: Option<&mut ApexGuard>,
+) -> (Option<(f64, Way, Plan)>, usize) {
+    if let Some(g) = guard.as_deref_mut() {
+        g.note(mesh, s);
+    }
     let mut best: Option<(f64, Way, Plan)> = None;
     let mut tried = 0;
     let base = s.base.map(|n| mesh.pos(n));
@@ -567,7 +628,7 @@ fn best_way(
         let cp = mesh.checkpoint();
         if let Some(p) = try_way(mesh, &plan, id, floor) {
             let w = worst_at(mesh, p);
-            if bar.is_none_or(|b| w > b) {
+            if bar.is_none_or(|b| w > b) && guard.as_deref_mut().is_none_or(|g| g.allows(mesh, p, id)) {
                 best = Some((w, way.way(), plan));
             }
         }
@@ -1337,6 +1398,62 @@ mod tests {
         assert!(hmorph_topo::validate(&mesh).is_empty());
         assert_eq!(fell(&rooms(&mesh)), 0, "the guarded pass took room from a quad facing tets");
         assert!(added > 0, "the guarded pass added no node, so it was not put to the test");
+    }
+
+    /// The rounds' guarded choice of a way takes no room from the other quads facing tets: on
+    /// every quad a star's front leaves facing tets whose two tets do not share a node, the way
+    /// `best_way_guarded` picks, formed, leaves every other such quad its room capped at
+    /// `ROOM_GUARD` (or what it had, where lower); the unguarded best lowers some, so this tests
+    /// the guard; and the guard still finds a way on most quads.
+    #[test]
+    fn the_guarded_way_keeps_the_room_of_the_quads_next_to_it() {
+        use hmorph_topo::surface::{generate, prepare_surface, CheckOptions};
+        let p = prepare_surface(generate::star_shaped(3, 3).unwrap(), &CheckOptions::default()).unwrap();
+        let mut ops = TetOps::default();
+        let (mut mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+        hmorph_front::advance(&mut mesh, &mut ops, &hmorph_front::FrontOptions::default()).unwrap();
+        let rooms = |mesh: &Mesh| -> Vec<(ConstraintId, f64)> {
+            crate::site::quads_facing_tets(mesh)
+                .into_iter()
+                .map(|id| (id, room(mesh, &site(mesh, id).unwrap()).min(ROOM_GUARD)))
+                .collect()
+        };
+        let before = rooms(&mesh);
+        let fell = |mesh: &Mesh, id: ConstraintId| {
+            let after = rooms(mesh);
+            before
+                .iter()
+                .filter(|b| b.0 != id)
+                .filter(|b| after.binary_search_by_key(&b.0, |a| a.0).is_ok_and(|i| after[i].1 < b.1))
+                .count()
+        };
+        let (mut sites, mut guarded, mut plain_fell) = (0, 0, 0);
+        for &(id, _) in &before {
+            let s = site(&mesh, id).unwrap();
+            if s.mergeable() {
+                continue;
+            }
+            sites += 1;
+            let ways = candidates(&mesh, &s);
+            let (plain, _) = best_way(&mut mesh, &s, &ways, id, PYRAMID_SJ_FLOOR);
+            if let Some(best) = plain {
+                let (mut m, mut o) = (mesh.clone(), ops.clone());
+                if redo_best(&mut m, &mut o, id, PYRAMID_SJ_FLOOR, best).is_ok() && fell(&m, id) > 0 {
+                    plain_fell += 1;
+                }
+            }
+            let (chosen, _) =
+                best_way_guarded(&mut mesh, &s, &ways, id, PYRAMID_SJ_FLOOR, Some(&mut ApexGuard::default()));
+            if let Some(best) = chosen {
+                let (mut m, mut o) = (mesh.clone(), ops.clone());
+                redo_best(&mut m, &mut o, id, PYRAMID_SJ_FLOOR, best).unwrap();
+                assert!(hmorph_topo::validate(&m).is_empty());
+                assert_eq!(fell(&m, id), 0, "quad {id}: the guarded way took room from a quad next to it");
+                guarded += 1;
+            }
+        }
+        assert!(plain_fell > 0, "no unguarded way takes room here, so this tests nothing");
+        assert!(guarded * 2 > sites, "the guard found a way on only {guarded} of {sites} quads");
     }
 
     /// The bounds of `best_way` only save work: on every quad the front leaves facing tets on
