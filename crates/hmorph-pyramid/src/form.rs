@@ -1369,23 +1369,32 @@ mod tests {
         best
     }
 
+    /// The front's mesh of a star-shaped surface (3 x 3 quads a side), where the front leaves quads
+    /// facing tets with little room over them: the case of the room guards' tests.
+    fn star_front_mesh() -> (Mesh, TetOps) {
+        use hmorph_topo::surface::{generate, prepare_surface, CheckOptions};
+        let p = prepare_surface(generate::star_shaped(3, 3).unwrap(), &CheckOptions::default()).unwrap();
+        let mut ops = TetOps::default();
+        let (mut mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
+        hmorph_front::advance(&mut mesh, &mut ops, &hmorph_front::FrontOptions::default()).unwrap();
+        (mesh, ops)
+    }
+
+    /// Every quad facing tets with its room capped at `ROOM_GUARD`, ascending.
+    fn rooms(mesh: &Mesh) -> Vec<(ConstraintId, f64)> {
+        crate::site::quads_facing_tets(mesh)
+            .into_iter()
+            .map(|id| (id, room(mesh, &site(mesh, id).unwrap()).min(ROOM_GUARD)))
+            .collect()
+    }
+
     /// The pyramid stage's flat-tet pass takes no room from a quad still facing tets: on the
     /// front's mesh of a star-shaped surface, every such quad's room (capped at `ROOM_GUARD`) is at least what it
     /// was, while the same pass without the guard (the tet stage's) lowers some, so this tests
     /// the guard, and the guarded pass still adds nodes.
     #[test]
     fn the_flat_tet_pass_keeps_the_room_over_quads_facing_tets() {
-        use hmorph_topo::surface::{generate, prepare_surface, CheckOptions};
-        let p = prepare_surface(generate::star_shaped(3, 3).unwrap(), &CheckOptions::default()).unwrap();
-        let mut ops = TetOps::default();
-        let (mut mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
-        hmorph_front::advance(&mut mesh, &mut ops, &hmorph_front::FrontOptions::default()).unwrap();
-        let rooms = |mesh: &Mesh| -> Vec<(ConstraintId, f64)> {
-            crate::site::quads_facing_tets(mesh)
-                .into_iter()
-                .map(|id| (id, room(mesh, &site(mesh, id).unwrap()).min(ROOM_GUARD)))
-                .collect()
-        };
+        let (mut mesh, mut ops) = star_front_mesh();
         let before = rooms(&mesh);
         let fell = |after: &[(ConstraintId, f64)]| {
             assert_eq!(after.len(), before.len(), "a flat-tet pass forms no pyramid and opens no quad");
@@ -1407,17 +1416,7 @@ mod tests {
     /// the guard; and the guard still finds a way on most quads.
     #[test]
     fn the_guarded_way_keeps_the_room_of_the_quads_next_to_it() {
-        use hmorph_topo::surface::{generate, prepare_surface, CheckOptions};
-        let p = prepare_surface(generate::star_shaped(3, 3).unwrap(), &CheckOptions::default()).unwrap();
-        let mut ops = TetOps::default();
-        let (mut mesh, _) = hmorph_recover::tetmesh(&p.mesh, p.report.enclosed_volume, &mut ops).unwrap();
-        hmorph_front::advance(&mut mesh, &mut ops, &hmorph_front::FrontOptions::default()).unwrap();
-        let rooms = |mesh: &Mesh| -> Vec<(ConstraintId, f64)> {
-            crate::site::quads_facing_tets(mesh)
-                .into_iter()
-                .map(|id| (id, room(mesh, &site(mesh, id).unwrap()).min(ROOM_GUARD)))
-                .collect()
-        };
+        let (mut mesh, ops) = star_front_mesh();
         let before = rooms(&mesh);
         let fell = |mesh: &Mesh, id: ConstraintId| {
             let after = rooms(mesh);
