@@ -531,14 +531,13 @@ fn best_way(
 }
 
 /// The room the pyramid of a way may not take from the other quads still facing tets at the
-/// nodes of its site: each keeps its [`room`] capped at [`ROOM_GUARD`], or what it had where
-/// lower (a new apex stands over the neighbouring quads as well, and one put low there leaves
-/// them no apex; smallhole's wall).
+/// nodes of its site: the rule of [`RoomGuard`] (each keeps its [`room`] capped at
+/// [`ROOM_GUARD`], or what it had where lower), on the tets at the site's nodes before and at the
+/// pyramid's after, the quad itself left out (a new apex stands over the neighbouring quads as
+/// well, and one put low there leaves them no apex; smallhole's wall).
 #[derive(Default)]
 struct ApexGuard {
-    before: Vec<(ConstraintId, f64)>,
-    after: Vec<(ConstraintId, f64)>,
-    quads: Vec<ConstraintId>,
+    rooms: RoomGuard,
     tets: Vec<TetId>,
 }
 
@@ -553,20 +552,14 @@ impl ApexGuard {
 
     /// Notes the rooms round site `s` before any way.
     fn note(&mut self, mesh: &Mesh, s: &QuadSite) {
-        let nodes = [s.base[0], s.base[1], s.base[2], s.base[3], s.apex[0], s.apex[1]];
-        self.gather(mesh, &nodes);
-        capped_rooms(mesh, &self.tets, &mut self.quads, &mut self.before);
+        self.gather(mesh, &[s.base[0], s.base[1], s.base[2], s.base[3], s.apex[0], s.apex[1]]);
+        self.rooms.note(mesh, &self.tets);
     }
 
     /// Whether pyramid `p` (just formed on quad `id`) left every other quad at its nodes its room.
     fn allows(&mut self, mesh: &Mesh, p: PyramidId, id: ConstraintId) -> bool {
-        let nodes = mesh.pyramid(p).v;
-        self.gather(mesh, &nodes);
-        capped_rooms(mesh, &self.tets, &mut self.quads, &mut self.after);
-        self.after.iter().filter(|&&(q, _)| q != id).all(|&(q, r)| {
-            let was = self.before.binary_search_by_key(&q, |&(b, _)| b).map_or(ROOM_GUARD, |i| self.before[i].1);
-            r >= was
-        })
+        self.gather(mesh, &mesh.pyramid(p).v);
+        self.rooms.kept(mesh, &self.tets, Some(id))
     }
 }
 
@@ -1267,17 +1260,30 @@ fn capped_rooms(mesh: &Mesh, tets: &[TetId], quads: &mut Vec<ConstraintId>, out:
     }
 }
 
-impl hmorph_recover::improve::FlatTetGuard for RoomGuard {
-    fn before(&mut self, mesh: &Mesh, tets: &[TetId]) {
+impl RoomGuard {
+    /// Notes the capped rooms of the quads facing tets on a face of `tets`.
+    fn note(&mut self, mesh: &Mesh, tets: &[TetId]) {
         capped_rooms(mesh, tets, &mut self.quads, &mut self.before);
     }
 
-    fn allows(&mut self, mesh: &Mesh, tets: &[TetId]) -> bool {
+    /// Whether every quad facing tets on a face of `tets` now, but `except`, has at least the
+    /// capped room it had when noted (`ROOM_GUARD` if it was not among them).
+    fn kept(&mut self, mesh: &Mesh, tets: &[TetId], except: Option<ConstraintId>) -> bool {
         capped_rooms(mesh, tets, &mut self.quads, &mut self.after);
-        self.after.iter().all(|&(id, r)| {
+        self.after.iter().filter(|&&(id, _)| Some(id) != except).all(|&(id, r)| {
             let was = self.before.binary_search_by_key(&id, |&(b, _)| b).map_or(ROOM_GUARD, |i| self.before[i].1);
             r >= was
         })
+    }
+}
+
+impl hmorph_recover::improve::FlatTetGuard for RoomGuard {
+    fn before(&mut self, mesh: &Mesh, tets: &[TetId]) {
+        self.note(mesh, tets);
+    }
+
+    fn allows(&mut self, mesh: &Mesh, tets: &[TetId]) -> bool {
+        self.kept(mesh, tets, None)
     }
 }
 

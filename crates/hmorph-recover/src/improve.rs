@@ -498,17 +498,25 @@ fn star_angles_within(
     Some((cos, sj))
 }
 
+/// How near a bar the rootless tests ([`sj_at_most`], [`dihedral_cos_reaches`]) leave the answer
+/// to the measure itself: far beyond the rounding of either way of computing it (about `1e-16`).
+const ROOTLESS_MARGIN: f64 = 1e-9;
+
+/// `x |x|`: increasing, so `a <= b` exactly where `signed_square(a) <= signed_square(b)`.
+fn signed_square(x: f64) -> f64 {
+    x * x.abs()
+}
+
 /// Whether `tet_scaled_jacobian_unscaled(p) <= bar`, the same answer, decided where it can be
 /// without its root and division: that measure is `sqrt 2 J / sqrt(L)` (`J` the Jacobian, `L` the
 /// largest product of three squared edge lengths at a node) wherever `J^2 < L`, which holds for
 /// every tet whose edges are not collapsed (the measure is at most 1), and `x <= c sqrt(L)`
-/// exactly where `x |x| <= c |c| L`. Within `1e-9` of the bar, and for any other tet, it is
-/// measured as the function does.
+/// exactly where `x |x| <= c |c| L`. Within [`ROOTLESS_MARGIN`] of the bar, and for any other
+/// tet, it is measured as the function does.
 fn sj_at_most(p: &[hmorph_topo::DVec3; 4], bar: f64) -> bool {
     if bar == f64::NEG_INFINITY {
         return false;
     }
-    const MARGIN: f64 = 1e-9;
     let e = [p[1] - p[0], p[2] - p[1], p[0] - p[2], p[3] - p[0], p[3] - p[1], p[3] - p[2]];
     let j = e[3].dot(e[2].cross(e[0]));
     let l = e.map(|v| v.length_squared());
@@ -516,13 +524,12 @@ fn sj_at_most(p: &[hmorph_topo::DVec3; 4], bar: f64) -> bool {
     if !(largest > 0.0 && largest.is_finite() && j * j < 0.9 * largest) {
         return tet_scaled_jacobian_unscaled(p) <= bar;
     }
-    let signed_square = |x: f64| x * x.abs();
     let c = bar / std::f64::consts::SQRT_2;
     let a = signed_square(j);
-    if a < signed_square(c - MARGIN) * largest {
+    if a < signed_square(c - ROOTLESS_MARGIN) * largest {
         return true;
     }
-    if a > signed_square(c + MARGIN) * largest {
+    if a > signed_square(c + ROOTLESS_MARGIN) * largest {
         return false;
     }
     tet_scaled_jacobian_unscaled(p) <= bar
@@ -531,23 +538,20 @@ fn sj_at_most(p: &[hmorph_topo::DVec3; 4], bar: f64) -> bool {
 /// Whether `min_dihedral_cos(p) >= bar`, the same answer, decided where it can be without the
 /// four roots and divisions of the unit normals: the cosine at the edge of faces `i` and `j` is
 /// `v = d / sqrt(l_i l_j)` (`d = -n_i . n_j`, `l` the squared lengths of the unnormalised
-/// normals), and `v >= c` exactly where `d |d| >= c |c| l_i l_j` (`x |x|` is increasing). A pair
-/// within `1e-9` of the bar, whose rounding could go either way, and a tet with a face of no
-/// area or not finite (where the unit normal is zero) are measured as `min_dihedral_cos` does.
-/// The margin is far beyond either measure's rounding (about `1e-16` in `v`).
+/// normals), and `v >= c` exactly where `d |d| >= c |c| l_i l_j`. A pair within
+/// [`ROOTLESS_MARGIN`] of the bar, whose rounding could go either way, and a tet with a face of
+/// no area or not finite (where the unit normal is zero) are measured as `min_dihedral_cos` does.
 fn dihedral_cos_reaches(p: &[hmorph_topo::DVec3; 4], bar: f64) -> bool {
     if bar == f64::INFINITY {
         return false;
     }
-    const MARGIN: f64 = 1e-9;
     let cross = |a: usize, b: usize, c: usize| (p[b] - p[a]).cross(p[c] - p[a]);
     let n = [cross(1, 2, 3), cross(0, 3, 2), cross(0, 1, 3), cross(0, 2, 1)];
     let l = n.map(|v| v.length_squared());
     if !l.iter().all(|&x| x > 0.0 && x.is_finite()) {
         return min_dihedral_cos(p) >= bar;
     }
-    let signed_square = |x: f64| x * x.abs();
-    let (hi, lo) = (signed_square(bar + MARGIN), signed_square(bar - MARGIN));
+    let (hi, lo) = (signed_square(bar + ROOTLESS_MARGIN), signed_square(bar - ROOTLESS_MARGIN));
     for i in 0..4 {
         for j in i + 1..4 {
             let d = -n[i].dot(n[j]);
@@ -1106,7 +1110,7 @@ mod tests {
         /// ones included, for bars at the tet's own value, one rounding step either side of it,
         /// and anywhere in [-1.2, 1.2].
         #[test]
-        fn the_rootless_dihedral_test_answers_as_the_cosine_does(
+        fn the_rootless_tests_answer_as_the_measures_do(
             coords in proptest::collection::vec(-1.0f64..1.0, 12),
             squash in 0usize..4,
             far in -1.2f64..1.2,
@@ -1122,15 +1126,21 @@ mod tests {
                 3 => p[3] = p[2],
                 _ => {}
             }
+            // The two floating-point neighbours of `x` (of a zero, the smallest numbers either side).
+            let neighbours = |x: f64| {
+                if x == 0.0 {
+                    [f64::from_bits(1), -f64::from_bits(1)]
+                } else {
+                    [f64::from_bits(x.to_bits() + 1), f64::from_bits(x.to_bits() - 1)]
+                }
+            };
             let c = min_dihedral_cos(&p);
-            let up = f64::from_bits(c.to_bits() + 1);
-            let down = if c > 0.0 { f64::from_bits(c.to_bits() - 1) } else { c - 1e-17 };
+            let [up, down] = neighbours(c);
             for bar in [c, up, down, c + 1e-8, c - 1e-8, far, 0.0, f64::INFINITY] {
                 proptest::prop_assert_eq!(dihedral_cos_reaches(&p, bar), c >= bar, "bar {}", bar);
             }
             let sj = tet_scaled_jacobian_unscaled(&p);
-            let up = f64::from_bits(sj.to_bits().wrapping_add(1));
-            let down = f64::from_bits(sj.to_bits().wrapping_sub(1));
+            let [up, down] = neighbours(sj);
             for bar in [sj, up, down, sj + 1e-8, sj - 1e-8, far, 0.0, f64::NEG_INFINITY] {
                 proptest::prop_assert_eq!(sj_at_most(&p, bar), sj <= bar, "scaled Jacobian bar {}", bar);
             }
